@@ -2,6 +2,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/memory.h"
 #include "gl/caps.h"
 #include "image/compare.h"
 #include "scene/builtin.h"
@@ -148,8 +149,8 @@ int SampleApp::finish(const Outcome& o, const Scene& scene, const gl::Context& g
         std::cout << j.dump() << std::endl;
     } else {
         std::printf("%s on %s (%s): %d samples/pixel, %.2f ms/frame\n", o.technique.c_str(),
-                    gl::to_string(gl.backend()).c_str(), gl.renderer().c_str(),
-                    o.samples_per_pixel, median(o.frame_ms));
+                    gl::to_string(gl.backend()).c_str(), gl.renderer().c_str(), o.samples_per_pixel,
+                    median(o.frame_ms));
         std::printf("  vs %s reference: rmse %.5f (edge %.5f), max %.4f at (%d,%d)\n",
                     o.reference_kind.c_str(), cmp.all.rmse, cmp.edge.rmse, cmp.all.max_abs,
                     cmp.all.max_x, cmp.all.max_y);
@@ -168,6 +169,7 @@ int SampleApp::finish(const Outcome& o, const Scene& scene, const gl::Context& g
 }
 
 int SampleApp::run(int argc, char** argv, const std::function<int(SampleApp&)>& body) {
+    retain_freed_memory(); // frame times must not depend on what ran before (core/memory.h)
     try {
         try {
             cli_.parse(argc, argv);

@@ -24,9 +24,9 @@ struct ClipPlanes {
 
 using EyePolygon = std::vector<glm::dvec4>;
 
-// One Sutherland-Hodgman step: keeps the part with row . v >= 0.
-EyePolygon clip_polygon(const EyePolygon& in, const glm::dvec4& row) {
-    EyePolygon out;
+// One Sutherland-Hodgman step: out = the part of `in` with row . v >= 0.
+void clip_polygon(const EyePolygon& in, const glm::dvec4& row, EyePolygon& out) {
+    out.clear();
     const std::size_t n = in.size();
     for (std::size_t k = 0; k < n; ++k) {
         const glm::dvec4& a = in[k];
@@ -35,7 +35,6 @@ EyePolygon clip_polygon(const EyePolygon& in, const glm::dvec4& row) {
         if (da >= 0) out.push_back(a);
         if ((da >= 0) != (db >= 0)) out.push_back(a + (b - a) * (da / (da - db)));
     }
-    return out;
 }
 
 // Clips the segment a-b to row . v >= 0; false if nothing is left.
@@ -77,19 +76,28 @@ bool finite(const glm::dvec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
-// A clipped triangle: the window polygon, made counter-clockwise, with its depth plane.
-bool triangle_to_window(const EyePolygon& eye, const ClipPlanes& planes, const Viewport& vp,
-                        WindowPrimitive& out) {
-    const EyePolygon poly = clip_polygon(clip_polygon(eye, planes.near_row), planes.far_row);
-    if (poly.size() < 3) return false;
+// Buffers reused from one primitive to the next (to_window converts thousands).
+struct Scratch {
+    EyePolygon eye, near_clipped, clipped;
     std::vector<glm::dvec3> win;
-    for (const auto& e : poly) {
+};
+
+// A clipped triangle: the window polygon, made counter-clockwise, with its depth plane.
+bool triangle_to_window(const ClipPlanes& planes, const Viewport& vp, Scratch& s,
+                        WindowPrimitive& out) {
+    clip_polygon(s.eye, planes.near_row, s.near_clipped);
+    clip_polygon(s.near_clipped, planes.far_row, s.clipped);
+    if (s.clipped.size() < 3) return false;
+    std::vector<glm::dvec3>& win = s.win;
+    win.clear();
+    for (const auto& e : s.clipped) {
         win.push_back(vp(e));
         if (!finite(win.back())) return false; // only a singular model-view can get here
     }
     if (signed_area(win) < 0) std::reverse(win.begin(), win.end());
     out.shape = WindowPrimitive::Shape::Polygon;
     out.polygon.clear();
+    out.polygon.reserve(win.size());
     for (const auto& v : win)
         out.polygon.emplace_back(v.x, v.y);
     out.depth = plane_through(win);
@@ -196,9 +204,12 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time) {
     const ClipPlanes planes(scene.projection.matrix());
     const Viewport vp{scene.projection, scene.width, scene.height, offset_px};
 
+    Scratch s;
+    out.primitives.reserve(scene.primitives.size());
     for (std::size_t k = 0; k < scene.primitives.size(); ++k) {
         const Primitive& prim = scene.primitives[k];
-        EyePolygon eye;
+        EyePolygon& eye = s.eye;
+        eye.clear();
         for (const auto& v : prim.vertices)
             eye.push_back(scene.modelview * glm::dvec4(v + time * prim.motion_translate, 1.0));
 
@@ -206,7 +217,7 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time) {
         bool kept = false;
         switch (prim.type) {
         case PrimitiveType::Triangle:
-            kept = triangle_to_window(eye, planes, vp, wp);
+            kept = triangle_to_window(planes, vp, s, wp);
             break;
         case PrimitiveType::Line:
             kept = line_to_window(eye[0], eye[1], prim.width, planes, vp, wp);

@@ -26,6 +26,7 @@
 // the MEASUREMENT worked (0), not whether a target was met.
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/memory.h"
 #include "core/parallel.h"
 #include "gl/accumulator.h"
 #include "gl/context.h"
@@ -38,6 +39,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -48,6 +50,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sched.h>
+#include <span>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -66,7 +70,7 @@ struct Options {
     int passes = 16;
     int memory_passes = 256;
     int repeat = 11;
-    int ref_repeat = 3;
+    int ref_repeat = 7;
     bool sweep = false;
 };
 
@@ -142,6 +146,41 @@ std::vector<double> time_runs(int repeat, const std::function<void()>& f) {
         ms.push_back(timed(f).wall_ms);
     return ms;
 }
+
+// The CPUs this process may run on.
+std::vector<int> allowed_cpus() {
+    std::vector<int> cpus;
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
+    for (int c = 0; c < CPU_SETSIZE; ++c)
+        if (CPU_ISSET(c, &set)) cpus.push_back(c);
+    return cpus;
+}
+
+// While alive, the calling thread (and any thread it starts) runs only on `cpus`.
+class PinnedTo {
+  public:
+    explicit PinnedTo(std::span<const int> cpus) {
+        CPU_ZERO(&saved_);
+        saved_ok_ = sched_getaffinity(0, sizeof saved_, &saved_) == 0;
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        for (int c : cpus)
+            CPU_SET(c, &set);
+        if (sched_setaffinity(0, sizeof set, &set) != 0)
+            throw std::runtime_error(std::string("sched_setaffinity: ") + std::strerror(errno));
+    }
+    ~PinnedTo() {
+        if (saved_ok_) sched_setaffinity(0, sizeof saved_, &saved_);
+    }
+    PinnedTo(const PinnedTo&) = delete;
+    PinnedTo& operator=(const PinnedTo&) = delete;
+
+  private:
+    cpu_set_t saved_;
+    bool saved_ok_ = false;
+};
 
 std::string load_average() {
     std::ifstream in("/proc/loadavg");
@@ -393,12 +432,70 @@ template <class... A> std::string fmt(const char* format, A... args) {
 }
 
 int run(const Options& o) {
+    retain_freed_memory(); // else the plain frames' cost depends on what ran first (memory.h)
     if (!o.json_out.empty()) check_writable(o.json_out);
     const Scene scene = benchmark_scene(o);
     const int N = o.passes;
     nlohmann::json meas;
     std::vector<Target> targets;
     meas["load_average_start"] = load_average();
+
+    // (c), measured first (before llvmpipe starts its threads): the exact reference on 1 and
+    // 2 threads (bit-identical results, reference.h). This VM's two vCPUs run at different
+    // speeds that change within seconds (a single-thread render measured 31 ms pinned to one and
+    // 45 ms pinned to the other at the same moment), so an unpinned 1-thread time depends on
+    // where the scheduler happened to put the main thread. Each repeat therefore times one
+    // thread pinned to each of the two CPUs and then two threads on both, back to back; the
+    // speed-up of that repeat is the harmonic mean of the two single-thread times over the
+    // two-thread time (ideal: 2, whatever the two speeds), and the target uses the median.
+    auto exact_run = [&](int threads) {
+        return timed([&] {
+                   const ref::ExactResult r = ref::render_exact(scene, {.threads = threads});
+                   if (r.image.empty()) throw std::runtime_error("render_exact returned no image");
+               })
+            .wall_ms;
+    };
+    const std::vector<int> cpus = allowed_cpus();
+    std::vector<double> ex1_ms, ex2_ms, speedups;
+    if (cpus.size() >= 2) {
+        const int pair[2] = {cpus[0], cpus[1]};
+        auto pinned_run = [&](std::span<const int> on, int threads) {
+            const PinnedTo pin(on);
+            return exact_run(threads);
+        };
+        // Warm-up of each configuration: the first render of a thread touches fresh memory
+        // (the image, its row scratch), which this VM backs slowly (the first of these took
+        // 50-70 ms, the rest 30).
+        pinned_run({pair, 1}, 1), pinned_run({pair + 1, 1}, 1), pinned_run(pair, 2);
+        for (int r = 0; r < o.ref_repeat; ++r) {
+            const double t_a = pinned_run({pair, 1}, 1), t_b = pinned_run({pair + 1, 1}, 1);
+            const double t2 = pinned_run(pair, 2);
+            ex1_ms.insert(ex1_ms.end(), {t_a, t_b});
+            ex2_ms.push_back(t2);
+            speedups.push_back(2.0 / (1.0 / t_a + 1.0 / t_b) / t2);
+        }
+    } else {
+        exact_run(1);
+        for (int r = 0; r < o.ref_repeat; ++r)
+            ex1_ms.push_back(exact_run(1));
+        ex2_ms = ex1_ms;
+    }
+    const double ex1 = best(ex1_ms), ex2 = best(ex2_ms);
+    const double speedup = speedups.empty() ? 1.0 : median(speedups);
+    const int cores = default_thread_count();
+    const double ex_all =
+        cores == 2 ? ex2
+        : cores == 1
+            ? ex1
+            : best(time_runs(o.ref_repeat, [&] { ref::render_exact(scene, {.threads = 0}); }));
+    meas["exact_ms_1_thread"] = ex1;
+    meas["exact_ms_2_threads"] = ex2;
+    meas["exact_ms_all_threads"] = ex_all;
+    meas["exact_ms_1_thread_runs"] = ex1_ms; // alternately on the first and the second CPU
+    meas["exact_ms_2_threads_runs"] = ex2_ms;
+    meas["exact_speedups_1_to_2"] = speedups;
+    meas["threads_available"] = cores;
+    meas["cpus_available"] = cpus.size();
 
     GlBench bench(o, scene);
     std::map<std::string, std::string> unavailable;
@@ -545,28 +642,16 @@ int run(const Options& o) {
                  copy_cpu_bps / 1e9, cpu_bps / copy_cpu_bps)});
     }
 
-    // (c) the exact reference: 1 and 2 threads (bit-identical results, reference.h).
-    auto exact_ms = [&](int threads) {
-        return best(time_runs(o.ref_repeat, [&] {
-            const ref::ExactResult r = ref::render_exact(scene, {.threads = threads});
-            if (r.image.empty()) throw std::runtime_error("render_exact returned no image");
-        }));
-    };
-    const double ex1 = exact_ms(1), ex2 = exact_ms(2);
-    const int cores = default_thread_count();
-    const double ex_all = cores == 2 ? ex2 : cores == 1 ? ex1 : exact_ms(0);
-    meas["exact_ms_1_thread"] = ex1;
-    meas["exact_ms_2_threads"] = ex2;
-    meas["exact_ms_all_threads"] = ex_all;
-    meas["threads_available"] = cores;
     targets.push_back({"c.time", fmt("exact reference / fastest %d-pass GL accumulation", N),
                        ex_all / fastest_gl, 1.0, "<=", "x",
                        fmt("%.1f ms on %d threads vs %.2f ms (%s, median)", ex_all, cores,
                            fastest_gl, fastest.c_str())});
-    targets.push_back({"c.scaling", "exact reference speed-up, 1 -> 2 threads", ex1 / ex2, 1.8,
+    targets.push_back({"c.scaling", "exact reference speed-up, 1 -> 2 threads", speedup, 1.8,
                        ">=", "x",
-                       fmt("%.1f ms -> %.1f ms%s", ex1, ex2,
-                           cores < 2 ? " (only 1 core: no speed-up possible)" : "")});
+                       fmt("median of %d repeats (1 thread pinned to each CPU, then 2); best %.1f "
+                           "ms -> %.1f ms%s",
+                           o.ref_repeat, ex1, ex2,
+                           cpus.size() < 2 ? " (only 1 CPU: no speed-up possible)" : "")});
     meas["load_average_end"] = load_average();
 
     // Report.
@@ -622,7 +707,8 @@ int main(int argc, char** argv) {
     app.add_option("--repeat", o.repeat, "timed repeats per GL measurement (medians are used)")
         ->check(CLI::Range(1, 100));
     app.add_flag("--sweep", o.sweep, "also measure other batch sizes and the blended batch");
-    app.add_option("--ref-repeat", o.ref_repeat, "timed repeats of the reference (best is used)")
+    app.add_option("--ref-repeat", o.ref_repeat,
+                   "paired timed repeats of the reference at 1 and 2 threads")
         ->check(CLI::Range(1, 100));
     try {
         try {
