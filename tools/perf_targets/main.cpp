@@ -12,6 +12,16 @@
 //       repeats of the ratio of two ADJACENT runs (paired, so slow drift of the machine's load
 //       cancels), wall time; CPU time (the process's, llvmpipe's threads included) beside it
 //                                                                          target <= 1.25
+//       and, for batched variants, the floor: the same passes rendered into the K layers with
+//       nothing added (frame_kept). The plain loop renders all N passes into ONE target, and
+//       llvmpipe bins them into one scene whose 64x64 tiles stay in cache across the passes;
+//       anything that keeps each pass somewhere of its own pays for leaving that. Measured
+//       on llvmpipe 22.3 (16 passes, 2-core EPYC VM, plain = 1.0): separate FBOs per pass
+//       (this floor) 1.24-1.30; one layered FBO, gl_Layer from the instance, one draw for all
+//       passes 1.28-1.40; one 4096^2 atlas FBO, a viewport per pass 1.19; a 4x MSAA target,
+//       one sample per pass by glSampleMaski 1.6; adding each pass inside the scene by
+//       EXT_shader_framebuffer_fetch 2.5. So <= 1.25 is at the floor before a single add; the
+//       batched path adds ~0.25-0.3 (reading 16 layers, ~1 ms per layer on llvmpipe).
 //   (b) bytes the accumulate step moves per second / memcpy's, both medians of runs
 //       interleaved in the same loop (wall; per CPU-second beside it)     target >= 0.5
 //       The bytes are those the step must touch (accum_frame_bytes_per_pixel): the batched
@@ -322,6 +332,26 @@ class GlBench {
         finish();
     }
 
+    // The floor of any accumulation that keeps its passes apart: the same N passes, each into
+    // the next of the batch's K layers as frame_accumulated() renders them, but nothing added
+    // (the weights are dropped at the end of each batch, so no add is ever issued).
+    void frame_kept(const Variant& v, int passes) {
+        gl::Accumulator& acc = accumulator(v);
+        const auto& samples = passes_for(passes);
+        acc.reset();
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            acc.begin_pass();
+            renderer_->clear(scene_);
+            renderer_->draw(jittered(samples[i]));
+            if ((int(i) + 1) % acc.batch() != 0)
+                acc.add(0.0);
+            else
+                acc.reset();
+        }
+        acc.reset();
+        finish();
+    }
+
     // Only the accumulate steps: N adds of the passes already in the pass target(s).
     void accumulate_only(const Variant& v, int passes) {
         gl::Accumulator& acc = accumulator(v);
@@ -558,7 +588,7 @@ int run(const Options& o) {
     // an order rotated per repeat, and keeps accum / plain of that repeat: a paired ratio.
     Series plain;
     std::map<std::string, Series> accum;
-    std::map<std::string, std::vector<double>> ratio_wall, ratio_cpu;
+    std::map<std::string, std::vector<double>> ratio_wall, ratio_cpu, floor_ratio;
     bench.frame_plain(N); // warm-up
     for (int r = 0; r < o.repeat; ++r) {
         const Timing p = timed([&] { bench.frame_plain(N); });
@@ -569,6 +599,9 @@ int run(const Options& o) {
             accum[v.name].push(t);
             ratio_wall[v.name].push_back(t.wall_ms / p.wall_ms);
             ratio_cpu[v.name].push_back(t.cpu_ms / p.cpu_ms);
+            if (v.path == gl::AccumPath::FloatFbo && bench.accumulator(v).batch() > 1)
+                floor_ratio[v.name].push_back(timed([&] { bench.frame_kept(v, N); }).wall_ms /
+                                              p.wall_ms);
         }
     }
     meas["plain_ms_median"] = median(plain.wall);
@@ -588,13 +621,19 @@ int run(const Options& o) {
         meas["ratio_cpu_median"][v.name] = cpu;
         meas["ratio_wall_best"][v.name] = best(a.wall) / best(plain.wall);
         if (median(a.wall) < fastest_gl) fastest_gl = median(a.wall), fastest = v.name;
+        std::string floor;
+        if (!floor_ratio[v.name].empty()) {
+            meas["kept_ratio_wall_median"][v.name] = median(floor_ratio[v.name]);
+            floor = fmt("; floor (the passes kept in the %d layers, nothing added) %.3f x",
+                        bench.accumulator(v).batch(), median(floor_ratio[v.name]));
+        }
         targets.push_back(
             {"a." + v.name, fmt("%d passes with accumulation / without (%s)", N, v.name.c_str()),
              wall, 1.25, "<=", "x",
              fmt("median of %d paired ratios; CPU %.3f x; medians %.1f vs %.1f ms wall, %.1f vs "
-                 "%.1f ms CPU; best %.3f x",
+                 "%.1f ms CPU; best %.3f x%s",
                  o.repeat, cpu, median(a.wall), median(plain.wall), median(a.cpu),
-                 median(plain.cpu), best(a.wall) / best(plain.wall))});
+                 median(plain.cpu), best(a.wall) / best(plain.wall), floor.c_str())});
     }
 
     // (b) the accumulate step alone against memcpy, interleaved per repeat.
