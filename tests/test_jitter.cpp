@@ -47,8 +47,8 @@ TEST_CASE("a jitter that swapped x and y would be caught") {
     // Guard for the test itself: with dx != dy the axes must not be interchangeable.
     Projection p{Projection::Kind::Frustum, -1, 1, -1, 1, 1, 10};
     const Projection j = jittered_projection(p, {0.25, -0.25}, 100, 100);
-    glm::dvec2 moved = to_window(j.matrix(), {0, 0, -5}, 100, 100) -
-                       to_window(p.matrix(), {0, 0, -5}, 100, 100);
+    glm::dvec2 moved =
+        to_window(j.matrix(), {0, 0, -5}, 100, 100) - to_window(p.matrix(), {0, 0, -5}, 100, 100);
     CHECK(moved.x > 0);
     CHECK(moved.y < 0);
 }

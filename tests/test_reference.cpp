@@ -2,6 +2,7 @@
 // areas with closed forms, robustness cases (slivers, tiny/huge, far offsets), depth,
 // determinism.
 #include "reference/reference.h"
+#include "reference_test_support.h"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -11,46 +12,9 @@
 
 using namespace aa;
 using namespace aa::ref;
+using namespace aa::ref::test;
 
 namespace {
-
-const glm::dvec4 kRed{1, 0, 0, 1}, kGreen{0, 1, 0, 1}, kClear{0, 0, 0, 0};
-
-// Object coordinates are window pixels: glOrtho(0, w, 0, h, -1, 1), identity model-view.
-Scene pixel_scene(int w, int h) {
-    Scene s;
-    s.width = w;
-    s.height = h;
-    s.background = kClear;
-    s.projection = {Projection::Kind::Ortho, 0, double(w), 0, double(h), -1, 1};
-    return s;
-}
-
-Primitive triangle(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec4 color = kRed) {
-    Primitive p;
-    p.type = PrimitiveType::Triangle;
-    p.vertices = {{a, 0}, {b, 0}, {c, 0}};
-    p.color = color;
-    return p;
-}
-
-Primitive point(glm::dvec2 c, double size, glm::dvec4 color = kRed) {
-    Primitive p;
-    p.type = PrimitiveType::Point;
-    p.vertices = {{c, 0}};
-    p.size = size;
-    p.color = color;
-    return p;
-}
-
-Primitive line(glm::dvec2 a, glm::dvec2 b, double width, glm::dvec4 color = kRed) {
-    Primitive p;
-    p.type = PrimitiveType::Line;
-    p.vertices = {{a, 0}, {b, 0}};
-    p.width = width;
-    p.color = color;
-    return p;
-}
 
 // Area of {(x, y) in [0,1]^2 : a x + b y <= c}: the x-extent at height y is a clamped linear
 // function of y; it is integrated piece by piece between its breakpoints (midpoint rule,

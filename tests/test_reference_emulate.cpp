@@ -1,6 +1,7 @@
 // render_emulated: point sampling as a correct GL does it, checked on cases decided by hand
 // (fill rule ties, subpixel snapping, motion, quantisation, depth) and against render_exact.
 #include "reference/reference.h"
+#include "reference_test_support.h"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -9,26 +10,9 @@
 
 using namespace aa;
 using namespace aa::ref;
+using namespace aa::ref::test;
 
 namespace {
-
-const glm::dvec4 kRed{1, 0, 0, 1}, kGreen{0, 1, 0, 1}, kClear{0, 0, 0, 0};
-
-Scene pixel_scene(int w, int h) {
-    Scene s;
-    s.width = w;
-    s.height = h;
-    s.background = kClear;
-    s.projection = {Projection::Kind::Ortho, 0, double(w), 0, double(h), -1, 1};
-    return s;
-}
-
-Primitive triangle(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec4 color) {
-    Primitive p;
-    p.vertices = {{a, 0}, {b, 0}, {c, 0}};
-    p.color = color;
-    return p;
-}
 
 EmulateOptions fixed(FillRule rule = FillRule::TopLeft, int bits = 8) {
     EmulateOptions o;

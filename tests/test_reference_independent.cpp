@@ -7,6 +7,7 @@
 //    horizontal line is computed exactly in 1D (interval arithmetic), and integrated over the
 //    pixel's height by adaptive Simpson quadrature.
 #include "reference/reference.h"
+#include "reference_test_support.h"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -14,6 +15,7 @@
 
 using namespace aa;
 using namespace aa::ref;
+using namespace aa::ref::test;
 
 namespace {
 
@@ -95,10 +97,8 @@ double visible_area(Poly piece, const std::vector<Poly>& occluders) {
 Scene random_triangles(int w, int h, int n, unsigned seed, double spread) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> ux(0, w), uy(0, h), off(-spread, spread), uc(0, 1);
-    Scene s;
-    s.width = w, s.height = h;
+    Scene s = pixel_scene(w, h);
     s.background = {0.2, 0.1, 0.4, 1.0};
-    s.projection = {Projection::Kind::Ortho, 0, double(w), 0, double(h), -1, 1};
     for (int k = 0; k < n; ++k) {
         const glm::dvec2 c(ux(rng), uy(rng));
         Primitive p;

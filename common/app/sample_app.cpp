@@ -1,5 +1,6 @@
 #include "app/sample_app.h"
 
+#include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/memory.h"
@@ -170,18 +171,8 @@ int SampleApp::finish(const Outcome& o, const Scene& scene, const gl::Context& g
 
 int SampleApp::run(int argc, char** argv, const std::function<int(SampleApp&)>& body) {
     retain_freed_memory(); // frame times must not depend on what ran before (core/memory.h)
-    try {
-        try {
-            cli_.parse(argc, argv);
-        } catch (const CLI::CallForHelp& e) {
-            return cli_.exit(e);
-        } catch (const CLI::CallForAllHelp& e) {
-            return cli_.exit(e);
-        } catch (const CLI::ParseError& e) {
-            std::string what = e.what();
-            std::replace(what.begin(), what.end(), '\n', ' ');
-            throw BadInput(what);
-        }
+    return tool_main(name_, [&] {
+        parse_cli(cli_, argc, argv);
         // Fail fast on output paths, before any rendering.
         for (const std::string* p :
              {&opt_.out, &opt_.ref_out, &opt_.diff_out, &opt_.aliased_out, &opt_.prediction_out}) {
@@ -202,16 +193,7 @@ int SampleApp::run(int argc, char** argv, const std::function<int(SampleApp&)>& 
             return kExitOk;
         }
         return body(*this);
-    } catch (const BadInput& e) {
-        std::fprintf(stderr, "%s: %s\n", name_.c_str(), e.what());
-        return kExitBadInput;
-    } catch (const Unavailable& e) {
-        std::fprintf(stderr, "SKIP: %s: %s\n", name_.c_str(), e.what());
-        return kExitUnavailable;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "%s: error: %s\n", name_.c_str(), e.what());
-        return kExitFailure;
-    }
+    });
 }
 
 } // namespace aa

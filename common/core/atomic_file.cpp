@@ -26,9 +26,13 @@ void check_writable(const fs::path& path) {
 void write_atomically(const fs::path& path, const std::function<void(const fs::path&)>& write) {
     check_writable(path);
     // The temporary keeps the target's extension so format-by-extension writers still work.
+    // (Appended piece by piece: "." + std::string trips GCC 12's false -Wrestrict, bug 105329.)
+    std::string name = ".";
+    name += path.stem().string();
+    name += ".tmp." + std::to_string(::getpid());
+    name += path.extension().string();
     fs::path tmp = path;
-    tmp.replace_filename("." + path.stem().string() + ".tmp." + std::to_string(::getpid()) +
-                         path.extension().string());
+    tmp.replace_filename(name);
     try {
         write(tmp);
     } catch (...) {

@@ -2,7 +2,9 @@
 // Shared by the jitter patterns (weights per pass) and the reference's filtered mode.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 namespace aa {
@@ -21,22 +23,9 @@ struct Filter {
     // the filter reaches zero at its edge.
     static Filter gaussian(double r = 1.5, double s = 0.5) { return {FilterKind::Gaussian, r, s}; }
 
-    // One axis of the separable filter, at offset d from the centre (unnormalised).
-    double eval1(double d) const {
-        d = std::abs(d);
-        if (d > radius) return 0.0;
-        switch (kind) {
-        case FilterKind::Box:
-            return 1.0;
-        case FilterKind::Tent:
-            return radius - d;
-        case FilterKind::Gaussian: {
-            auto g = [&](double x) { return std::exp(-x * x / (2 * sigma * sigma)); };
-            return std::max(0.0, g(d) - g(radius));
-        }
-        }
-        return 0.0;
-    }
+    // One axis of the separable filter, at offset d from the centre (unnormalised): the value
+    // of FilterProfile (below), which code evaluating it many times keeps instead.
+    double eval1(double d) const;
     double eval(double dx, double dy) const { return eval1(dx) * eval1(dy); }
 
     std::string name() const {
@@ -51,6 +40,57 @@ struct Filter {
         return "?";
     }
 };
+
+// One axis of a filter with its constants precomputed, for inner loops (the reference's
+// filtered integration evaluates it per slab and pixel).
+//   value(d)     the profile at offset d: Filter::eval1
+//   integral(d)  its antiderivative from -radius, in closed form (erf for the Gaussian)
+struct FilterProfile {
+    FilterKind kind;
+    double radius, inv_two_sigma2 = 0, floor_value = 0, erf_scale = 0, erf_k = 0, erf_low = 0;
+
+    explicit FilterProfile(const Filter& f) : kind(f.kind), radius(f.radius) {
+        if (kind == FilterKind::Gaussian) {
+            inv_two_sigma2 = 1 / (2 * f.sigma * f.sigma);
+            floor_value = std::exp(-radius * radius * inv_two_sigma2); // subtracted: 0 at radius
+            erf_scale = f.sigma * std::sqrt(std::numbers::pi / 2);
+            erf_k = 1 / (f.sigma * std::sqrt(2.0));
+            erf_low = std::erf(-radius * erf_k);
+        }
+    }
+
+    double value(double d) const {
+        d = std::abs(d);
+        if (d > radius) return 0.0;
+        switch (kind) {
+        case FilterKind::Box:
+            return 1.0;
+        case FilterKind::Tent:
+            return radius - d;
+        case FilterKind::Gaussian:
+            return std::max(0.0, std::exp(-d * d * inv_two_sigma2) - floor_value);
+        }
+        return 0.0;
+    }
+
+    double integral(double d) const {
+        const double r = radius;
+        d = std::clamp(d, -r, r);
+        switch (kind) {
+        case FilterKind::Box:
+            return d + r;
+        case FilterKind::Tent:
+            return d <= 0 ? 0.5 * (d + r) * (d + r) : 0.5 * r * r + r * d - 0.5 * d * d;
+        case FilterKind::Gaussian: // integral of exp(-t^2 / 2 s^2) - floor over [-r, d]
+            return erf_scale * (std::erf(d * erf_k) - erf_low) - floor_value * (d + r);
+        }
+        return 0.0;
+    }
+};
+
+inline double Filter::eval1(double d) const {
+    return FilterProfile(*this).value(d);
+}
 
 // Parses "box", "tent" or "gaussian"; throws BadInput otherwise (defined in patterns.cpp).
 Filter filter_from_name(const std::string& name);

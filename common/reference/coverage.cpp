@@ -221,44 +221,6 @@ void gauss_legendre(int n, std::vector<double>& nodes, std::vector<double>& weig
     }
 }
 
-FilterProfile::FilterProfile(const Filter& f) : kind(f.kind), radius(f.radius) {
-    if (kind == FilterKind::Gaussian) {
-        inv_two_sigma2 = 1 / (2 * f.sigma * f.sigma);
-        floor_value = std::exp(-radius * radius * inv_two_sigma2); // subtracted: 0 at the radius
-        erf_scale = f.sigma * std::sqrt(std::numbers::pi / 2);
-        erf_k = 1 / (f.sigma * std::sqrt(2.0));
-        erf_low = std::erf(-radius * erf_k);
-    }
-}
-
-double FilterProfile::value(double d) const {
-    d = std::abs(d);
-    if (d > radius) return 0.0;
-    switch (kind) {
-    case FilterKind::Box:
-        return 1.0;
-    case FilterKind::Tent:
-        return radius - d;
-    case FilterKind::Gaussian:
-        return std::max(0.0, std::exp(-d * d * inv_two_sigma2) - floor_value);
-    }
-    return 0.0;
-}
-
-double FilterProfile::integral(double d) const {
-    const double r = radius;
-    d = std::clamp(d, -r, r);
-    switch (kind) {
-    case FilterKind::Box:
-        return d + r;
-    case FilterKind::Tent:
-        return d <= 0 ? 0.5 * (d + r) * (d + r) : 0.5 * r * r + r * d - 0.5 * d * d;
-    case FilterKind::Gaussian: // integral of exp(-t^2 / 2 s^2) - floor over [-r, d]
-        return erf_scale * (std::erf(d * erf_k) - erf_low) - floor_value * (d + r);
-    }
-    return 0.0;
-}
-
 WeightSet::WeightSet(const Filter& f, std::vector<int> dx_, std::vector<int> dy_,
                      int quadrature_points)
     : profile(f), dx(std::move(dx_)), dy(std::move(dy_)) {

@@ -20,16 +20,6 @@
 
 namespace aa::ref::detail {
 
-// One axis of a separable filter with its constants precomputed: value(d) is Filter::eval1(d),
-// integral(d) its antiderivative from -radius (what filter_integral1 returns).
-struct FilterProfile {
-    FilterKind kind;
-    double radius, inv_two_sigma2 = 0, floor_value = 0, erf_scale = 0, erf_k = 0, erf_low = 0;
-    explicit FilterProfile(const Filter& f);
-    double value(double d) const;
-    double integral(double d) const;
-};
-
 // Separable weights over a pixel for filtered integration: weight (ix, iy) at pixel-local (u, v)
 // is filter.eval1(dx[ix] + u - 0.5) * filter.eval1(dy[iy] + v - 0.5): the filter of the output
 // pixel (i - dx, j - dy) seen from pixel (i, j).

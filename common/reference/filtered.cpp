@@ -30,7 +30,7 @@
 namespace aa::ref {
 
 double filter_integral1(const Filter& f, double d) {
-    return detail::FilterProfile(f).integral(d);
+    return FilterProfile(f).integral(d);
 }
 
 Image render_filtered(const Scene& scene, const Filter& filter, const FilteredOptions& options) {

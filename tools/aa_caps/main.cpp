@@ -2,6 +2,7 @@
 // how fast the suite's GL paths run on it.
 //
 //   aa_caps --backend osmesa|egl [--device D] [--json] [--list-devices] [--bench]
+#include "app/tool_main.h"
 #include "core/errors.h"
 #include "gl/accumulator.h"
 #include "gl/caps.h"
@@ -125,7 +126,7 @@ void print_bench_text(const nlohmann::json& b) {
 } // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"aa_caps: measure what the GL driver really does for antialiasing"};
+    CLI::App app{"aa_caps: measure what the GL driver really does for antialiasing", "aa_caps"};
     std::string backend = "egl", device;
     bool json = false, list = false, do_bench = false;
     app.add_option("--backend", backend, "osmesa or egl")->capture_default_str();
@@ -134,16 +135,7 @@ int main(int argc, char** argv) {
     app.add_flag("--json", json, "print JSON instead of text");
     app.add_flag("--list-devices", list, "list the EGL devices and exit");
     app.add_flag("--bench", do_bench, "also time a 2000-triangle 1024x1024 pass and accumulate");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) return app.exit(e); // --help
-        std::string what = e.what(); // one line, as every program of the suite reports
-        std::replace(what.begin(), what.end(), '\n', ' ');
-        std::fprintf(stderr, "aa_caps: %s\n", what.c_str());
-        return aa::kExitBadInput;
-    }
-    try {
+    return aa::tool_main(app, argc, argv, [&] {
         if (list) {
             nlohmann::json out = nlohmann::json::array();
             for (const auto& d : aa::gl::list_egl_devices()) {
@@ -176,14 +168,5 @@ int main(int argc, char** argv) {
         }
         if (json) std::cout << out.dump(2) << "\n";
         return aa::kExitOk;
-    } catch (const aa::BadInput& e) {
-        std::fprintf(stderr, "aa_caps: %s\n", e.what());
-        return aa::kExitBadInput;
-    } catch (const aa::Unavailable& e) {
-        std::printf("SKIP: %s\n", e.what());
-        return aa::kExitUnavailable;
-    } catch (const aa::gl::GLError& e) {
-        std::fprintf(stderr, "aa_caps: %s\n", e.what());
-        return aa::kExitFailure;
-    }
+    });
 }

@@ -1,5 +1,6 @@
 // aa_scenes — lists the built-in scenes and writes them as scene files (examples for users, and
 // the inputs of the stored ideal images in reference_images/).
+#include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "scene/builtin.h"
@@ -16,26 +17,16 @@ int main(int argc, char** argv) {
     cli.add_flag("--list", list, "print the names");
     cli.add_option("--write", write_dir, "write every built-in scene as DIR/<name>.json");
     cli.add_option("--print", print_name, "print one scene as JSON");
-    try {
-        cli.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return cli.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "aa_scenes: %s\n", e.what());
-        return aa::kExitBadInput;
-    }
-    try {
+    return aa::tool_main(cli, argc, argv, [&] {
         if (list)
-            for (const auto& n : aa::builtin_scene_names()) std::cout << n << "\n";
+            for (const auto& n : aa::builtin_scene_names())
+                std::cout << n << "\n";
         if (!print_name.empty())
             std::cout << aa::scene_to_json(aa::builtin_scene(print_name)).dump(1) << "\n";
         if (!write_dir.empty())
             for (const auto& n : aa::builtin_scene_names())
                 aa::write_text_atomically(write_dir + "/" + n + ".json",
                                           aa::scene_to_json(aa::builtin_scene(n)).dump(1) + "\n");
-    } catch (const aa::BadInput& e) {
-        std::fprintf(stderr, "aa_scenes: %s\n", e.what());
-        return aa::kExitBadInput;
-    }
-    return 0;
+        return aa::kExitOk;
+    });
 }

@@ -14,6 +14,7 @@
 // Writes DIR/flicker_study.csv (one row per method and vertical offset, plus "all"),
 // DIR/flicker_study.json (the same with the definitions) and DIR/flicker_frames.csv (every
 // frame: brightest pixel, total, apparent position), each atomically.
+#include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "patterns/filter.h"
@@ -355,15 +356,7 @@ int run(int argc, char** argv) {
     app.add_option("--steps", st.steps, "positions per pixel (1..256; the book: 8)");
     app.add_option("--rows", st.rows, "vertical offsets within a pixel (1..64)");
     app.add_option("--size", st.size, "side of the square fragment in pixels (0 < F <= 1)");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::string what = e.what();
-        std::replace(what.begin(), what.end(), '\n', ' ');
-        throw aa::BadInput(what + " (see --help)");
-    }
+    aa::parse_cli(app, argc, argv);
     if (st.pixels < 1 || st.pixels > 64)
         throw aa::BadInput("--pixels " + std::to_string(st.pixels) + " is not in 1..64");
     if (st.steps < 1 || st.steps > 256)
@@ -394,13 +387,5 @@ int run(int argc, char** argv) {
 } // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run(argc, argv);
-    } catch (const aa::BadInput& e) {
-        std::cerr << "flicker_study: " << e.what() << "\n";
-        return aa::kExitBadInput;
-    } catch (const std::exception& e) {
-        std::cerr << "flicker_study: " << e.what() << "\n";
-        return aa::kExitFailure;
-    }
+    return aa::tool_main("flicker_study", [&] { return run(argc, argv); });
 }

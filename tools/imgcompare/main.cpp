@@ -8,6 +8,7 @@
 //
 // Exit: 0 pass, 1 fail, 2 bad input (unreadable image, size mismatch, bad flag, unwritable
 // output). Bad input leaves no --diff / --error-mask file behind.
+#include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "image/compare.h"
@@ -245,22 +246,15 @@ int main(int argc, char** argv) {
                  "round both images to 8 bits first (compare what RGBA8 can hold)");
     app.add_flag("--json", opt.json, "print one JSON line instead of the summary");
 
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) return app.exit(e); // --help
-        std::cerr << "imgcompare: " << e.what() << " (see --help)\n";
-        return aa::kExitBadInput;
-    }
-    try {
-        return run(opt);
-    } catch (const BadInput& e) {
-        std::cerr << "imgcompare: " << e.what() << "\n";
-        if (opt.json)
-            std::cout << nlohmann::json{{"result", "error"}, {"error", e.what()}}.dump() << "\n";
-        return aa::kExitBadInput;
-    } catch (const std::exception& e) {
-        std::cerr << "imgcompare: internal error: " << e.what() << "\n";
-        return aa::kExitFailure;
-    }
+    return aa::tool_main(app, argc, argv, [&] {
+        try {
+            return run(opt);
+        } catch (const BadInput& e) {
+            if (opt.json) // what a regression tool reading stdout sees
+                std::cout
+                    << nlohmann::json{{"result", "error"}, {"error", aa::one_line(e.what())}}.dump()
+                    << "\n";
+            throw;
+        }
+    });
 }

@@ -4,6 +4,7 @@
 // structure), DIR/rules.csv (the book's three rules as measured effects) and, with
 // --optimize, DIR/optimized_tables.inc (the annealed tables in the format of
 // common/patterns/optimized_tables.inc) plus DIR/optimized.csv.
+#include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "patterns/edge_measure.h"
@@ -408,14 +409,7 @@ int run(int argc, char** argv) {
                  "also anneal the optimized tables (slow) into optimized_tables.inc");
     app.add_option("--iterations", iterations, "annealing moves per restart for --optimize");
     app.add_option("--restarts", restarts, "restarts for --optimize (1..64)");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::CallForHelp& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::cerr << "pattern_study: " << e.what() << " (see --help)\n";
-        return aa::kExitBadInput;
-    }
+    aa::parse_cli(app, argc, argv);
     if (max_count < 1 || max_count > aa::kMaxPatternCount)
         throw aa::BadInput("--max-count " + std::to_string(max_count) + " is not in 1..1024");
     if (seeds < 1 || seeds > 1000)
@@ -453,16 +447,5 @@ int run(int argc, char** argv) {
 } // namespace
 
 int main(int argc, char** argv) {
-    try {
-        return run(argc, argv);
-    } catch (const aa::BadInput& e) {
-        std::cerr << "pattern_study: " << e.what() << "\n";
-        return aa::kExitBadInput;
-    } catch (const aa::Unavailable& e) {
-        std::cerr << "pattern_study: SKIP: " << e.what() << "\n";
-        return aa::kExitUnavailable;
-    } catch (const std::exception& e) {
-        std::cerr << "pattern_study: " << e.what() << "\n";
-        return aa::kExitFailure;
-    }
+    return aa::tool_main("pattern_study", [&] { return run(argc, argv); });
 }

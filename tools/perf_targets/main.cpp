@@ -34,6 +34,7 @@
 // and prints a table and writes JSON {targets: [{id, name, measured, target, compare, unit,
 // pass, detail}], measurements: {...}}. These are report numbers: the exit status says whether
 // the MEASUREMENT worked (0), not whether a target was met.
+#include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/memory.h"
@@ -749,25 +750,5 @@ int main(int argc, char** argv) {
     app.add_option("--ref-repeat", o.ref_repeat,
                    "paired timed repeats of the reference at 1 and 2 threads")
         ->check(CLI::Range(1, 100));
-    try {
-        try {
-            app.parse(argc, argv);
-        } catch (const CLI::CallForHelp& e) {
-            return app.exit(e);
-        } catch (const CLI::ParseError& e) {
-            std::string what = e.what();
-            std::replace(what.begin(), what.end(), '\n', ' ');
-            throw BadInput(what);
-        }
-        return run(o);
-    } catch (const BadInput& e) {
-        std::fprintf(stderr, "perf_targets: %s\n", e.what());
-        return kExitBadInput;
-    } catch (const Unavailable& e) {
-        std::fprintf(stderr, "SKIP: perf_targets: %s\n", e.what());
-        return kExitUnavailable;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "perf_targets: error: %s\n", e.what());
-        return kExitFailure;
-    }
+    return tool_main(app, argc, argv, [&] { return run(o); });
 }

@@ -1,3 +1,3 @@
 # refrast: the reference rasterizer (common/reference) on the command line.
 add_executable(refrast main.cpp)
-target_link_libraries(refrast PRIVATE aa_reference CLI11::CLI11)
+target_link_libraries(refrast PRIVATE aa_reference aa_patterns CLI11::CLI11)

@@ -8,11 +8,13 @@
 //           centres); --filter weights the samples by the filter (then renormalises).
 // filtered  weighted area sampling with --filter box|tent|gaussian.
 // Bad input: one line on stderr naming the flag or file, exit 2, no output written.
+#include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/parallel.h"
 #include "image/image.h"
 #include "image/mask.h"
+#include "patterns/filter.h"
 #include "reference/reference.h"
 #include "scene/scene.h"
 
@@ -36,23 +38,12 @@ struct Options {
     bool json = false;
 };
 
-// One printable ASCII line: control characters and non-ASCII bytes (which may not be valid
-// UTF-8) become '?', so an error message is always a single clean line.
-std::string one_line(std::string s) {
-    for (char& c : s)
-        if (c == '\n' || c == '\r') c = ' ';
-        else if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f)
-            c = '?';
-    while (!s.empty() && s.back() == ' ')
-        s.pop_back();
-    return s;
-}
-
 aa::Filter parse_filter(const std::string& name) {
-    if (name == "box") return aa::Filter::box();
-    if (name == "tent") return aa::Filter::tent();
-    if (name == "gaussian") return aa::Filter::gaussian();
-    throw BadInput("--filter: expected box, tent or gaussian, got '" + name + "'");
+    try {
+        return aa::filter_from_name(name);
+    } catch (const BadInput& e) {
+        throw BadInput(std::string("--filter: ") + e.what());
+    }
 }
 
 double number(const json& v, const std::string& where) {
@@ -82,7 +73,7 @@ std::vector<aa::ref::Sample> read_pattern_file(const std::string& path, double d
             return true;
         });
     } catch (const json::exception& e) { // syntax errors and number overflow (1e999) alike
-        throw BadInput(path + ": malformed JSON: " + one_line(e.what()));
+        throw BadInput(path + ": malformed JSON: " + aa::one_line(e.what()));
     }
     if (!j.is_array() || j.empty()) throw BadInput(path + ": expected a non-empty list of samples");
     if (j.size() > 65536) throw BadInput(path + ": more than 65536 samples");
@@ -256,24 +247,5 @@ int main(int argc, char** argv) {
     app.add_option("--pass-bits", o.pass_bits, "emulate: quantise each pass (8: RGBA8)");
     app.add_option("--quadrature", o.quadrature, "filtered: Gauss-Legendre points per slab");
     app.add_flag("--json", o.json, "print one line of JSON with the timing");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::Success& e) {
-        return app.exit(e); // --help
-    } catch (const CLI::ParseError& e) {
-        std::cerr << "refrast: " << one_line(e.what()) << "\n";
-        return aa::kExitBadInput;
-    }
-    try {
-        return run(o);
-    } catch (const BadInput& e) {
-        std::cerr << "refrast: " << one_line(e.what()) << "\n";
-        return aa::kExitBadInput;
-    } catch (const aa::Unavailable& e) {
-        std::cerr << "refrast: " << one_line(e.what()) << "\n";
-        return aa::kExitUnavailable;
-    } catch (const std::exception& e) {
-        std::cerr << "refrast: " << one_line(e.what()) << "\n";
-        return aa::kExitFailure;
-    }
+    return aa::tool_main(app, argc, argv, [&] { return run(o); });
 }

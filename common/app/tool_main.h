@@ -1,0 +1,76 @@
+// The suite's command-line conventions in one place, for the samples (sample_app.h) and the
+// tools alike. A program that fails says so in ONE printable ASCII line on stderr and exits
+// with the status of core/errors.h:
+//   2  "<program>: <what>"        bad input: a flag, a file, a path (BadInput, CLI11 errors)
+//   77 "SKIP: <program>: <why>"   the driver or build lacks something (Unavailable)
+//   1  "<program>: error: <what>" anything else
+#pragma once
+
+#include "core/errors.h"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <functional>
+#include <string>
+
+namespace aa {
+
+// `s` as one printable ASCII line: line breaks become spaces, other control characters and
+// non-ASCII bytes (which may not be valid UTF-8, e.g. copied from a hostile file) become '?',
+// trailing spaces go.
+inline std::string one_line(std::string s) {
+    for (char& c : s)
+        if (c == '\n' || c == '\r')
+            c = ' ';
+        else if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f)
+            c = '?';
+    while (!s.empty() && s.back() == ' ')
+        s.pop_back();
+    return s;
+}
+
+// Thrown by parse_cli after --help has been printed: the program ends with `status`.
+struct ExitNow {
+    int status;
+};
+
+// Parses argv into `app`. --help prints the help and throws ExitNow; a parse error throws
+// BadInput with CLI11's message on one line.
+inline void parse_cli(CLI::App& app, int argc, char** argv) {
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::Success& e) { // --help, --help-all
+        throw ExitNow{app.exit(e)};
+    } catch (const CLI::ParseError& e) {
+        throw BadInput(one_line(e.what()) + " (see --help)");
+    }
+}
+
+// Runs body() and maps what it throws to the conventions above.
+inline int tool_main(const std::string& program, const std::function<int()>& body) {
+    try {
+        return body();
+    } catch (const ExitNow& e) {
+        return e.status;
+    } catch (const BadInput& e) {
+        std::fprintf(stderr, "%s: %s\n", program.c_str(), one_line(e.what()).c_str());
+        return kExitBadInput;
+    } catch (const Unavailable& e) {
+        std::fprintf(stderr, "SKIP: %s: %s\n", program.c_str(), one_line(e.what()).c_str());
+        return kExitUnavailable;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: error: %s\n", program.c_str(), one_line(e.what()).c_str());
+        return kExitFailure;
+    }
+}
+
+// The usual main: parse `app`, then run(); everything reported by tool_main.
+inline int tool_main(CLI::App& app, int argc, char** argv, const std::function<int()>& run) {
+    return tool_main(app.get_name(), [&] {
+        parse_cli(app, argc, argv);
+        return run();
+    });
+}
+
+} // namespace aa
