@@ -106,7 +106,8 @@ std::vector<double> pixel_areas(const WindowScene& scene, int i, int j) {
 }
 
 ExactResult render_exact(const Scene& scene, const ExactOptions& options) {
-    return render_exact(to_window(scene, options.offset_px, options.time), options.threads);
+    return render_exact(to_window(scene, options.offset_px, options.time, options.threads),
+                        options.threads);
 }
 
 } // namespace aa::ref

@@ -52,7 +52,7 @@ Image render_filtered(const Scene& scene, const Filter& filter, const FilteredOp
         filter_integral1(filter, filter.radius) - filter_integral1(filter, -filter.radius), 2);
 
     // The scene continues outside the window: integrate a margin of |d| pixels around it.
-    const WindowScene window = to_window(scene, {0.0, 0.0}, options.time);
+    const WindowScene window = to_window(scene, {0.0, 0.0}, options.time, options.threads);
     const int col0 = dmin, col1 = W + dmax, ucols = col1 - col0;
     const detail::Coverage coverage(window, col0, col1, dmin, H + dmax);
 

@@ -61,7 +61,10 @@ struct WindowScene {
 //   triangles -> the clipped convex polygon (counter-clockwise; zero-area ones kept)
 //   lines     -> the clipped segment's width-wide rectangle (no caps); zero length -> dropped
 //   points    -> the size-wide disc; dropped when the centre lies outside near..far
-WindowScene to_window(const Scene& scene, glm::dvec2 offset_px = {0.0, 0.0}, double time = 0.0);
+// `threads` as parallel_for's (1: the calling thread only; 0: all cores); the result is the
+// same for any count.
+WindowScene to_window(const Scene& scene, glm::dvec2 offset_px = {0.0, 0.0}, double time = 0.0,
+                      int threads = 1);
 
 // ---- Exact area sampling --------------------------------------------------------------------
 

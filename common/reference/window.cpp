@@ -1,4 +1,5 @@
 // Object space -> window space, as GL's fixed pipeline does it, in double precision.
+#include "core/parallel.h"
 #include "reference/reference.h"
 #include "reference/window_geometry.h"
 
@@ -195,7 +196,7 @@ DepthPlane plane_through(const std::vector<glm::dvec3>& poly) {
     return plane;
 }
 
-WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time) {
+WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int threads) {
     WindowScene out;
     out.width = scene.width;
     out.height = scene.height;
@@ -204,33 +205,43 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time) {
     const ClipPlanes planes(scene.projection.matrix());
     const Viewport vp{scene.projection, scene.width, scene.height, offset_px};
 
-    Scratch s;
-    out.primitives.reserve(scene.primitives.size());
-    for (std::size_t k = 0; k < scene.primitives.size(); ++k) {
-        const Primitive& prim = scene.primitives[k];
-        EyePolygon& eye = s.eye;
-        eye.clear();
-        for (const auto& v : prim.vertices)
-            eye.push_back(scene.modelview * glm::dvec4(v + time * prim.motion_translate, 1.0));
-
-        WindowPrimitive wp;
-        bool kept = false;
-        switch (prim.type) {
-        case PrimitiveType::Triangle:
-            kept = triangle_to_window(planes, vp, s, wp);
-            break;
-        case PrimitiveType::Line:
-            kept = line_to_window(eye[0], eye[1], prim.width, planes, vp, wp);
-            break;
-        case PrimitiveType::Point:
-            kept = point_to_window(eye[0], prim.size, planes, vp, wp);
-            break;
-        }
-        if (!kept) continue;
-        wp.color = prim.color;
-        wp.source = k;
-        out.primitives.push_back(std::move(wp));
-    }
+    // Each primitive is converted on its own into its slot; the kept ones are then gathered in
+    // scene order, so the result does not depend on the thread count.
+    const std::size_t n = scene.primitives.size();
+    std::vector<WindowPrimitive> slots(n);
+    std::vector<std::uint8_t> kept(n, 0);
+    constexpr std::size_t kChunk = 256;
+    parallel_for(
+        int((n + kChunk - 1) / kChunk),
+        [&](int chunk) {
+            Scratch s;
+            for (std::size_t k = chunk * kChunk; k < std::min(n, (chunk + 1) * kChunk); ++k) {
+                const Primitive& prim = scene.primitives[k];
+                EyePolygon& eye = s.eye;
+                eye.clear();
+                for (const auto& v : prim.vertices)
+                    eye.push_back(scene.modelview *
+                                  glm::dvec4(v + time * prim.motion_translate, 1.0));
+                WindowPrimitive& wp = slots[k];
+                switch (prim.type) {
+                case PrimitiveType::Triangle:
+                    kept[k] = triangle_to_window(planes, vp, s, wp);
+                    break;
+                case PrimitiveType::Line:
+                    kept[k] = line_to_window(eye[0], eye[1], prim.width, planes, vp, wp);
+                    break;
+                case PrimitiveType::Point:
+                    kept[k] = point_to_window(eye[0], prim.size, planes, vp, wp);
+                    break;
+                }
+                wp.color = prim.color;
+                wp.source = k;
+            }
+        },
+        threads);
+    out.primitives.reserve(n);
+    for (std::size_t k = 0; k < n; ++k)
+        if (kept[k]) out.primitives.push_back(std::move(slots[k]));
     return out;
 }
 
