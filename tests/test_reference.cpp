@@ -156,6 +156,38 @@ TEST_CASE("to_window: clipping at the far and near planes of an ortho volume") {
     CHECK(ymax == Approx(20.0 / 3.0).epsilon(1e-13));
 }
 
+TEST_CASE("to_window: the same primitives, in scene order, for any thread count") {
+    // 1000 primitives (4 chunks of the parallel conversion) of every kind, some dropped (zero
+    // length, clipped away): the kept ones must come out identical and in order.
+    Scene s = pixel_scene(64, 64);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-10.0, 74.0);
+    for (int k = 0; k < 1000; ++k) {
+        const glm::dvec2 a(u(rng), u(rng)), b(u(rng), u(rng)), c(u(rng), u(rng));
+        if (k % 3 == 0) s.primitives.push_back(triangle(a, b, c));
+        if (k % 3 == 1) s.primitives.push_back(line(a, k % 7 == 1 ? a : b, 1.5));
+        if (k % 3 == 2) {
+            Primitive p = point(a, 2.0);
+            if (k % 5 == 2) p.vertices[0].z = 2; // outside near..far: dropped
+            s.primitives.push_back(p);
+        }
+    }
+    const WindowScene one = to_window(s, {0.25, 0.5}, 0.0, 1);
+    REQUIRE(one.primitives.size() < s.primitives.size()); // some were dropped
+    for (int threads : {2, 3, 0}) {
+        const WindowScene many = to_window(s, {0.25, 0.5}, 0.0, threads);
+        REQUIRE(many.primitives.size() == one.primitives.size());
+        for (std::size_t k = 0; k < one.primitives.size(); ++k) {
+            const WindowPrimitive &a = one.primitives[k], &b = many.primitives[k];
+            CHECK(a.source == b.source);
+            CHECK(a.polygon == b.polygon);
+            CHECK(a.center == b.center);
+            CHECK(a.radius == b.radius);
+            CHECK((a.depth.a == b.depth.a && a.depth.b == b.depth.b && a.depth.c == b.depth.c));
+        }
+    }
+}
+
 TEST_CASE("to_window: lines, points, zero length, motion") {
     Scene s = pixel_scene(10, 10);
     s.primitives.push_back(line({1, 1}, {5, 1}, 2.0));
