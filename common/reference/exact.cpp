@@ -27,10 +27,11 @@ bool is_edge(const WindowScene& scene, const detail::VisibleParts& parts) {
     return false;
 }
 
-// A width x height image every pixel of which the caller will write. Zero-filling a fresh
-// 16 MiB buffer (1024^2 RGBA floats) is serial and, at one page fault per 4 KiB, cost a fifth
-// of a whole render: huge pages, where Linux offers them on request, make 512 times fewer
-// faults, and Image's own fill pass is skipped.
+// A width x height image every pixel of which the caller will write. Nothing is written here
+// (Image's NoInitAllocator): each row's thread touches its rows first, so the page faults of
+// a fresh 16 MiB buffer (1024^2 RGBA floats) are taken in parallel, not in a serial zero-fill
+// that cost a tenth of a render. Huge pages, where Linux offers them on request, make 512
+// times fewer faults.
 Image image_to_overwrite(int width, int height) {
     Image image;
     image.width = width;
