@@ -21,8 +21,9 @@
 //       passes 1.28-1.40; one 4096^2 atlas FBO, a viewport per pass 1.19; a 4x MSAA target,
 //       one sample per pass by glSampleMaski 1.6; adding each pass inside the scene by
 //       EXT_shader_framebuffer_fetch 2.5. So <= 1.25 leaves at most 0.06 for the adds, and
-//       reading 16 layers back costs 0.15-0.3 on llvmpipe (~1 ms per layer, fragment or
-//       compute shader alike within a factor 1.5).
+//       reading 16 layers back costs 0.15-0.3 on llvmpipe (~1 ms per layer). A compute-shader
+//       add (64x1 groups, the sum updated in place) took 14.6 ms per 16 layers against the
+//       fragment add's 18.9: 0.07 of a plain frame, not worth a second add path.
 //   (b) bytes the accumulate step moves per second / memcpy's, both medians of runs
 //       interleaved in the same loop (wall; per CPU-second beside it)     target >= 0.5
 //       The bytes are those the step must touch (accum_frame_bytes_per_pixel): the batched
