@@ -83,7 +83,7 @@ struct Options {
     int passes = 16;
     int memory_passes = 256;
     int repeat = 11;
-    int ref_repeat = 7;
+    int ref_repeat = 15;
     bool sweep = false;
 };
 
