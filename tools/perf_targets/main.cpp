@@ -17,7 +17,7 @@
 //       llvmpipe bins them into one scene whose 64x64 tiles stay in cache across the passes;
 //       anything that keeps each pass somewhere of its own pays for leaving that. Measured
 //       on llvmpipe 22.3 (16 passes, 2-core EPYC VM, plain = 1.0): separate FBOs per pass
-//       (this floor) 1.24-1.30; one layered FBO, gl_Layer from the instance, one draw for all
+//       (this floor) 1.21-1.33; one layered FBO, gl_Layer from the instance, one draw for all
 //       passes 1.28-1.40; one 4096^2 atlas FBO, a viewport per pass 1.19; a 4x MSAA target,
 //       one sample per pass by glSampleMaski 1.6; adding each pass inside the scene by
 //       EXT_shader_framebuffer_fetch 2.5. So <= 1.25 leaves at most 0.06 for the adds, and
