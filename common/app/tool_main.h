@@ -1,6 +1,6 @@
 // The suite's command-line conventions in one place, for the samples (sample_app.h) and the
-// tools alike. A program that fails says so in ONE printable ASCII line on stderr and exits
-// with the status of core/errors.h:
+// tools alike. A program that fails says so in ONE printable ASCII line on stderr (one_line,
+// core/errors.h) and exits with the status of core/errors.h:
 //   2  "<program>: <what>"        bad input: a flag, a file, a path (BadInput, CLI11 errors)
 //   77 "SKIP: <program>: <why>"   the driver or build lacks something (Unavailable)
 //   1  "<program>: error: <what>" anything else
@@ -15,20 +15,6 @@
 #include <string>
 
 namespace aa {
-
-// `s` as one printable ASCII line: line breaks become spaces, other control characters and
-// non-ASCII bytes (which may not be valid UTF-8, e.g. copied from a hostile file) become '?',
-// trailing spaces go.
-inline std::string one_line(std::string s) {
-    for (char& c : s)
-        if (c == '\n' || c == '\r')
-            c = ' ';
-        else if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f)
-            c = '?';
-    while (!s.empty() && s.back() == ' ')
-        s.pop_back();
-    return s;
-}
 
 // Thrown by parse_cli after --help has been printed: the program ends with `status`.
 struct ExitNow {

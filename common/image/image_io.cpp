@@ -16,13 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// OpenImageIO error texts can span lines; our errors are one line.
-std::string one_line(std::string text) {
-    std::replace(text.begin(), text.end(), '\n', ' ');
-    if (text.size() > 200) text.resize(200);
-    return text;
-}
-
 // OIIO premultiplies PNG colour by alpha on read and divides it out on write unless told the
 // data is unassociated. The suite stores raw values (a pixel with alpha 0 keeps its colour), so
 // both directions ask for the file's values untouched.
@@ -79,14 +72,14 @@ void write_bottom_up(const fs::path& path, int width, int height, int nc, OIIO::
             spec.attribute("DateTime", "");
         }
         if (!out->open(tmp.string(), spec))
-            throw BadInput("'" + path.string() + "': " + one_line(out->geterror()));
+            throw BadInput("'" + path.string() + "': " + one_line(out->geterror(), 200));
         // Memory is bottom row first, files are top row first: hand OIIO the rows reversed by
         // pointing at the last row with a negative y stride.
         const OIIO::stride_t row = OIIO::stride_t(width) * nc * type.size();
         const auto* last_row = static_cast<const unsigned char*>(pixels) + row * (height - 1);
         const bool ok = out->write_image(type, last_row, OIIO::AutoStride, -row, OIIO::AutoStride);
         if (!ok || !out->close())
-            throw BadInput("'" + path.string() + "': " + one_line(out->geterror()));
+            throw BadInput("'" + path.string() + "': " + one_line(out->geterror(), 200));
     });
 }
 
@@ -101,7 +94,8 @@ std::vector<float> read_top_down(const fs::path& path, int& width, int& height, 
     keep_alpha_unassociated(config);
     auto in = OIIO::ImageInput::open(path.string(), &config);
     if (!in)
-        throw BadInput("'" + path.string() + "': cannot read image: " + one_line(OIIO::geterror()));
+        throw BadInput("'" + path.string() +
+                       "': cannot read image: " + one_line(OIIO::geterror(), 200));
     const OIIO::ImageSpec& spec = in->spec();
     if (spec.width < 1 || spec.height < 1 || spec.width > 65536 || spec.height > 65536 ||
         spec.nchannels < 1 || spec.nchannels > 64 || spec.depth > 1)
@@ -119,7 +113,8 @@ std::vector<float> read_top_down(const fs::path& path, int& width, int& height, 
         ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, data.data());
     }
     if (!ok)
-        throw BadInput("'" + path.string() + "': cannot read image: " + one_line(in->geterror()));
+        throw BadInput("'" + path.string() +
+                       "': cannot read image: " + one_line(in->geterror(), 200));
     in->close();
     return data;
 }

@@ -33,30 +33,11 @@ constexpr std::size_t kMaxDepth = 64;
 // cap keeps /dev/zero or a wrong file from exhausting memory.
 constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t(1) << 30;
 
-// Makes text from a file or from nlohmann safe for a one-line message: control bytes (a newline
-// in a key would break the line) and bytes outside ASCII (raw bytes of a non-UTF-8 file) become
-// \xNN, and long text is shortened.
-std::string printable(const std::string& text, std::size_t max_chars = 160) {
-    std::string out;
-    for (unsigned char c : text) {
-        if (c >= 0x20 && c < 0x7f) {
-            out += char(c);
-        } else {
-            static const char* hex = "0123456789abcdef";
-            out += "\\x";
-            out += hex[c >> 4];
-            out += hex[c & 15];
-        }
-        if (out.size() > max_chars) return out.substr(0, max_chars - 3) + "...";
-    }
-    return out;
-}
-
 // A key or string from the file, quoted for a message: 'name'.
 // (Built by appending: GCC 12 warns falsely, -Wrestrict, on "literal" + std::string&&.)
 std::string in_quotes(const std::string& text) {
     std::string out = "'";
-    out += printable(text, 40);
+    out += one_line(text, 40);
     out += '\'';
     return out;
 }
@@ -68,7 +49,7 @@ class Reader {
     explicit Reader(std::string origin) : origin_(std::move(origin)) {}
 
     [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-        throw BadInput(printable(origin_, 300) + ": " + (where.empty() ? "" : where + ": ") + what);
+        throw BadInput(one_line(origin_, 300) + ": " + (where.empty() ? "" : where + ": ") + what);
     }
 
     // A value for a message: ASCII JSON (strings escaped, invalid UTF-8 replaced), shortened.
@@ -118,11 +99,11 @@ class Reader {
     }
 
     const json& array(const json& v, const std::string& where, std::size_t n) const {
-        if (!v.is_array()) fail(where, "expected an array of " + std::to_string(n) + ", got " +
-                                           shown(v));
+        if (!v.is_array())
+            fail(where, "expected an array of " + std::to_string(n) + ", got " + shown(v));
         if (v.size() != n)
-            fail(where, "expected " + std::to_string(n) + " elements, got " +
-                            std::to_string(v.size()));
+            fail(where,
+                 "expected " + std::to_string(n) + " elements, got " + std::to_string(v.size()));
         return v;
     }
 
@@ -137,7 +118,8 @@ class Reader {
     glm::dvec3 vec3(const json& v, const std::string& where) const {
         array(v, where, 3);
         glm::dvec3 p;
-        for (int k = 0; k < 3; ++k) p[k] = number(v[k], where + "[" + std::to_string(k) + "]");
+        for (int k = 0; k < 3; ++k)
+            p[k] = number(v[k], where + "[" + std::to_string(k) + "]");
         return p;
     }
 
@@ -145,7 +127,8 @@ class Reader {
                    std::initializer_list<const char*> keys) const {
         for (auto it = obj.begin(); it != obj.end(); ++it) {
             bool known = false;
-            for (const char* k : keys) known = known || it.key() == k;
+            for (const char* k : keys)
+                known = known || it.key() == k;
             if (!known) fail(where, "unknown field " + in_quotes(it.key()));
         }
     }
@@ -159,13 +142,17 @@ Projection read_projection(const Reader& r, const json& v, const std::string& wh
     if (v.size() != 1) r.fail(where, "expected exactly one of 'ortho' or 'frustum'");
     Projection p;
     std::string key = v.begin().key();
-    if (key == "ortho") p.kind = Projection::Kind::Ortho;
-    else if (key == "frustum") p.kind = Projection::Kind::Frustum;
-    else r.fail(where, "unknown projection " + in_quotes(key) + " (expected 'ortho' or 'frustum')");
+    if (key == "ortho")
+        p.kind = Projection::Kind::Ortho;
+    else if (key == "frustum")
+        p.kind = Projection::Kind::Frustum;
+    else
+        r.fail(where, "unknown projection " + in_quotes(key) + " (expected 'ortho' or 'frustum')");
     std::string w = where + "." + key;
     const json& a = r.array(v.begin().value(), w, 6);
     double* out[6] = {&p.left, &p.right, &p.bottom, &p.top, &p.near, &p.far};
-    for (int k = 0; k < 6; ++k) *out[k] = r.number(a[k], w + "[" + std::to_string(k) + "]");
+    for (int k = 0; k < 6; ++k)
+        *out[k] = r.number(a[k], w + "[" + std::to_string(k) + "]");
     if (p.left == p.right) r.fail(w, "left and right are equal");
     if (p.bottom == p.top) r.fail(w, "bottom and top are equal");
     if (p.near == p.far) r.fail(w, "near and far are equal");
@@ -212,8 +199,8 @@ Primitive read_primitive(const Reader& r, const json& v, const std::string& wher
         const json& m = v["motion"];
         r.expect_object(m, where + ".motion");
         r.only_keys(m, where + ".motion", {"translate"});
-        p.motion_translate = r.vec3(r.field(m, where + ".motion", "translate"),
-                                    where + ".motion.translate");
+        p.motion_translate =
+            r.vec3(r.field(m, where + ".motion", "translate"), where + ".motion.translate");
     }
     return p;
 }
@@ -222,8 +209,9 @@ Primitive read_primitive(const Reader& r, const json& v, const std::string& wher
 // one (their places in j["primitives"] are then nulls); otherwise they are read from j.
 Scene read_scene(const Reader& r, const json& j, std::vector<Primitive>* converted) {
     r.expect_object(j, "");
-    r.only_keys(j, "", {"name", "width", "height", "background", "projection", "modelview",
-                        "depth_test", "primitives", "comment"});
+    r.only_keys(j, "",
+                {"name", "width", "height", "background", "projection", "modelview", "depth_test",
+                 "primitives", "comment"});
     Scene s;
     if (j.contains("name")) {
         if (!j["name"].is_string())
@@ -254,7 +242,8 @@ Scene read_scene(const Reader& r, const json& j, std::vector<Primitive>* convert
     }
     s.primitives.reserve(prims.size());
     for (std::size_t k = 0; k < prims.size(); ++k)
-        s.primitives.push_back(read_primitive(r, prims[k], "primitives[" + std::to_string(k) + "]"));
+        s.primitives.push_back(
+            read_primitive(r, prims[k], "primitives[" + std::to_string(k) + "]"));
     return s;
 }
 
@@ -306,8 +295,8 @@ class TrackingBuilder : public nlohmann::json_sax<json> {
         const auto tag_end = what.find("] ");
         if (tag_end != std::string::npos) what = what.substr(tag_end + 2);
         if (e.id == 406) // out_of_range.406: a float that overflows, e.g. 1e999
-            return refuse("number out of range (expected a finite number): " + printable(what, 80));
-        return refuse("malformed JSON: " + printable(what));
+            return refuse("number out of range (expected a finite number): " + one_line(what, 80));
+        return refuse("malformed JSON: " + one_line(what, 160));
     }
 
   private:
@@ -326,7 +315,7 @@ class TrackingBuilder : public nlohmann::json_sax<json> {
                 p += ']';
             } else if (!f.key.empty()) {
                 if (!p.empty()) p += '.';
-                p += printable(f.key, 40);
+                p += one_line(f.key, 40);
             }
         }
         // Deep paths are shortened in the middle: the start and the innermost field matter.
@@ -412,7 +401,7 @@ class TrackingBuilder : public nlohmann::json_sax<json> {
 
 Scene parse_scene(const std::string& text, const std::string& origin) {
     if (text.find_first_not_of(" \t\r\n") == std::string::npos)
-        throw BadInput(printable(origin, 300) + ": empty file (expected a JSON object)");
+        throw BadInput(one_line(origin, 300) + ": empty file (expected a JSON object)");
     const Reader reader(origin);
     json j;
     TrackingBuilder builder(j, reader);
@@ -429,13 +418,13 @@ Scene load_scene(const std::filesystem::path& path) {
     const std::string name = path.string();
     std::error_code ec;
     if (fs::is_directory(path, ec))
-        throw BadInput(printable(name, 300) + ": is a folder, not a scene file");
+        throw BadInput(one_line(name, 300) + ": is a folder, not a scene file");
     std::ifstream in(path, std::ios::binary);
     if (!in) {
         const int err = errno;
         // "/etc/passwd/x.json" fails with ENOTDIR: for the user it is a missing file too.
         const bool missing = !fs::exists(path, ec) || err == ENOENT || err == ENOTDIR;
-        throw BadInput(printable(name, 300) + ": cannot read scene file: " +
+        throw BadInput(one_line(name, 300) + ": cannot read scene file: " +
                        (missing ? std::string("no such file") : std::string(std::strerror(err))));
     }
     std::string text;
@@ -443,10 +432,10 @@ Scene load_scene(const std::filesystem::path& path) {
     while (in.read(buf, sizeof buf) || in.gcount() > 0) {
         text.append(buf, std::size_t(in.gcount()));
         if (text.size() > kMaxFileBytes)
-            throw BadInput(printable(name, 300) + ": scene file larger than " +
+            throw BadInput(one_line(name, 300) + ": scene file larger than " +
                            std::to_string(kMaxFileBytes >> 20) + " MiB");
     }
-    if (in.bad()) throw BadInput(printable(name, 300) + ": cannot read scene file: read error");
+    if (in.bad()) throw BadInput(one_line(name, 300) + ": cannot read scene file: read error");
     Scene s = parse_scene(text, name);
     if (!s.name.empty() && s.name == "scene") s.name = path.stem().string();
     return s;
@@ -465,7 +454,8 @@ json scene_to_json(const Scene& s) {
         json::array({p.left, p.right, p.bottom, p.top, p.near, p.far});
     if (s.modelview != glm::dmat4(1.0)) {
         json m = json::array();
-        for (int k = 0; k < 16; ++k) m.push_back(s.modelview[k / 4][k % 4]);
+        for (int k = 0; k < 16; ++k)
+            m.push_back(s.modelview[k / 4][k % 4]);
         j["modelview"] = m;
     }
     if (s.depth_test) j["depth_test"] = true;

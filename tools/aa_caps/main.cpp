@@ -4,6 +4,7 @@
 //   aa_caps --backend osmesa|egl [--device D] [--json] [--list-devices] [--bench]
 #include "app/tool_main.h"
 #include "core/errors.h"
+#include "core/timing.h"
 #include "gl/accumulator.h"
 #include "gl/caps.h"
 #include "gl/context.h"
@@ -17,7 +18,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -25,12 +25,6 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double process_cpu_ms() {
-    timespec t{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
-}
 
 // Median of `runs` timings of `step` (glFinish inside), in milliseconds of wall time, and the
 // median CPU time of the whole process (all llvmpipe threads): on a shared machine the wall
@@ -40,16 +34,14 @@ double median_ms(aa::gl::Context& ctx, int runs, const std::function<void()>& st
     std::vector<double> ms, cpu;
     for (int i = 0; i < runs; ++i) {
         const auto t0 = Clock::now();
-        const double c0 = process_cpu_ms();
+        const double c0 = aa::process_cpu_ms();
         step();
         ctx.gl().Finish();
-        cpu.push_back(process_cpu_ms() - c0);
+        cpu.push_back(aa::process_cpu_ms() - c0);
         ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
-    std::sort(ms.begin(), ms.end());
-    std::sort(cpu.begin(), cpu.end());
-    if (cpu_ms) *cpu_ms = cpu[cpu.size() / 2];
-    return ms[ms.size() / 2];
+    if (cpu_ms) *cpu_ms = aa::median(cpu);
+    return aa::median(ms);
 }
 
 // Times one pass of the benchmark scene (random2000: 2000 triangles, 1024 x 1024) into the
