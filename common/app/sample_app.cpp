@@ -15,13 +15,6 @@
 
 namespace aa {
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 SampleApp::SampleApp(std::string name, std::string description)
     : name_(std::move(name)), cli_(std::move(description), name_) {
     cli_.add_option("--backend", opt_.backend, "GL backend: osmesa or egl")
@@ -52,15 +45,22 @@ gl::Backend SampleApp::backend() const {
     return gl::backend_compiled_in(gl::Backend::OSMesa) ? gl::Backend::OSMesa : gl::Backend::EGL;
 }
 
-std::optional<ref::FillRule> SampleApp::measured_fill_rule(gl::Context& ctx,
-                                                           bool default_framebuffer) const {
+std::optional<ref::EmulateOptions> SampleApp::emulation(gl::Context& ctx, bool default_framebuffer,
+                                                        ref::Geometry geometry) const {
     const gl::FillRule rule = gl::probe_fill_rule(ctx, default_framebuffer);
-    const std::string name = rule.name();
-    if (name == "bottom-left") return ref::FillRule::BottomLeft;
-    if (name == "top-left") return ref::FillRule::TopLeft;
-    std::fprintf(stderr, "%s: the driver's fill rule is '%s': no emulation prediction\n",
-                 name_.c_str(), name.c_str());
-    return std::nullopt;
+    const bool consistent = rule.bottom_edge_inside != rule.top_edge_inside &&
+                            rule.left_edge_inside != rule.right_edge_inside;
+    if (!consistent || !rule.left_edge_inside) { // the emulation knows top- and bottom-left
+        std::fprintf(stderr, "%s: the driver's fill rule is '%s': no emulation prediction\n",
+                     name_.c_str(), rule.name().c_str());
+        return std::nullopt;
+    }
+    ref::EmulateOptions eo;
+    eo.fill_rule = rule.bottom_edge_inside ? ref::FillRule::BottomLeft : ref::FillRule::TopLeft;
+    eo.geometry = geometry;
+    eo.pass_quantization_bits = 8; // every pass or sample lands in an RGBA8 colour buffer
+    eo.threads = opt_.threads;
+    return eo;
 }
 
 Scene SampleApp::scene(const std::function<Scene()>& sample_default) const {

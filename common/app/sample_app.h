@@ -6,6 +6,7 @@
 // bad input 2, missing capability 77 (SKIP), GL or check failure 1 (core/errors.h).
 #pragma once
 
+#include "core/timing.h" // median, for the frame times
 #include "gl/context.h"
 #include "image/image.h"
 #include "patterns/filter.h"
@@ -23,30 +24,30 @@
 namespace aa {
 
 struct CommonOptions {
-    std::string backend;    // osmesa | egl (default: osmesa where built, else egl)
-    std::string device;     // EGL device index or name substring
-    std::string scene_file; // --scene FILE
-    std::string builtin;    // --builtin NAME (a built-in scene instead of the sample's default)
-    std::string out;        // --out F.png|F.exr: the antialiased image
-    std::string ref_out;    // --ref-out: the reference image
-    std::string diff_out;   // --diff-out: heatmap of |out - reference|
-    std::string aliased_out; // --aliased-out: the same scene with one sample at the centre
+    std::string backend;        // osmesa | egl (default: osmesa where built, else egl)
+    std::string device;         // EGL device index or name substring
+    std::string scene_file;     // --scene FILE
+    std::string builtin;        // --builtin NAME (a built-in scene instead of the sample's default)
+    std::string out;            // --out F.png|F.exr: the antialiased image
+    std::string ref_out;        // --ref-out: the reference image
+    std::string diff_out;       // --diff-out: heatmap of |out - reference|
+    std::string aliased_out;    // --aliased-out: the same scene with one sample at the centre
     std::string prediction_out; // --prediction-out: the emulation's image (what GL must give)
-    bool json = false;      // --json: one line of JSON on stdout
-    bool caps = false;      // --caps: print the capability probe and exit
-    bool check = false;     // --check: exit 1 when GL output misses the emulation prediction
-    int repeat = 3;         // --repeat: timed frames; the median is reported
-    int threads = 0;        // reference threads (0 = all cores)
+    bool json = false;          // --json: one line of JSON on stdout
+    bool caps = false;          // --caps: print the capability probe and exit
+    bool check = false;         // --check: exit 1 when GL output misses the emulation prediction
+    int repeat = 3;             // --repeat: timed frames; the median is reported
+    int threads = 0;            // reference threads (0 = all cores)
 };
 
 // What a sample produced, for finish() to judge and report.
 struct Outcome {
-    std::string technique;    // e.g. "accum_jitter"
-    nlohmann::json settings;  // the flags that shaped the image (samples, pattern, filter, ...)
-    Image image;              // the technique's output (as read back; float)
+    std::string technique;   // e.g. "accum_jitter"
+    nlohmann::json settings; // the flags that shaped the image (samples, pattern, filter, ...)
+    Image image;             // the technique's output (as read back; float)
     int samples_per_pixel = 1;
     std::vector<double> frame_ms; // one per timed repeat
-    Image reference;          // the ideal image to judge against (exact box or filtered)
+    Image reference;              // the ideal image to judge against (exact box or filtered)
     std::vector<std::uint8_t> edge_mask;
     std::string reference_kind = "exact-box";
     // What a correct GL must output for this technique (reference emulation with the same
@@ -73,10 +74,12 @@ class SampleApp {
     std::unique_ptr<gl::Context> context(const Scene& scene, bool accum_buffer = false) const;
     gl::Backend backend() const;
 
-    // The driver's rule for samples exactly on an edge, measured by drawing into the default
-    // framebuffer or an FBO (never assumed), as the emulation needs it. Empty when the driver
-    // follows neither top-left nor bottom-left: then no prediction is possible.
-    std::optional<ref::FillRule> measured_fill_rule(gl::Context& ctx, bool default_framebuffer) const;
+    // Emulation options that predict this driver's output (ref::render_emulated): its rule for
+    // samples exactly on an edge, measured by drawing into the default framebuffer or an FBO
+    // (never assumed); RGBA8 quantisation of every pass; --threads. Empty, saying so on stderr,
+    // when the driver follows neither top-left nor bottom-left: then no prediction is possible.
+    std::optional<ref::EmulateOptions> emulation(gl::Context& ctx, bool default_framebuffer,
+                                                 ref::Geometry geometry) const;
 
     // Runs `frame` --repeat times (after one untimed warm-up), returning each frame's ms.
     // `frame` must finish its GL work (glFinish or a read-back) before returning.
@@ -98,7 +101,5 @@ class SampleApp {
     CLI::App cli_;
     CommonOptions opt_;
 };
-
-double median(std::vector<double> v);
 
 } // namespace aa

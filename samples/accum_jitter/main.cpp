@@ -18,11 +18,16 @@ int main(int argc, char** argv) {
     SampleApp app("accum_jitter", "Accumulation-buffer jitter antialiasing (book 10.2.2)");
     int samples = 8;
     std::string pattern_name = "book", filter_name = "box", accum_name = "fbo";
-    app.cli().add_option("--samples", samples, "passes (samples per pixel)")->check(CLI::Range(1, 1024));
-    app.cli().add_option("--pattern", pattern_name, "sample pattern (book, jitterh, d3d, grid, ...)");
-    app.cli().add_option("--filter", filter_name, "reconstruction filter")
+    app.cli()
+        .add_option("--samples", samples, "passes (samples per pixel)")
+        ->check(CLI::Range(1, 1024));
+    app.cli().add_option("--pattern", pattern_name,
+                         "sample pattern (book, jitterh, d3d, grid, ...)");
+    app.cli()
+        .add_option("--filter", filter_name, "reconstruction filter")
         ->check(CLI::IsMember({"box", "tent", "gaussian"}));
-    app.cli().add_option("--accum", accum_name, "legacy (glAccum) or fbo (float FBO)")
+    app.cli()
+        .add_option("--accum", accum_name, "legacy (glAccum) or fbo (float FBO)")
         ->check(CLI::IsMember({"legacy", "fbo"}));
 
     return app.run(argc, argv, [&](SampleApp& app) {
@@ -61,15 +66,11 @@ int main(int argc, char** argv) {
         // The ideal image, and what a correct GL must output with these very positions/weights.
         app.set_reference(out, scene, filter);
         // The fill rule decides samples lying exactly on edges: measure it where passes land.
-        if (auto rule = app.measured_fill_rule(*ctx, path == gl::AccumPath::Legacy)) {
+        if (auto eo = app.emulation(*ctx, path == gl::AccumPath::Legacy, ref::Geometry::Jittered)) {
             std::vector<ref::Sample> emulated;
-            for (const WeightedSample& s : passes) emulated.push_back({s.position, s.weight, 0.0});
-            ref::EmulateOptions eo;
-            eo.geometry = ref::Geometry::Jittered;
-            eo.fill_rule = *rule;
-            eo.pass_quantization_bits = 8; // each pass lands in an RGBA8 colour buffer
-            eo.threads = app.options().threads;
-            out.prediction = ref::render_emulated(scene, emulated, eo);
+            for (const WeightedSample& s : passes)
+                emulated.push_back({s.position, s.weight, 0.0});
+            out.prediction = ref::render_emulated(scene, emulated, *eo);
         }
         if (path == gl::AccumPath::Legacy) {
             // Mesa's glAccum truncates each pass to 1/32767, losing at most N/32767 over N

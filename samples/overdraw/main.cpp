@@ -89,18 +89,23 @@ std::vector<ref::Sample> supersample_grid(int factor, const Filter& filter) {
             samples.push_back({p, w, 0.0});
             total += w;
         }
-    for (auto& s : samples) s.weight /= total;
+    for (auto& s : samples)
+        s.weight /= total;
     return samples;
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
-    SampleApp app("overdraw", "Supersampling by overdrawing: render K x larger, filter down (book 10.2.1)");
+    SampleApp app("overdraw",
+                  "Supersampling by overdrawing: render K x larger, filter down (book 10.2.1)");
     int factor = 4;
     std::string filter_name = "box";
-    app.cli().add_option("--factor", factor, "supersamples per pixel per axis (K)")->check(CLI::Range(1, 64));
-    app.cli().add_option("--filter", filter_name, "reconstruction filter")
+    app.cli()
+        .add_option("--factor", factor, "supersamples per pixel per axis (K)")
+        ->check(CLI::Range(1, 64));
+    app.cli()
+        .add_option("--filter", filter_name, "reconstruction filter")
         ->check(CLI::IsMember({"box", "tent", "gaussian"}));
 
     return app.run(argc, argv, [&](SampleApp& app) {
@@ -120,7 +125,8 @@ int main(int argc, char** argv) {
         const Scene big_scene = scaled_for_overdraw(scene, factor);
         gl::SceneRenderer renderer(*ctx, big_scene);
         gl::Framebuffer big(*ctx, {big_w, big_h, 1, gl::ColorFormat::RGBA8, true, true});
-        gl::Framebuffer result(*ctx, {scene.width, scene.height, 1, gl::ColorFormat::RGBA32F, false});
+        gl::Framebuffer result(*ctx,
+                               {scene.width, scene.height, 1, gl::ColorFormat::RGBA32F, false});
         gl::Program downsample(*ctx, {kFilterVertex, "", kFilterFragment});
         const Projection widened =
             widened_projection(scene.projection, apron, scene.width, scene.height);
@@ -159,17 +165,11 @@ int main(int argc, char** argv) {
         gl.DeleteVertexArrays(1, &vao);
 
         app.set_reference(out, scene, filter);
-        if (auto rule = app.measured_fill_rule(*ctx, false)) {
-            const auto grid = supersample_grid(factor, filter);
-            ref::EmulateOptions eo;
-            eo.geometry = ref::Geometry::Fixed;
-            eo.fill_rule = *rule;
+        if (auto eo = app.emulation(*ctx, false, ref::Geometry::Fixed)) {
             // GL snaps the big window's vertices to 1/256 of a big pixel: 1/(256 K) of an
             // output pixel.
-            eo.subpixel_scale = 256.0 * factor;
-            eo.pass_quantization_bits = 8; // the big image is RGBA8
-            eo.threads = app.options().threads;
-            out.prediction = ref::render_emulated(scene, grid, eo);
+            eo->subpixel_scale = 256.0 * factor;
+            out.prediction = ref::render_emulated(scene, supersample_grid(factor, filter), *eo);
         }
 
         if (!app.options().aliased_out.empty()) {
@@ -177,9 +177,9 @@ int main(int argc, char** argv) {
             ctx->bind_default_framebuffer();
             plain.clear();
             plain.draw();
-            app.write_optional(app.options().aliased_out,
-                               gl::read_rgba(*ctx, 0, 0, scene.width, scene.height,
-                                             gl::ColorFormat::RGBA8));
+            app.write_optional(
+                app.options().aliased_out,
+                gl::read_rgba(*ctx, 0, 0, scene.width, scene.height, gl::ColorFormat::RGBA8));
         }
         return app.finish(out, scene, *ctx);
     });
