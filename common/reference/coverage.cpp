@@ -80,9 +80,8 @@ void circle_circle(const Piece& a, const Piece& b, double lo, double hi, std::ve
 
 // Every y in (lo, hi) where pieces a and b may cross inside the pixel.
 void crossings(const Piece& a, const Piece& b, std::vector<double>& ys) {
-    if (a.owner >= 0 && a.owner == b.owner)
-        return; // a convex shape's own boundaries meet
-                // only at piece ends
+    // A convex shape's own boundaries meet only at piece ends.
+    if (a.owner >= 0 && a.owner == b.owner) return;
     const double lo = std::max(a.ylo, b.ylo), hi = std::min(a.yhi, b.yhi);
     if (!(hi > lo)) return;
     const double xlo = std::max(a.xlo, b.xlo), xhi = std::min(a.xhi, b.xhi);

@@ -58,7 +58,6 @@ struct EmuPrim {
     double radius = 0;
     DepthPlane depth;
     glm::dvec4 color{0.0}; // already quantised if the passes are
-    double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
 
     bool inside(const glm::dvec2& s) const {
         if (disc) {
@@ -99,7 +98,7 @@ glm::dvec4 quantize(const glm::dvec4& c, int bits) {
 // One rasterizable geometry: snapped triangles and discs, bucketed by bands of y.
 struct PassGeometry {
     std::vector<EmuPrim> prims;
-    std::vector<Bounds> boxes; // prims' bounds again, contiguous for the row loop's rejections
+    std::vector<Bounds> boxes; // prims[p]'s bounds, contiguous for the row loop's rejections
     std::vector<std::vector<int>> bands;
     double y0 = 0; // y where band 0 starts
     static constexpr double kBand = 8;
@@ -112,25 +111,24 @@ struct PassGeometry {
 
 std::shared_ptr<PassGeometry> build_geometry(const WindowScene& ws, const EmulateOptions& opt) {
     auto g = std::make_shared<PassGeometry>();
-    auto add = [&](EmuPrim e) {
-        if (e.disc) {
-            e.xmin = e.center.x - e.radius, e.xmax = e.center.x + e.radius;
-            e.ymin = e.center.y - e.radius, e.ymax = e.center.y + e.radius;
-        } else {
-            e.xmin = std::min({e.v[0].x, e.v[1].x, e.v[2].x});
-            e.xmax = std::max({e.v[0].x, e.v[1].x, e.v[2].x});
-            e.ymin = std::min({e.v[0].y, e.v[1].y, e.v[2].y});
-            e.ymax = std::max({e.v[0].y, e.v[1].y, e.v[2].y});
-        }
+    auto add = [&](const EmuPrim& e) {
         g->prims.push_back(e);
-        g->boxes.push_back({e.xmin, e.xmax, e.ymin, e.ymax});
+        if (e.disc)
+            g->boxes.push_back({e.center.x - e.radius, e.center.x + e.radius, e.center.y - e.radius,
+                                e.center.y + e.radius});
+        else
+            g->boxes.push_back({std::min({e.v[0].x, e.v[1].x, e.v[2].x}),
+                                std::max({e.v[0].x, e.v[1].x, e.v[2].x}),
+                                std::min({e.v[0].y, e.v[1].y, e.v[2].y}),
+                                std::max({e.v[0].y, e.v[1].y, e.v[2].y})});
     };
+    const double scale = snap_scale(opt);
     for (const WindowPrimitive& w : ws.primitives) {
         EmuPrim e;
         e.color = quantize(w.color, opt.pass_quantization_bits);
         if (w.shape == WindowPrimitive::Shape::Disc) {
             e.disc = true;
-            e.center = {snap(w.center.x, snap_scale(opt)), snap(w.center.y, snap_scale(opt))};
+            e.center = {snap(w.center.x, scale), snap(w.center.y, scale)};
             e.radius = w.radius;
             e.depth = w.depth;
             add(e);
@@ -142,8 +140,7 @@ std::shared_ptr<PassGeometry> build_geometry(const WindowScene& ws, const Emulat
             const glm::dvec2 corner[3] = {w.polygon[0], w.polygon[k], w.polygon[k + 1]};
             std::vector<glm::dvec3> snapped;
             for (const auto& c : corner)
-                snapped.emplace_back(snap(c.x, snap_scale(opt)), snap(c.y, snap_scale(opt)),
-                                     w.depth.at(c.x, c.y));
+                snapped.emplace_back(snap(c.x, scale), snap(c.y, scale), w.depth.at(c.x, c.y));
             const double twice_area =
                 cross(glm::dvec2(snapped[1] - snapped[0]), glm::dvec2(snapped[2] - snapped[0]));
             if (twice_area == 0) continue;                         // GL draws nothing
@@ -160,7 +157,7 @@ std::shared_ptr<PassGeometry> build_geometry(const WindowScene& ws, const Emulat
     g->y0 = -16;
     g->bands.resize(std::size_t(std::ceil((ws.height + 32) / PassGeometry::kBand)));
     for (int p = 0; p < int(g->prims.size()); ++p)
-        for (int b = g->band_of(g->prims[p].ymin); b <= g->band_of(g->prims[p].ymax); ++b)
+        for (int b = g->band_of(g->boxes[p].ymin); b <= g->band_of(g->boxes[p].ymax); ++b)
             g->bands[b].push_back(p);
     return g;
 }
@@ -249,8 +246,8 @@ Image render_emulated(const Scene& scene, std::span<const Sample> samples,
                 } else {
                     rb.depth.assign(W, 0.0);
                     for (int p : band) {
+                        if (y < g.boxes[p].ymin || y > g.boxes[p].ymax) continue;
                         const EmuPrim& e = g.prims[p];
-                        if (y < e.ymin || y > e.ymax) continue;
                         const auto [first, last] = row_interval(e, y, sx, W);
                         for (int x = first; x <= last; ++x) {
                             const double z = e.depth.at(x + sx, y);

@@ -84,9 +84,9 @@ struct Scratch {
 };
 
 // A clipped triangle: the window polygon, made counter-clockwise, with its depth plane.
-bool triangle_to_window(const ClipPlanes& planes, const Viewport& vp, Scratch& s,
-                        WindowPrimitive& out) {
-    clip_polygon(s.eye, planes.near_row, s.near_clipped);
+bool triangle_to_window(const EyePolygon& eye, const ClipPlanes& planes, const Viewport& vp,
+                        Scratch& s, WindowPrimitive& out) {
+    clip_polygon(eye, planes.near_row, s.near_clipped);
     clip_polygon(s.near_clipped, planes.far_row, s.clipped);
     if (s.clipped.size() < 3) return false;
     std::vector<glm::dvec3>& win = s.win;
@@ -225,7 +225,7 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
                 WindowPrimitive& wp = slots[k];
                 switch (prim.type) {
                 case PrimitiveType::Triangle:
-                    kept[k] = triangle_to_window(planes, vp, s, wp);
+                    kept[k] = triangle_to_window(eye, planes, vp, s, wp);
                     break;
                 case PrimitiveType::Line:
                     kept[k] = line_to_window(eye[0], eye[1], prim.width, planes, vp, wp);
