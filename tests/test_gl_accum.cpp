@@ -3,6 +3,7 @@
 
 #include "core/errors.h"
 #include "gl/accumulator.h"
+#include "gl/backends.h"
 #include "gl/context.h"
 #include "gl/functions.h"
 #include "gl/scene_renderer.h"
@@ -20,11 +21,6 @@ using namespace aa::gl;
 using aa::gl::test::backend;
 using aa::gl::test::byte_of;
 using aa::gl::test::make_context;
-
-namespace aa::gl::detail {
-// common/gl/proc_address.cpp: entry points outside the Functions table (glBindImageTexture).
-void* proc_address(Backend backend, const char* name);
-} // namespace aa::gl::detail
 
 namespace {
 

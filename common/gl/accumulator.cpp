@@ -1,6 +1,7 @@
 #include "gl/accumulator.h"
 
 #include "core/errors.h"
+#include "gl/backends.h"
 #include "gl/context.h"
 #include "gl/framebuffer.h"
 #include "gl/functions.h"
@@ -15,11 +16,6 @@
 #include <vector>
 
 namespace aa::gl {
-
-namespace detail {
-// proc_address.cpp: an entry point outside the Functions table, from the context's backend.
-void* proc_address(Backend backend, const char* name);
-} // namespace detail
 
 namespace {
 
@@ -205,7 +201,7 @@ GLuint make_texture(const Functions& gl, GLenum internal, GLenum type, int w, in
     return t;
 }
 
-// GL 4.2 entry points the image reader needs, which the Functions table lacks (proc_address.cpp).
+// GL 4.2 entry points the image reader needs, which the Functions table lacks (gl/backends.h).
 struct ImageFunctions {
     PFNGLBINDIMAGETEXTUREPROC BindImageTexture = nullptr;
     PFNGLGETINTEGERI_VPROC GetIntegeri_v = nullptr;
@@ -321,8 +317,8 @@ struct Accumulator::Batched {
         gl.BindFramebuffer(GL_FRAMEBUFFER, ctx.default_framebuffer());
         if (status != GL_FRAMEBUFFER_COMPLETE) {
             gl.DeleteFramebuffers(1, &fbo);
-            throw Unavailable("batched accumulation: framebuffer incomplete (status " +
-                              std::to_string(status) + ")");
+            throw Unavailable("batched accumulation: framebuffer incomplete (" +
+                              framebuffer_status_name(status) + ")");
         }
         return fbo;
     }

@@ -56,7 +56,7 @@ std::string to_string(AccumPath path);
 //   ImageLoad   imageLoad (GL 4.2): each RGBA8 layer read as one r32ui word and split into
 //               its 4 bytes with shifts (an exact integer, no unorm conversion), the sum as
 //               rgba32f. On llvmpipe it costs far less per layer than texelFetch, which goes
-//               through the generic sampler (measured: perf_targets --sweep, accumulator.cpp).
+//               through the generic sampler: 1.0 against 2.0 ms per pass at K = 16 (below).
 //   Auto        ImageLoad on llvmpipe when the context has it, TexelFetch elsewhere.
 enum class AccumReader { Auto, TexelFetch, ImageLoad };
 
@@ -76,8 +76,11 @@ struct AccumOptions {
     bool integer_sums = true;
 };
 
-// The default K, chosen by measurement on llvmpipe (perf_targets --sweep, see the report in
-// accumulator.cpp): the largest batch whose gain was still measurable.
+// The default K, chosen by measurement on llvmpipe (perf_targets --sweep, 1024^2, 2000
+// triangles, 16 passes; frame time with accumulation / without, medians of 5 paired runs):
+// K = 1 2.85, 2 2.21, 4 1.86, 8 1.55, 16 1.63, 24 1.60, 31 1.55 (texelFetch at 16: 1.94).
+// From K = 8 on the differences are within the run-to-run spread: 16 takes one add per frame
+// of the book's largest table and keeps the layers at 64 MiB for 1024^2.
 inline constexpr int kDefaultAccumBatch = 16;
 
 class Accumulator {

@@ -1,4 +1,5 @@
-// Internal: the two backends' factories (context_osmesa.cpp, context_egl.cpp).
+// Internal: the two backends' factories (context_osmesa.cpp, context_egl.cpp), and entry points
+// looked up from a backend (proc_address.cpp).
 #pragma once
 
 #include "gl/context.h"
@@ -9,5 +10,11 @@ namespace aa::gl::detail {
 std::unique_ptr<Context> create_osmesa_context(const ContextConfig& config);
 #endif
 std::unique_ptr<Context> create_egl_context(const ContextConfig& config);
+
+// A GL entry point outside the Functions table (gl/functions.h), looked up from the backend that
+// owns the context: for code that needs one or two optional calls (glBindImageTexture). nullptr
+// when the backend does not know `name`; eglGetProcAddress may return a non-null stub for any
+// name, so callers check the GL version or extension first.
+void* proc_address(Backend backend, const char* name);
 
 } // namespace aa::gl::detail

@@ -10,9 +10,7 @@
 
 namespace aa::gl {
 
-namespace {
-
-std::string status_name(GLenum s) {
+std::string framebuffer_status_name(unsigned s) {
     switch (s) {
     case GL_FRAMEBUFFER_COMPLETE:
         return "GL_FRAMEBUFFER_COMPLETE";
@@ -39,6 +37,8 @@ std::string status_name(GLenum s) {
     }
     }
 }
+
+namespace {
 
 std::string size_text(int w, int h) {
     return std::to_string(w) + "x" + std::to_string(h);
@@ -160,7 +160,7 @@ Framebuffer::Framebuffer(Context& ctx, const FramebufferConfig& config)
         if (status != GL_FRAMEBUFFER_COMPLETE)
             throw Unavailable("framebuffer " + size_text(config.width, config.height) + " " +
                               to_string(config.color) + " with " + std::to_string(requested) +
-                              " samples: " + status_name(status));
+                              " samples: " + framebuffer_status_name(status));
     } catch (...) {
         release(); // the constructor did not finish, so no destructor will run: free it here
         throw;

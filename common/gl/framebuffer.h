@@ -74,6 +74,9 @@ Image read_rgba(Context& ctx, int x, int y, int width, int height, ColorFormat f
 std::vector<glm::vec2> sample_positions(Context& ctx);
 std::vector<glm::vec2> sample_positions(Framebuffer& fb);
 
+// "GL_FRAMEBUFFER_COMPLETE", "GL_FRAMEBUFFER_UNSUPPORTED", ... (glCheckFramebufferStatus).
+std::string framebuffer_status_name(unsigned status);
+
 int max_samples(Context& ctx);           // GL_MAX_SAMPLES
 int max_renderbuffer_size(Context& ctx); // GL_MAX_RENDERBUFFER_SIZE
 int max_texture_size(Context& ctx);      // GL_MAX_TEXTURE_SIZE

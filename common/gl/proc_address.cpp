@@ -4,7 +4,7 @@
 // libOSMesa and GLVND's libOpenGL both export them and only the backend's own lookup reaches
 // the context that is current. Like context_osmesa.cpp this file includes <GL/osmesa.h> (hence
 // <GL/gl.h>) and therefore not gl/functions.h.
-#include "gl/context.h"
+#include "gl/backends.h"
 
 #include <EGL/egl.h>
 #if AA_HAVE_OSMESA
@@ -13,9 +13,6 @@
 
 namespace aa::gl::detail {
 
-// Declared where it is used (accumulator.cpp). nullptr when the backend does not know `name`;
-// eglGetProcAddress may return a non-null stub for any name, so callers check the GL version
-// or extension first.
 void* proc_address(Backend backend, const char* name) {
 #if AA_HAVE_OSMESA
     if (backend == Backend::OSMesa) return reinterpret_cast<void*>(OSMesaGetProcAddress(name));
