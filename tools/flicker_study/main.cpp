@@ -352,18 +352,13 @@ int run(int argc, char** argv) {
     std::string out;
     Study st;
     app.add_option("--out", out, "output folder (created if missing)")->required();
-    app.add_option("--pixels", st.pixels, "pixels the fragment travels (1..64)");
-    app.add_option("--steps", st.steps, "positions per pixel (1..256; the book: 8)");
-    app.add_option("--rows", st.rows, "vertical offsets within a pixel (1..64)");
+    app.add_option("--pixels", st.pixels, "pixels the fragment travels")->check(CLI::Range(1, 64));
+    app.add_option("--steps", st.steps, "positions per pixel (the book: 8)")
+        ->check(CLI::Range(1, 256));
+    app.add_option("--rows", st.rows, "vertical offsets within a pixel")->check(CLI::Range(1, 64));
     app.add_option("--size", st.size, "side of the square fragment in pixels (0 < F <= 1)");
     aa::parse_cli(app, argc, argv);
-    if (st.pixels < 1 || st.pixels > 64)
-        throw aa::BadInput("--pixels " + std::to_string(st.pixels) + " is not in 1..64");
-    if (st.steps < 1 || st.steps > 256)
-        throw aa::BadInput("--steps " + std::to_string(st.steps) + " is not in 1..256");
-    if (st.rows < 1 || st.rows > 64)
-        throw aa::BadInput("--rows " + std::to_string(st.rows) + " is not in 1..64");
-    if (!(st.size > 0 && st.size <= 1))
+    if (!(st.size > 0 && st.size <= 1)) // CLI::Range is closed; 0 would be an empty fragment
         throw aa::BadInput("--size " + num(st.size) + " is not in (0, 1]");
 
     const fs::path dir(out);

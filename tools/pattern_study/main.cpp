@@ -401,24 +401,19 @@ int run(int argc, char** argv) {
     int max_count = 66, seeds = 16, iterations = 40000, restarts = 4, rule_iterations = 6000;
     bool optimize = false;
     app.add_option("--out", out, "output folder (created if missing)")->required();
-    app.add_option("--max-count", max_count, "largest sample count studied (1..1024)");
-    app.add_option("--seeds", seeds, "seeds averaged for the seeded families (1..1000)");
+    app.add_option("--max-count", max_count, "largest sample count studied")
+        ->check(CLI::Range(1, aa::kMaxPatternCount));
+    app.add_option("--seeds", seeds, "seeds averaged for the seeded families")
+        ->check(CLI::Range(1, 1000));
     app.add_option("--rule-iterations", rule_iterations,
-                   "annealing moves per run in the rules study (100..1000000)");
+                   "annealing moves per run in the rules study")
+        ->check(CLI::Range(100, 1000000));
     app.add_flag("--optimize", optimize,
                  "also anneal the optimized tables (slow) into optimized_tables.inc");
-    app.add_option("--iterations", iterations, "annealing moves per restart for --optimize");
-    app.add_option("--restarts", restarts, "restarts for --optimize (1..64)");
+    app.add_option("--iterations", iterations, "annealing moves per restart for --optimize")
+        ->check(CLI::Range(100, 10000000));
+    app.add_option("--restarts", restarts, "restarts for --optimize")->check(CLI::Range(1, 64));
     aa::parse_cli(app, argc, argv);
-    if (max_count < 1 || max_count > aa::kMaxPatternCount)
-        throw aa::BadInput("--max-count " + std::to_string(max_count) + " is not in 1..1024");
-    if (seeds < 1 || seeds > 1000)
-        throw aa::BadInput("--seeds " + std::to_string(seeds) + " is not in 1..1000");
-    if (rule_iterations < 100 || rule_iterations > 1000000)
-        throw aa::BadInput("--rule-iterations must be in 100..1000000");
-    if (iterations < 100 || iterations > 10000000)
-        throw aa::BadInput("--iterations must be in 100..10000000");
-    if (restarts < 1 || restarts > 64) throw aa::BadInput("--restarts must be in 1..64");
 
     fs::path dir(out);
     std::error_code ec;

@@ -41,6 +41,7 @@
 #include "core/errors.h"
 #include "core/memory.h"
 #include "core/parallel.h"
+#include "core/timing.h"
 #include "gl/accumulator.h"
 #include "gl/context.h"
 #include "gl/functions.h"
@@ -116,20 +117,8 @@ double ms_since(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 double best(const std::vector<double>& v) {
     return *std::min_element(v.begin(), v.end());
-}
-
-double cpu_ms_now() {
-    timespec t{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
 // Wall and process CPU time of one call, in ms. CPU time counts every thread of the process
@@ -140,10 +129,10 @@ struct Timing {
 };
 
 Timing timed(const std::function<void()>& f) {
-    const double c0 = cpu_ms_now();
+    const double c0 = process_cpu_ms();
     const auto t0 = Clock::now();
     f();
-    return {ms_since(t0), cpu_ms_now() - c0};
+    return {ms_since(t0), process_cpu_ms() - c0};
 }
 
 struct Series {
@@ -337,7 +326,8 @@ class GlBench {
 
     // The floor of any accumulation that keeps its passes apart: the same N passes, each into
     // the next of the batch's K layers as frame_accumulated() renders them, but nothing added
-    // (the weights are dropped at the end of each batch, so no add is ever issued).
+    // (the weights are dropped at the end of each batch, so no add is ever issued). With
+    // N = K it also fills every layer with a real pass for accumulate_only().
     void frame_kept(const Variant& v, int passes) {
         gl::Accumulator& acc = accumulator(v);
         const auto& samples = passes_for(passes);
@@ -365,21 +355,6 @@ class GlBench {
             acc.add(w);
         }
         acc.flush();
-        finish();
-    }
-
-    // Draws real passes into every pass target (each layer of a batch) so accumulate_only()
-    // adds real data.
-    void prime(const Variant& v) {
-        gl::Accumulator& acc = accumulator(v);
-        acc.reset();
-        for (int i = 0; i < acc.batch(); ++i) {
-            acc.begin_pass();
-            renderer_->clear(scene_);
-            renderer_->draw(jittered(passes_for(acc.batch())[std::size_t(i)]));
-            if (i + 1 < acc.batch()) acc.add(0.0); // the last add would issue the batch
-        }
-        acc.reset();
         finish();
     }
 
@@ -550,8 +525,8 @@ int run(const Options& o) {
                                                      : reader_name(acc.reader()).c_str());
     }
 
-    // (d) first, before anything else raises the peak. Per variant: one warm-up frame of each
-    // size allocates what the path needs once (driver bins, llvmpipe's JIT of each shader
+    // (d) first of the GL measurements, before the timed loops. Per variant: one warm-up frame of
+    // each size allocates what the path needs once (driver bins, llvmpipe's JIT of each shader
     // variant the first time it draws: a remainder batch of N mod K layers has its own), then
     // the peak is reset to the current RSS (/proc/self/clear_refs "5") before a 16-pass frame
     // and again before a 256-pass one: what is left is memory that grows with N.
@@ -648,13 +623,13 @@ int run(const Options& o) {
     std::map<std::string, std::vector<double>> step_ms, step_bps, step_cpu_bps;
     const double pixels = double(scene.width) * scene.height;
     for (const Variant& v : variants) {
-        bench.prime(v);
-        bench.accumulate_only(v, N); // warm-up
+        bench.frame_kept(v, bench.accumulator(v).batch()); // real passes in every layer
+        bench.accumulate_only(v, N);                       // warm-up
     }
     for (int r = 0; r < o.repeat; ++r) {
-        const double c0 = cpu_ms_now();
+        const double c0 = process_cpu_ms();
         memcpy_bps.push_back(copier.bytes_per_second());
-        memcpy_cpu_bps.push_back(copier.bytes() / ((cpu_ms_now() - c0) / 1000.0));
+        memcpy_cpu_bps.push_back(copier.bytes() / ((process_cpu_ms() - c0) / 1000.0));
         for (const Variant& v : variants) {
             const Timing t = timed([&] { bench.accumulate_only(v, N); });
             const double bytes = pixels * accum_frame_bytes_per_pixel(bench.accumulator(v), N);

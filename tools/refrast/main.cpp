@@ -33,7 +33,9 @@ using nlohmann::json;
 struct Options {
     std::string scene, out, mode = "exact", pattern_file, filter, edge_mask_out;
     std::string fill_rule = "top-left", geometry = "jittered";
-    int samples_grid = 0, threads = 0, subpixel_bits = 8, pass_bits = 0, quadrature = 8;
+    int samples_grid = 0, threads = 0, pass_bits = 0;
+    int subpixel_bits = aa::ref::EmulateOptions{}.subpixel_bits;
+    int quadrature = aa::ref::FilteredOptions{}.quadrature_points;
     double time = 0;
     bool json = false;
 };
