@@ -4,7 +4,8 @@
 #   bash run.sh test   # install what is missing, build, run the whole test suite (CTest)
 # Other verbs: build (install + build only), report (main without rebuilding), sanitize (ASan+UBSan
 # build + tests), fuzz [seconds] (libFuzzer on the scene parser), goldens (regenerate
-# reference_images/), deps (install only).
+# reference_images/), figures (regenerate the sample pages' figures and tables), deps (install
+# only).
 set -euo pipefail
 cd "$(dirname "$0")"
 ROOT=$(pwd)
@@ -18,6 +19,7 @@ BUILD_PKGS="g++ make cmake pkg-config"
 LIB_PKGS="libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglm-dev
   libopenimageio-dev catch2 nlohmann-json3-dev libcli11-dev"
 REPORT_PKGS="gnuplot-nox python3"
+FIGURES_PKGS="python3-openimageio python3-numpy"
 TEST_PKGS="chromium"
 FUZZ_PKGS="clang libclang-rt-14-dev"
 
@@ -88,7 +90,11 @@ goldens)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS
     build "$BUILD"
     python3 "$ROOT/scripts/goldens.py" --bin "$BUILD/bin" --write "$@" ;;
+figures)
+    install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS $FIGURES_PKGS
+    build "$BUILD"
+    python3 "$ROOT/scripts/figures.py" --bin "$BUILD/bin" "$@" ;;
 *)
-    log "unknown verb '$verb' (expected main, test, build, report, sanitize, fuzz, goldens, deps)"
+    log "unknown verb '$verb' (expected main, test, build, report, sanitize, fuzz, goldens, figures, deps)"
     exit 2 ;;
 esac

@@ -8,8 +8,12 @@ Writes samples/accum_jitter/img/*.png and samples/overdraw/img/*.png (8-bit RGB,
 3x by pixel replication so single pixels stay visible), prints the time/error tables as
 markdown for the pages' README.md, and checks the claim the accum_jitter page makes about the
 book's 8-sample set (four of its samples lie on one anti-diagonal of the pixel, so a 45-degree
-edge through the pixel's centre is judged by one sample with weight 1/2). Scaling uses
-OpenImageIO's oiiotool (nearest pixel) when it is installed, else a small PNG codec below.
+edge through the pixel's centre is judged by one sample with weight 1/2). Images are read,
+scaled (ImageBufAlgo.resample, nearest pixel) and written with OpenImageIO's Python module
+(Debian 12: python3-openimageio, which hands pixels over as numpy arrays: python3-numpy);
+`bash run.sh figures` installs both. Every scaled figure is checked against its original
+pixel by pixel. Without those modules the script stops with exit status 2, unless it is
+asked for tables only (--no-images).
 
 Timings depend on the machine and the renderer; the tables print the renderer string the
 programs reported, and the pages say where their numbers come from.
@@ -18,113 +22,65 @@ programs reported, and the pages say where their numbers come from.
 import argparse
 import json
 import os
-import shutil
-import struct
 import subprocess
 import sys
 import tempfile
-import zlib
 from pathlib import Path
+
+# Debian package of each Python module the images need; checked in main().
+MODULE_PACKAGES = {"numpy": "python3-numpy", "OpenImageIO": "python3-openimageio"}
+try:
+    import OpenImageIO as oiio
+    from OpenImageIO import ImageBufAlgo
+    import numpy as np
+    MISSING_MODULE = None
+except ImportError as e:
+    MISSING_MODULE = e.name or str(e)
 
 ROOT = Path(__file__).resolve().parent.parent
 SCALE = 3
 
 
 # ------------------------------------------------------------------------------------------------
-# PNG: 8-bit, non-interlaced, grey/RGB/RGBA (what OpenImageIO writes). Enough to read the
-# programs' outputs and to write scaled copies when oiiotool is absent.
+# Images, through OpenImageIO's Python module (Debian: python3-openimageio, with python3-numpy).
 
-def read_png(path):
-    """Returns (width, height, channels, rows) with rows a list of bytes, top row first."""
-    data = Path(path).read_bytes()
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
-        raise ValueError(f"{path}: not a PNG")
-    pos, idat, w = 8, b"", None
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        pos += 12 + n
-        if kind == b"IHDR":
-            w, h, depth, colour, _, _, interlace = struct.unpack(">IIBBBBB", body)
-            if depth != 8 or interlace or colour not in (0, 2, 6):
-                raise ValueError(f"{path}: only 8-bit grey/RGB/RGBA non-interlaced PNGs")
-            ch = {0: 1, 2: 3, 6: 4}[colour]
-        elif kind == b"IDAT":
-            idat += body
-        elif kind == b"IEND":
-            break
-    raw = zlib.decompress(idat)
-    stride = w * ch
-    rows, prev = [], bytearray(stride)
-    for y in range(h):
-        f = raw[y * (stride + 1)]
-        line = bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - ch] if i >= ch else 0
-            b = prev[i]
-            c = prev[i - ch] if i >= ch else 0
-            if f == 1:
-                line[i] = (line[i] + a) & 255
-            elif f == 2:
-                line[i] = (line[i] + b) & 255
-            elif f == 3:
-                line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                pred = a if pa <= pb and pa <= pc else b if pb <= pc else c
-                line[i] = (line[i] + pred) & 255
-        rows.append(bytes(line))
-        prev = line
-    return w, h, ch, rows
-
-
-def write_png(path, w, h, ch, rows):
-    def chunk(kind, body):
-        return struct.pack(">I", len(body)) + kind + body + struct.pack(
-            ">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
-    colour = {1: 0, 3: 2, 4: 6}[ch]
-    # Filter "up" on every row (the difference to the row above): pixel-replicated figures
-    # repeat each row `factor` times, and those rows then compress to almost nothing.
-    out, prev = bytearray(), bytes(len(rows[0]))
-    for r in rows:
-        out += b"\x02" + bytes((x - p) & 255 for x, p in zip(r, prev))
-        prev = r
-    raw = bytes(out)
-    png = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, colour, 0, 0, 0))
-           + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
-    tmp = Path(path).with_name("." + Path(path).name + ".tmp")
-    tmp.write_bytes(png)
-    tmp.replace(path)
+def read_pixels(path):
+    """The image at `path` as a numpy uint8 array (height, width, channels), top row first."""
+    buf = oiio.ImageBuf(str(path))
+    px = buf.get_pixels(oiio.UINT8)
+    if buf.has_error or px is None or px.size == 0:
+        raise RuntimeError(f"{path}: cannot read: {buf.geterror() or 'no pixels'}")
+    return px.reshape(px.shape[0], px.shape[1], -1)
 
 
 def scale_up(src, dst, factor=SCALE):
     """dst = src without alpha, each pixel repeated factor x factor times."""
-    w, h, ch, rows = read_png(src)
-    oiiotool = shutil.which("oiiotool")
-    if oiiotool:
-        tmp = Path(dst).with_name("." + Path(dst).name + ".tmp.png")
-        subprocess.run([oiiotool, "--nosoftwareattrib", str(src), "--ch", "R,G,B",
-                        "--resample:interp=0", f"{w * factor}x{h * factor}", "-o", str(tmp)],
-                       check=True, capture_output=True)
-        tmp.replace(dst)
-    else:
-        keep = min(ch, 3)
-        out = []
-        for r in rows:
-            px = [r[i * ch:i * ch + keep] for i in range(w)]
-            line = b"".join(p * factor for p in px)
-            out += [line] * factor
-        write_png(dst, w * factor, h * factor, keep, out)
+    buf = oiio.ImageBuf(str(src))
+    px = read_pixels(src)
+    h, w, ch = px.shape
+    keep = min(ch, 3)
+    out = ImageBufAlgo.channels(buf, tuple(range(keep)))
+    if not out.has_error:
+        out = ImageBufAlgo.resample(out, interpolate=False,
+                                    roi=oiio.ROI(0, w * factor, 0, h * factor, 0, 1, 0, keep))
+    tmp = Path(dst).with_name("." + Path(dst).name + ".tmp.png")
+    if out.has_error or not out.write(str(tmp), oiio.UINT8):
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+        raise RuntimeError(f"{dst}: scaling {src} failed: {out.geterror()}")
+    tmp.replace(dst)
     # A scaled figure that is not the original, pixel for pixel, is a wrong figure.
-    w2, h2, ch2, rows2 = read_png(dst)
-    if (w2, h2) != (w * factor, h * factor) or ch2 != min(ch, 3):
+    got = read_pixels(dst)
+    h2, w2, ch2 = got.shape
+    if (w2, h2) != (w * factor, h * factor) or ch2 != keep:
         raise RuntimeError(f"{dst}: {w2}x{h2}x{ch2} after scaling {src} ({w}x{h}x{ch})")
-    for y in range(h2):
-        for x in range(w2):
-            a = rows[y // factor][(x // factor) * ch:(x // factor) * ch + ch2]
-            if rows2[y][x * ch2:(x + 1) * ch2] != a:
-                raise RuntimeError(f"{dst}: pixel ({x}, {y}) differs from {src} after scaling")
+    want = np.repeat(np.repeat(px[:, :, :keep], factor, axis=0), factor, axis=1)
+    bad = np.argwhere((got != want).any(axis=2))
+    if len(bad):
+        y, x = bad[0]
+        raise RuntimeError(f"{dst}: pixel ({x}, {y}) differs from {src} after scaling")
 
 
 # ------------------------------------------------------------------------------------------------
@@ -248,20 +204,21 @@ def line_check(out_png, ref_png, targets):
     """Error along the lines `targets` = [(a, b, {c, ...}), ...] against every other line of
     the families above: are they the brightest lines of the heatmap?"""
 
-    w, h, ch, out = read_png(out_png)
-    _, _, _, ref = read_png(ref_png)
+    out = read_pixels(out_png)[:, :, :3].astype(int)
+    ref = read_pixels(ref_png)[:, :, :3].astype(int)
+    h = out.shape[0]
+    err = (np.abs(out - ref).max(axis=2) / 255).tolist()
+    diff = (out.sum(axis=2) - ref.sum(axis=2)).tolist()
     lines, hit = {}, []
     for row in range(h):
         j = h - 1 - row
-        for i in range(w):
-            po, pr = out[row][i * ch:i * ch + 3], ref[row][i * ch:i * ch + 3]
-            err = max(abs(x - y) for x, y in zip(po, pr)) / 255
-            if err <= NOISE:
+        for i, e in enumerate(err[row]):
+            if e <= NOISE:
                 continue
             for a, b in LINE_FAMILIES:
-                lines.setdefault((a, b, a * i + b * j), []).append(err)
+                lines.setdefault((a, b, a * i + b * j), []).append(e)
             if any(t[0] * i + t[1] * j in t[2] for t in targets):
-                hit.append((err, sum(po) - sum(pr)))
+                hit.append((e, diff[row][i]))
     others = [sum(v) / len(v) for (a, b, c), v in lines.items()
               if len(v) >= 10 and not any((a, b) == t[:2] and c in t[2] for t in targets)]
     errs = [e for e, _ in hit]
@@ -385,6 +342,11 @@ def main(argv=None):
     ap.add_argument("--no-tables", action="store_true", help="figures only")
     ap.add_argument("--data", help="also write every run's JSON result here")
     a = ap.parse_args(argv)
+    if MISSING_MODULE and not a.no_images:
+        pkg = MODULE_PACKAGES.get(MISSING_MODULE, "python3-openimageio")
+        print(f"figures.py: Python module {MISSING_MODULE} missing: install the Debian package "
+              f"{pkg} (for {sys.executable})", file=sys.stderr)
+        return 2
     bin_dir = Path(a.bin)
     for prog in a.only.split(","):
         if not (bin_dir / prog).is_file():

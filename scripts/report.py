@@ -480,8 +480,37 @@ def default_backend_first(backends, sweeps, bin_dir):
     return backends
 
 
+def run_tool(cmd, outputs, timeout):
+    """Runs one tool program (perf_targets, a study); returns {status, reason, wall_s}.
+    "ok": exit 0 and every path in `outputs` exists; "skipped": exit 77, reason the last
+    stderr line without its "SKIP: "; "error": anything else, with the reason."""
+    if not Path(cmd[0]).is_file():
+        return {"status": "error", "reason": f"program not built: {cmd[0]}", "wall_s": 0.0}
+    t0 = time.monotonic()
+    try:
+        p = subprocess.run([str(c) for c in cmd], capture_output=True, text=True,
+                           timeout=timeout, stdin=subprocess.DEVNULL)
+        rc, err = p.returncode, last_line(p.stderr)
+    except subprocess.TimeoutExpired:
+        rc, err = None, f"timed out after {timeout} s"
+    wall_s = round(time.monotonic() - t0, 2)
+    if rc == 0 and all(Path(f).is_file() for f in outputs):
+        return {"status": "ok", "reason": "", "wall_s": wall_s}
+    if rc == 77:
+        return {"status": "skipped",
+                "reason": err[len("SKIP: "):] if err.startswith("SKIP: ") else err,
+                "wall_s": wall_s}
+    return {"status": "error", "reason": err if rc is None else f"exit {rc}: {err}",
+            "wall_s": wall_s}
+
+
+def tool_progress(what, entry):
+    print(f"{what}: {entry['status']}" + (f" ({entry['reason']})" if entry["reason"] else "")
+          + f"  ({entry['wall_s']:.1f} s)", flush=True)
+
+
 def run_perf_targets(bin_dir, report_dir, backends, quick, timeout):
-    """Runs tools/perf_targets per backend; returns [{backend, status, reason, file}]."""
+    """Runs tools/perf_targets per backend; returns [{backend, status, reason, file, wall_s}]."""
     prog = Path(bin_dir) / "perf_targets"
     out = []
     if not prog.is_file():
@@ -492,25 +521,10 @@ def run_perf_targets(bin_dir, report_dir, backends, quick, timeout):
         cmd = [str(prog), "--backend", b, "--json", str(report_dir / rel)]
         if quick:  # small enough for the one-minute budget; ratios still mean the same thing
             cmd += ["--size", "256", "--triangles", "250", "--passes", "8", "--memory-passes", "64"]
-        t0 = time.monotonic()
-        try:
-            p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
-                               stdin=subprocess.DEVNULL)
-            rc, err = p.returncode, last_line(p.stderr)
-        except subprocess.TimeoutExpired:
-            rc, err = None, f"timed out after {timeout} s"
-        wall = time.monotonic() - t0
-        if rc == 0 and (report_dir / rel).is_file():
-            entry = {"backend": b, "status": "ok", "reason": "", "file": rel}
-        elif rc == 77:
-            entry = {"backend": b, "status": "skipped",
-                     "reason": err[len("SKIP: "):] if err.startswith("SKIP: ") else err, "file": None}
-        else:
-            entry = {"backend": b, "status": "error",
-                     "reason": err if rc is None else f"exit {rc}: {err}", "file": None}
-        entry["wall_s"] = round(wall, 2)
-        print(f"[perf] perf_targets {b}: {entry['status']}"
-              + (f" ({entry['reason']})" if entry["reason"] else "") + f"  ({wall:.1f} s)", flush=True)
+        r = run_tool(cmd, [report_dir / rel], timeout)
+        entry = {"backend": b, "status": r["status"], "reason": r["reason"],
+                 "file": rel if r["status"] == "ok" else None, "wall_s": r["wall_s"]}
+        tool_progress(f"[perf] perf_targets {b}", entry)
         out.append(entry)
     return out
 
@@ -632,13 +646,28 @@ def plot_groups(records):
     return groups
 
 
+def run_gnuplot(exe, lines, path):
+    """Runs gnuplot on `lines` (the first one setting the terminal) with its output set to a
+    temporary next to `path`, then moves that into place; returns an error text or None."""
+    tmp = path.with_name("." + path.name + ".tmp")
+    script = "\n".join([lines[0], "set output " + gp_str(str(tmp)), *lines[1:]]) + "\n"
+    p = subprocess.run([exe], input=script, capture_output=True, text=True, timeout=60)
+    if p.returncode != 0 or not tmp.is_file():
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+        return last_line(p.stderr) or f"gnuplot exit {p.returncode}"
+    os.replace(tmp, path)
+    return None
+
+
 def write_plot(exe, term, path, title, recs, sweeps_by_name):
     series = {}
     for rec in recs:
         series.setdefault(series_key(rec, sweeps_by_name[rec["sample"]]), []).append(rec)
     lines = [
         f"set terminal {term} size 960,640 noenhanced" + (" font ',10'" if term == "pngcairo" else ""),
-        "set output " + gp_str(str(path)),
         "set title " + gp_str(title),
         "set logscale xy",
         "set xlabel 'frame time, ms (median; bars: min-max)'",
@@ -681,18 +710,7 @@ def write_plot(exe, term, path, title, recs, sweeps_by_name):
     plots.append("$front using 1:2 with steps lw 2 dt 2 lc rgb 'black' title 'Pareto front'")
     plots.append("$front using 1:2 with points pt 6 ps 2.2 lw 2 lc rgb 'black' notitle")
     lines.append("plot " + ", \\\n     ".join(plots))
-    script = "\n".join(lines) + "\n"
-    tmp = path.with_name("." + path.name + ".tmp")
-    script = script.replace(gp_str(str(path)), gp_str(str(tmp)), 1)
-    p = subprocess.run([exe], input=script, capture_output=True, text=True, timeout=60)
-    if p.returncode != 0 or not tmp.is_file():
-        try:
-            tmp.unlink()
-        except OSError:
-            pass
-        return last_line(p.stderr) or f"gnuplot exit {p.returncode}"
-    os.replace(tmp, path)
-    return None
+    return run_gnuplot(exe, lines, path)
 
 
 def write_plots(report_dir, records, sweeps):
@@ -943,29 +961,12 @@ def run_studies(bin_dir, report_dir, quick, timeout):
     """Runs each study tool into report_dir; returns [{name, status, reason, wall_s, args}]."""
     out = []
     for name, spec in STUDIES.items():
-        prog = Path(bin_dir) / name
         args = spec["quick" if quick else "full"]
-        entry = {"name": name, "status": "error", "reason": "", "wall_s": 0.0, "args": args}
-        if not prog.is_file():
-            entry["reason"] = f"program not built: {prog}"
-        else:
-            t0 = time.monotonic()
-            try:
-                p = subprocess.run([str(prog), "--out", str(report_dir), *args],
-                                   capture_output=True, text=True, timeout=timeout,
-                                   stdin=subprocess.DEVNULL)
-                if p.returncode == 0 and all((report_dir / f).is_file() for f in spec["files"]):
-                    entry["status"] = "ok"
-                elif p.returncode == 77:
-                    entry["status"], entry["reason"] = "skipped", last_line(p.stderr)
-                else:
-                    entry["reason"] = f"exit {p.returncode}: {last_line(p.stderr)}"
-            except subprocess.TimeoutExpired:
-                entry["reason"] = f"timed out after {timeout} s"
-            entry["wall_s"] = round(time.monotonic() - t0, 2)
-        print(f"[study] {name}: {entry['status']}"
-              + (f" ({entry['reason']})" if entry["reason"] else "")
-              + f"  ({entry['wall_s']:.1f} s)", flush=True)
+        r = run_tool([str(Path(bin_dir) / name), "--out", str(report_dir), *args],
+                     [report_dir / f for f in spec["files"]], timeout)
+        entry = {"name": name, "status": r["status"], "reason": r["reason"],
+                 "wall_s": r["wall_s"], "args": args}
+        tool_progress(f"[study] {name}", entry)
         out.append(entry)
     return out
 
@@ -1079,8 +1080,6 @@ def write_flicker_plot(report_dir, frames, experiment):
         return None, "gnuplot with a png terminal not found"
     y = flicker_plot_row(frames)
     rel = "flicker_peak.png"
-    path = report_dir / rel
-    tmp = path.with_name("." + path.name + ".tmp")
     methods = [m for m in FLICKER_METHOD_ORDER if any(r["method"] == m for r in frames)]
     series = {}
     for m in methods:
@@ -1092,7 +1091,6 @@ def write_flicker_plot(report_dir, frames, experiment):
     lines = [
         f"set terminal {term} size 960,720 noenhanced"
         + (" font ',10'" if term == "pngcairo" else ""),
-        "set output " + gp_str(str(tmp)),
         "set multiplot layout 2,1 title " + gp_str(
             f"A {fmt_num(experiment.get('fragment_size_px'), 4)} x "
             f"{fmt_num(experiment.get('fragment_size_px'), 4)} px fragment moving in "
@@ -1115,16 +1113,8 @@ def write_flicker_plot(report_dir, frames, experiment):
     lines.append("plot " + ", ".join(f"$m{i} using 1:3 with linespoints {styles.get(m, '')} "
                                      f"title {gp_str(m)}" for i, m in enumerate(methods)))
     lines.append("unset multiplot")
-    p = subprocess.run([exe], input="\n".join(lines) + "\n", capture_output=True, text=True,
-                       timeout=60)
-    if p.returncode != 0 or not tmp.is_file():
-        try:
-            tmp.unlink()
-        except OSError:
-            pass
-        return None, last_line(p.stderr) or f"gnuplot exit {p.returncode}"
-    os.replace(tmp, path)
-    return rel, None
+    err = run_gnuplot(exe, lines, report_dir / rel)
+    return (None, err) if err else (rel, None)
 
 
 def html_flicker_study(report_dir, meta):
