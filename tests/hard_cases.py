@@ -114,6 +114,11 @@ class Cases:
         if "error" in res:
             return self.record(case, expectation, False, res["error"])
         p = res["prediction"]
+        # Where GL and the emulation disagree it is on samples that lie within float rounding
+        # of an edge (GL snaps float window coordinates, the emulation doubles): each such
+        # sample moves a pixel by 1/N, and two may meet in one pixel, on top of the two 8-bit
+        # roundings. Such pixels are rare: 99.98-100% of pixels agreed within 2/255 on every
+        # pattern and backend measured (samples/accum_jitter/README.md); 99% is the floor.
         bound = 2.0 / samples + 2 * STEP
         ok = p["fraction_within"] >= 0.99 and p["max_abs"] <= bound
         self.record(case, expectation, ok, f"{100 * p['fraction_within']:.2f}% within, "
