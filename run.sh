@@ -16,8 +16,8 @@ log() { printf '[aa-suite] %s\n' "$*" >&2; }
 
 # Debian packages the suite needs, by purpose. Each is installed only if missing.
 BUILD_PKGS="g++ make cmake pkg-config"
-LIB_PKGS="libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglm-dev
-  libopenimageio-dev catch2 nlohmann-json3-dev libcli11-dev"
+LIB_PKGS="libosmesa6-dev libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libglm-dev
+  libopenimageio-dev openimageio-tools catch2 nlohmann-json3-dev libcli11-dev"
 REPORT_PKGS="gnuplot-nox python3"
 FIGURES_PKGS="python3-openimageio python3-numpy"
 TEST_PKGS="chromium"
