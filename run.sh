@@ -5,7 +5,7 @@
 # Other verbs: build (install + build only), report (main without rebuilding), sanitize (ASan+UBSan
 # build + tests), fuzz [seconds] (libFuzzer on the scene parser), goldens (regenerate
 # reference_images/), figures (regenerate the sample pages' figures and tables), deps (install
-# only).
+# only), fresh-check (the two commands on a bare debootstrap root: scripts/fresh_check.sh).
 set -euo pipefail
 cd "$(dirname "$0")"
 ROOT=$(pwd)
@@ -94,7 +94,9 @@ figures)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS $FIGURES_PKGS
     build "$BUILD"
     python3 "$ROOT/scripts/figures.py" --bin "$BUILD/bin" "$@" ;;
+fresh-check)
+    exec bash "$ROOT/scripts/fresh_check.sh" "$@" ;;
 *)
-    log "unknown verb '$verb' (expected main, test, build, report, sanitize, fuzz, goldens, figures, deps)"
+    log "unknown verb '$verb' (expected main, test, build, report, sanitize, fuzz, goldens, figures, deps, fresh-check)"
     exit 2 ;;
 esac
