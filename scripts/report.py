@@ -61,6 +61,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import aa_serve
+
 SCRIPT_DIR = Path(__file__).resolve().parent
 DEFAULT_SAMPLES_DIR = SCRIPT_DIR.parent / "samples"
 # Edge-RMSE levels for the "fastest technique that reaches it" table. 0.1 is roughly what a
@@ -74,6 +76,9 @@ SWEEP_KEYS = {"program", "title", "description", "scenes", "axes", "fixed", "exc
 QUICK_KEYS = SWEEP_KEYS - {"program", "title", "description", "quick", "comment"}
 IMAGE_FLAGS = {"out": "--out", "ref": "--ref-out", "diff": "--diff-out", "aliased": "--aliased-out"}
 
+
+# The sample servers of the current sweep (aa_serve.Servers), or None: each run its own process.
+SERVERS = None
 
 UMASK = os.umask(0)
 os.umask(UMASK)
@@ -411,8 +416,11 @@ def execute(run, sweep, bin_dir, report_dir, timeout):
     t0 = time.monotonic()
     cpu0 = children_cpu_s()
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
-                           stdin=subprocess.DEVNULL)
+        if SERVERS is not None:  # one process per sample, a fresh child per run (aa_serve.py)
+            p = SERVERS.run(cmd[0], cmd[1:], timeout=timeout)
+        else:
+            p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
+                               stdin=subprocess.DEVNULL)
     except subprocess.TimeoutExpired:
         rec["wall_s"] = round(time.monotonic() - t0, 3)
         rec["reason"] = f"timed out after {timeout} s"
@@ -424,7 +432,7 @@ def execute(run, sweep, bin_dir, report_dir, timeout):
     # CPU seconds of the run (user + system, all threads): with runs one after another the
     # difference belongs to this child. On a shared machine it tells what the run costs where
     # wall time only tells how busy the neighbours were.
-    rec["cpu_s"] = round(children_cpu_s() - cpu0, 3)
+    rec["cpu_s"] = round(getattr(p, "cpu_s", None) or (children_cpu_s() - cpu0), 3)
     stderr_line = last_line(p.stderr)
     if p.returncode == 77:
         rec["status"] = "skipped"
@@ -1315,10 +1323,17 @@ def main(argv=None):
     print(f"report: {len(runs)} runs ({'quick' if a.quick else 'full'} sweep) on "
           f"{', '.join(backends)} -> {report_dir}", flush=True)
     records = []
-    for run in runs:
-        rec = execute(run, by_name[run["sample"]], bin_dir, report_dir, a.timeout)
-        print(progress_line(rec, len(runs)), flush=True)
-        records.append(rec)
+    global SERVERS
+    SERVERS = aa_serve.Servers(bin_dir) if aa_serve.enabled() else None
+    try:
+        for run in runs:
+            rec = execute(run, by_name[run["sample"]], bin_dir, report_dir, a.timeout)
+            print(progress_line(rec, len(runs)), flush=True)
+            records.append(rec)
+    finally:
+        if SERVERS is not None:
+            SERVERS.close()
+        SERVERS = None
     perf = [] if a.no_perf else run_perf_targets(bin_dir, report_dir, backends, a.quick, 600)
     studies = [] if a.no_studies else run_studies(bin_dir, report_dir, a.quick, 300)
 

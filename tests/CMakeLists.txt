@@ -2,7 +2,7 @@
 # with aa_add_test(<name> <sources...> LIBS <libs...>).
 find_package(Catch2 2 REQUIRED)
 add_library(aa_catch_main STATIC catch_main.cpp)
-target_link_libraries(aa_catch_main PUBLIC Catch2::Catch2)
+target_link_libraries(aa_catch_main PUBLIC Catch2::Catch2 PRIVATE aa_core)
 
 function(aa_add_test name)
   cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})

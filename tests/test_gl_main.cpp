@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "core/errors.h"
+#include "core/startup.h"
 #include "test_gl_common.h"
 
 #include <cstdio>
@@ -19,6 +20,7 @@ const std::vector<Backend>& backends() {
 } // namespace aa::gl::test
 
 int main(int argc, char** argv) {
+    aa::startup::main_entered("test_gl");
     Catch::Session session;
     std::string list;
     using namespace Catch::clara;

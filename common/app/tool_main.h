@@ -7,6 +7,8 @@
 #pragma once
 
 #include "core/errors.h"
+#include "core/serve.h"
+#include "core/startup.h"
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -35,6 +37,7 @@ inline void parse_cli(CLI::App& app, int argc, char** argv) {
 
 // Runs body() and maps what it throws to the conventions above.
 inline int tool_main(const std::string& program, const std::function<int()>& body) {
+    startup::main_entered(program.c_str());
     try {
         return body();
     } catch (const ExitNow& e) {
@@ -51,10 +54,20 @@ inline int tool_main(const std::string& program, const std::function<int()>& bod
     }
 }
 
-// The usual main: parse `app`, then run(); everything reported by tool_main.
+// A program that parses its own argv inside run(argc, argv): also serves (`--serve`,
+// core/serve.h), each request running run() in a fresh child.
+inline int tool_main(const std::string& program, int argc, char** argv,
+                     const std::function<int(int, char**)>& run) {
+    if (serve::requested(argc, argv))
+        return tool_main(program, [&] { return serve::run_server(argc, argv, run); });
+    return tool_main(program, [&] { return run(argc, argv); });
+}
+
+// The usual main: parse `app`, then run(); everything reported by tool_main. `--serve` runs
+// the server; each child parses its request's args into `app`, untouched in the server.
 inline int tool_main(CLI::App& app, int argc, char** argv, const std::function<int()>& run) {
-    return tool_main(app.get_name(), [&] {
-        parse_cli(app, argc, argv);
+    return tool_main(app.get_name(), argc, argv, [&](int c, char** v) {
+        parse_cli(app, c, v);
         return run();
     });
 }

@@ -8,6 +8,8 @@ namespace aa::gl::detail {
 
 #if AA_HAVE_OSMESA
 std::unique_ptr<Context> create_osmesa_context(const ContextConfig& config);
+// OSMesaGetProcAddress, from the library opened on demand (context_osmesa.cpp).
+void* osmesa_proc_address(const char* name);
 #endif
 std::unique_ptr<Context> create_egl_context(const ContextConfig& config);
 

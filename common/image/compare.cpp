@@ -170,8 +170,7 @@ Image diff_heatmap(const Image& test, const Image& ref, double full_scale, doubl
             // lifting every nonzero error to the ramp's dark-blue start keeps it visible.
             // Errors at or below the noise floor (e.g. the 8-bit rounding of an output against
             // a float reference) stay black, so only real differences light up.
-            const double t =
-                e <= noise_floor ? 0.0 : 0.10 + 0.90 * std::min(e / full_scale, 1.0);
+            const double t = e <= noise_floor ? 0.0 : 0.10 + 0.90 * std::min(e / full_scale, 1.0);
             out.set(x, y, glm::vec4(ramp(t), 1.0f));
         }
     }

@@ -1,10 +1,10 @@
+#include "image/codec.h"
 #include "image/image.h"
 #include "image/mask.h"
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
 
-#include <OpenImageIO/imageio.h>
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -15,13 +15,6 @@ namespace aa {
 namespace fs = std::filesystem;
 
 namespace {
-
-// OIIO premultiplies PNG colour by alpha on read and divides it out on write unless told the
-// data is unassociated. The suite stores raw values (a pixel with alpha 0 keeps its colour), so
-// both directions ask for the file's values untouched.
-void keep_alpha_unassociated(OIIO::ImageSpec& spec) {
-    spec.attribute("oiio:UnassociatedAlpha", 1);
-}
 
 // libpng reports a damaged file by printing "libpng error: ..." on stderr before OIIO sees it,
 // which would break the one-line-error rule. A truncated PNG, the common case (a killed writer,
@@ -53,70 +46,29 @@ void check_png_complete(const fs::path& path) {
     }
 }
 
-// Writes `pixels` (row 0 = bottom, `nc` channels of `type`) to `path`, top row first, atomically.
-void write_bottom_up(const fs::path& path, int width, int height, int nc, OIIO::TypeDesc type,
+// Writes `pixels` (row 0 = bottom, `nc` channels, 8-bit or float) to `path`, top row first,
+// atomically.
+void write_bottom_up(const fs::path& path, int width, int height, int nc, bool is_float,
                      const void* pixels) {
     const ImageFormat format = format_for_path(path);
+    codec::ImageCodec& codec = codec::image_codec();
     write_atomically(path, [&](const fs::path& tmp) {
-        auto out = OIIO::ImageOutput::create(tmp.string());
-        if (!out) throw BadInput("'" + path.string() + "': no writer for this format");
-        OIIO::ImageSpec spec(width, height, nc, type);
-        if (format == ImageFormat::Png) {
-            spec.attribute("oiio:ColorSpace", "sRGB");
-            keep_alpha_unassociated(spec);
-        } else {
-            spec.attribute("oiio:ColorSpace", "Linear");
-            spec.attribute("compression", "zip");
-            // OIIO's EXR writer stamps the current time into "capDate" unless DateTime is given;
-            // an empty one keeps the bytes a function of the pixels alone (checked by a test).
-            spec.attribute("DateTime", "");
-        }
-        if (!out->open(tmp.string(), spec))
-            throw BadInput("'" + path.string() + "': " + one_line(out->geterror(), 200));
-        // Memory is bottom row first, files are top row first: hand OIIO the rows reversed by
-        // pointing at the last row with a negative y stride.
-        const OIIO::stride_t row = OIIO::stride_t(width) * nc * type.size();
-        const auto* last_row = static_cast<const unsigned char*>(pixels) + row * (height - 1);
-        const bool ok = out->write_image(type, last_row, OIIO::AutoStride, -row, OIIO::AutoStride);
-        if (!ok || !out->close())
-            throw BadInput("'" + path.string() + "': " + one_line(out->geterror(), 200));
+        const std::string error =
+            codec.write(tmp.string(), format, width, height, nc, is_float, pixels);
+        if (!error.empty()) throw BadInput("'" + path.string() + "': " + error);
     });
 }
 
-// Reads any file OIIO reads into floats, top row first, `nc` channels as stored. 8-bit data is
-// converted here as v / 255.0f so it matches quantize8 bit for bit (OIIO's own conversion is
-// free to multiply by 1/255, which differs in the last bit for some values).
+// Reads any file the codec reads into floats, top row first, `nc` channels as stored.
 std::vector<float> read_top_down(const fs::path& path, int& width, int& height, int& nc) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw BadInput("'" + path.string() + "': no such file");
     check_png_complete(path);
-    OIIO::ImageSpec config;
-    keep_alpha_unassociated(config);
-    auto in = OIIO::ImageInput::open(path.string(), &config);
-    if (!in)
-        throw BadInput("'" + path.string() +
-                       "': cannot read image: " + one_line(OIIO::geterror(), 200));
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width < 1 || spec.height < 1 || spec.width > 65536 || spec.height > 65536 ||
-        spec.nchannels < 1 || spec.nchannels > 64 || spec.depth > 1)
-        throw BadInput("'" + path.string() + "': unsupported image size or channels");
-    width = spec.width, height = spec.height, nc = spec.nchannels;
-    const std::size_t count = std::size_t(width) * height * nc;
-    std::vector<float> data(count);
-    bool ok;
-    if (spec.format == OIIO::TypeDesc::UINT8) {
-        std::vector<unsigned char> bytes(count);
-        ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, bytes.data());
-        for (std::size_t i = 0; i < count; ++i)
-            data[i] = float(bytes[i]) / 255.0f;
-    } else {
-        ok = in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, data.data());
-    }
-    if (!ok)
-        throw BadInput("'" + path.string() +
-                       "': cannot read image: " + one_line(in->geterror(), 200));
-    in->close();
-    return data;
+    codec::StoredPixels px;
+    const std::string error = codec::image_codec().read(path.string(), px);
+    if (!error.empty()) throw BadInput("'" + path.string() + "': " + error);
+    width = px.width, height = px.height, nc = px.nc;
+    return std::move(px.data);
 }
 
 } // namespace
@@ -147,10 +99,9 @@ void write_image(const fs::path& path, const Image& image) {
         std::vector<unsigned char> bytes(image.rgba.size());
         for (std::size_t i = 0; i < bytes.size(); ++i)
             bytes[i] = static_cast<unsigned char>(quantize8(image.rgba[i]) * 255.0f + 0.5f);
-        write_bottom_up(path, image.width, image.height, 4, OIIO::TypeDesc::UINT8, bytes.data());
+        write_bottom_up(path, image.width, image.height, 4, false, bytes.data());
     } else {
-        write_bottom_up(path, image.width, image.height, 4, OIIO::TypeDesc::FLOAT,
-                        image.rgba.data());
+        write_bottom_up(path, image.width, image.height, 4, true, image.rgba.data());
     }
 }
 
@@ -185,7 +136,7 @@ void write_mask(const fs::path& path, const std::vector<std::uint8_t>& mask, int
     std::vector<unsigned char> gray(mask.size());
     for (std::size_t i = 0; i < mask.size(); ++i)
         gray[i] = mask[i] ? 255 : 0;
-    write_bottom_up(path, width, height, 1, OIIO::TypeDesc::UINT8, gray.data());
+    write_bottom_up(path, width, height, 1, false, gray.data());
 }
 
 std::vector<std::uint8_t> read_mask(const fs::path& path, int width, int height) {

@@ -382,5 +382,5 @@ int run(int argc, char** argv) {
 } // namespace
 
 int main(int argc, char** argv) {
-    return aa::tool_main("flicker_study", [&] { return run(argc, argv); });
+    return aa::tool_main("flicker_study", argc, argv, run);
 }

@@ -442,5 +442,5 @@ int run(int argc, char** argv) {
 } // namespace
 
 int main(int argc, char** argv) {
-    return aa::tool_main("pattern_study", [&] { return run(argc, argv); });
+    return aa::tool_main("pattern_study", argc, argv, run);
 }

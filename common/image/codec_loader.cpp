@@ -1,0 +1,63 @@
+#include "image/codec.h"
+
+#include "core/errors.h"
+#include "core/serve.h"
+#include "core/startup.h"
+#include "core/timing.h"
+
+#include <cstdlib>
+#include <dlfcn.h>
+#include <filesystem>
+#include <stdexcept>
+
+namespace aa::codec {
+namespace {
+
+namespace fs = std::filesystem;
+
+double g_load_ms = 0.0;
+
+fs::path module_path() {
+    if (const char* env = std::getenv("AA_IMAGE_CODEC"); env && *env) return env;
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (ec) throw std::runtime_error("image I/O: cannot locate this program (/proc/self/exe)");
+    return exe.parent_path().parent_path() / "lib" / "libaa_image_oiio.so";
+}
+
+ImageCodec* load() {
+    // CPU time, like the start-up record's pre_main_ms: on a busy machine the wall time of
+    // loading 260 libraries mostly measures the neighbours.
+    const double cpu0 = process_cpu_ms();
+    const fs::path path = module_path();
+    void* handle = dlopen(path.c_str(), RTLD_LAZY | RTLD_LOCAL);
+    if (!handle)
+        throw std::runtime_error("image I/O module cannot be loaded (set AA_IMAGE_CODEC to "
+                                 "libaa_image_oiio.so): " +
+                                 one_line(dlerror(), 300));
+    using Entry = ImageCodec* (*)();
+    auto entry = reinterpret_cast<Entry>(dlsym(handle, "aa_image_codec_v1"));
+    if (!entry)
+        throw std::runtime_error("image I/O module '" + path.string() +
+                                 "' has no aa_image_codec_v1");
+    ImageCodec* codec = entry();
+    g_load_ms = process_cpu_ms() - cpu0;
+    startup::add_load_ms(g_load_ms);
+    return codec;
+}
+
+// A server (core/serve.h) loads the module once, before its children fork.
+const bool g_preload_registered = (serve::add_preload([] { image_codec(); }), true);
+
+} // namespace
+
+ImageCodec& image_codec() {
+    static ImageCodec* codec = load(); // thread-safe once; a failure is retried by the next call
+    return *codec;
+}
+
+double codec_load_ms() {
+    return g_load_ms;
+}
+
+} // namespace aa::codec
