@@ -16,9 +16,10 @@ import json
 import os
 import re
 import shutil
-import subprocess
 import sys
 import tempfile
+
+import aa_serve  # one process per program, a child per run (start-up paid once)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 IDEAL = os.path.join(ROOT, "reference_images", "ideal")
@@ -62,8 +63,8 @@ def key_for(renderer):
 
 
 def run_sample(bindir, program, args, backend, out):
-    p = subprocess.run([os.path.join(bindir, program), "--backend", backend, "--out", out,
-                        "--json", "--repeat", "1"] + args, capture_output=True, text=True)
+    p = aa_serve.run([os.path.join(bindir, program), "--backend", backend, "--out", out,
+                      "--json", "--repeat", "1"] + args)
     if p.returncode == SKIP:
         return None, p.stderr.strip()
     if p.returncode != 0:
@@ -73,8 +74,7 @@ def run_sample(bindir, program, args, backend, out):
 
 
 def compare(bindir, a, b, fail):
-    p = subprocess.run([os.path.join(bindir, "imgcompare"), a, b, "--fail", fail],
-                       capture_output=True, text=True)
+    p = aa_serve.run([os.path.join(bindir, "imgcompare"), a, b, "--fail", fail])
     if p.returncode == 2:
         raise SystemExit(f"goldens: imgcompare: {p.stderr.strip()}")
     return p.returncode == 0, p.stdout.strip().splitlines()[2:3]
@@ -87,8 +87,10 @@ def ideal(bindir, write, results):
         stored = os.path.join(IDEAL, scene + ".exr")
         with tempfile.TemporaryDirectory() as tmp:
             fresh = os.path.join(tmp, scene + ".exr")
-            subprocess.run([os.path.join(bindir, "refrast"), "--scene", src, "--out", fresh],
-                           check=True, capture_output=True)
+            p = aa_serve.run([os.path.join(bindir, "refrast"), "--scene", src, "--out", fresh])
+            if p.returncode != 0:
+                raise SystemExit(f"goldens: refrast {scene}: exit {p.returncode}: "
+                                 f"{p.stderr.strip()}")
             if write:
                 shutil.copyfile(fresh, stored + ".tmp")
                 os.replace(stored + ".tmp", stored)

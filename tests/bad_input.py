@@ -31,6 +31,10 @@ import sys
 import tempfile
 import zlib
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                "scripts"))
+import aa_serve  # noqa: E402  one process per program, a child per case
+
 SKIP = 77
 BAD_INPUT = 2
 # Per call: the slowest cases read a 55 MB scene of 10^6 + 1 primitives (about 3 s of CPU,
@@ -329,7 +333,7 @@ def check_case(case, bindir, fx, work, index):
     fx_before = listing(fx)
     args = [a.format(fx=fx, out=cwd) for a in case["args"]]
     try:
-        p = subprocess.run([binary] + args, cwd=cwd, capture_output=True, timeout=TIMEOUT_S)
+        p = aa_serve.run([binary] + args, cwd=cwd, timeout=TIMEOUT_S, text=False, lazy=True)
     except subprocess.TimeoutExpired:
         return "FAIL", f"no answer within {TIMEOUT_S} s"
     err = p.stderr.decode("utf-8", "replace")

@@ -10,6 +10,10 @@
             AA_THREADS=1, 2 and 3 (3: chunks then straddle the rows unevenly), and twice in a
             row with the same count.
 
+Runs alternate between two servers of the program (scripts/aa_serve.py; each its own process,
+so its own address-space layout), except the first run of each program, which runs alone: a
+served run must write the bytes of a run alone, and start-up is paid once per server.
+
 A backend that cannot run is skipped (exit 77 from the sample). If nothing at all could run,
 this exits 77 (SKIP) after saying why; otherwise it prints one line per check and a closing
 "N passed, M failed" line, and exits 1 on any failure.
@@ -24,6 +28,10 @@ import shutil
 import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                "scripts"))
+import aa_serve  # noqa: E402
 
 SKIP = 77
 RUNS = 3
@@ -71,10 +79,17 @@ def first_difference(a, b):
            f"difference at byte {n}"
 
 
-def run(cmd, cwd, env=None):
-    """(exit status, parsed last --json line or None, stderr)."""
-    p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S,
-                       env=env)
+RAN_ALONE = set()  # programs that have had their run in a process of its own
+
+
+def run(cmd, cwd, k, env_add=None):
+    """Run k of a check: (exit status, parsed last --json line or None, stderr)."""
+    if k == 0 and cmd[0] not in RAN_ALONE:
+        RAN_ALONE.add(cmd[0])
+        p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S,
+                           env=dict(os.environ, **(env_add or {})), stdin=subprocess.DEVNULL)
+    else:
+        p = aa_serve.run(cmd, cwd=cwd, timeout=TIMEOUT_S, env_add=env_add, instance=1 + k % 2)
     j = None
     lines = p.stdout.strip().splitlines()
     if p.returncode == 0 and lines:
@@ -122,7 +137,7 @@ def check_sample(suite, bindir, work, sample, backend):
         threads = ["--threads", "1" if k == 0 else "2"]  # the reference must not care
         cwd = os.path.join(work, f"{sample}.{backend}.{k}")
         os.mkdir(cwd)
-        status, j, err = run([binary] + base + threads, cwd)
+        status, j, err = run([binary] + base + threads, cwd, k)
         if status == SKIP:
             suite.skip(name, err.splitlines()[-1] if err else "backend unavailable")
             return False
@@ -195,9 +210,8 @@ def check_refrast(suite, bindir, work):
         for k, threads in enumerate(["1", "2", "3", "3"]):
             cwd = os.path.join(work, f"refrast.{mode.replace(' ', '_')}.{k}")
             os.mkdir(cwd)
-            env = dict(os.environ, AA_THREADS=threads)
             status, j, err = run([binary, "--scene", scene_path, "--out", "r.exr", "--json"] +
-                                 args, cwd, env)
+                                 args, cwd, k, {"AA_THREADS": threads})
             if status != 0 or j is None:
                 suite.result(f"refrast {mode}", False, f"AA_THREADS={threads}: exit {status}: "
                              f"{err[-300:]}")

@@ -13,6 +13,10 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                "scripts"))
+import aa_serve  # noqa: E402  one process per program, a child per run
+
 SKIP = 77
 STEP = 1.0 / 255  # one 8-bit step
 
@@ -72,7 +76,7 @@ class Cases:
                scene_path, "--json", "--repeat", "1"] + args
         if out:
             cmd += ["--out", out]
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        p = aa_serve.run(cmd, timeout=300)
         if p.returncode == SKIP:
             return None, p.stderr.strip()
         if p.returncode != 0:
@@ -80,8 +84,8 @@ class Cases:
         return json.loads(p.stdout.strip().splitlines()[-1]), ""
 
     def same_images(self, a, b, tol):
-        p = subprocess.run([os.path.join(self.bin, "imgcompare"), a, b, "--fail", str(tol),
-                            "--json"], capture_output=True, text=True)
+        p = aa_serve.run([os.path.join(self.bin, "imgcompare"), a, b, "--fail", str(tol),
+                          "--json"])
         j = json.loads(p.stdout.strip().splitlines()[-1]) if p.stdout.strip() else {}
         return p.returncode == 0, j
 

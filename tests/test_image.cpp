@@ -5,7 +5,10 @@
 #include "image/image.h"
 #include "image/mask.h"
 
+#include "serve_client.h"
+
 #include <OpenImageIO/imageio.h>
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -386,7 +389,8 @@ TEST_CASE("edge mask files: exact round trip, 0.5 threshold, size checked") {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The imgcompare program, driven through the shell.
+// The imgcompare program: one process for the whole test binary, a fresh child per run
+// (serve_client.h).
 
 namespace {
 
@@ -402,15 +406,13 @@ std::string imgcompare_path() {
 // Runs imgcompare with `args`, stdout to `out`, stderr to `err`; returns the exit status.
 int imgcompare(const TempDir& dir, const std::string& args, std::string* out = nullptr,
                std::string* err = nullptr) {
-    const fs::path o = dir / "stdout.txt", e = dir / "stderr.txt";
-    const std::string cmd = "cd '" + dir.path.string() + "' && '" + imgcompare_path() + "' " +
-                            args + " >'" + o.string() + "' 2>'" + e.string() + "'";
-    const int status = std::system(cmd.c_str());
-    if (out) *out = file_bytes(o);
-    if (err) *err = file_bytes(e);
-    fs::remove(o), fs::remove(e);
-    REQUIRE(WIFEXITED(status));
-    return WEXITSTATUS(status);
+    static aa::test::ServedProgram program(imgcompare_path());
+    const aa::test::ServedRun r = program.run(dir.path.string(), args);
+    if (out) *out = r.out;
+    if (err) *err = r.err;
+    REQUIRE(r.status >= 0);
+    REQUIRE(r.status < 128); // not killed by a signal
+    return r.status;
 }
 
 } // namespace

@@ -1,13 +1,12 @@
 // refrast on the command line: good runs write the image and one line of JSON; bad input
 // gives exit status 2, one line on stderr naming the problem, and no output file.
 #include "image/image.h"
+#include "serve_client.h"
 
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-#include <sys/wait.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -25,13 +24,6 @@ struct Run {
     std::string out, err;
 };
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 struct Workdir {
     fs::path dir;
     Workdir() {
@@ -45,12 +37,11 @@ struct Workdir {
     }
     ~Workdir() { fs::remove_all(dir); }
 
+    // One refrast process for the whole test binary, a fresh child per run (serve_client.h).
     Run run(const std::string& args) const {
-        const std::string cmd = "cd '" + dir.string() + "' && '" + refrast().string() + "' " +
-                                args + " > out.txt 2> err.txt";
-        const int raw = std::system(cmd.c_str());
-        return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir / "out.txt"),
-                slurp(dir / "err.txt")};
+        static aa::test::ServedProgram program(refrast().string());
+        const aa::test::ServedRun r = program.run(dir.string(), args);
+        return {r.status, r.out, r.err};
     }
 };
 

@@ -3,9 +3,11 @@
 #include "core/errors.h"
 #include "core/startup.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -24,14 +26,37 @@
 namespace aa::serve {
 namespace {
 
-std::vector<void (*)()>& preload_hooks() {
-    static std::vector<void (*)()> hooks;
-    return hooks;
+// Modules loaded on demand (add_module). The server loads them before its first child, or,
+// with AA_SERVE_LAZY=1, once a child has needed one (the child marks it in memory shared with
+// the server): then a program whose runs never need a module never pays for it.
+constexpr int kMaxModules = 8;
+struct Module {
+    void (*load)() = nullptr;
+    bool loaded_here = false;
+};
+std::vector<Module>& modules() {
+    static std::vector<Module> m;
+    return m;
+}
+volatile int* g_needed = nullptr; // kMaxModules flags, MAP_SHARED between server and children
+
+void load_needed_modules() {
+    for (std::size_t i = 0; i < modules().size(); ++i) {
+        Module& m = modules()[i];
+        if (m.loaded_here || !g_needed[i]) continue;
+        m.loaded_here = true;
+        try { // a failure is each child's to report, as the program alone would
+            m.load();
+        } catch (const std::exception&) {
+        }
+    }
 }
 
 struct Request {
     std::vector<std::string> args;
-    double timeout_s = 0.0; // 0: none
+    std::string cwd;                                      // "": the server's
+    std::vector<std::pair<std::string, std::string>> env; // set in the child
+    double timeout_s = 0.0;                               // 0: none
 };
 
 Request parse_request(const std::string& line) {
@@ -48,8 +73,20 @@ Request parse_request(const std::string& line) {
             throw BadInput("request timeout_s must be a positive number");
         r.timeout_s = j["timeout_s"].get<double>();
     }
+    if (j.contains("cwd")) {
+        if (!j["cwd"].is_string()) throw BadInput("request cwd must be a string");
+        r.cwd = j["cwd"].get<std::string>();
+    }
+    if (j.contains("env")) {
+        if (!j["env"].is_object()) throw BadInput("request env must be an object of strings");
+        for (const auto& [name, value] : j["env"].items()) {
+            if (!value.is_string() || name.empty() || name.find('=') != std::string::npos)
+                throw BadInput("request env must map variable names to strings");
+            r.env.emplace_back(name, value.get<std::string>());
+        }
+    }
     for (const auto& [key, value] : j.items())
-        if (key != "args" && key != "timeout_s")
+        if (key != "args" && key != "timeout_s" && key != "cwd" && key != "env")
             throw BadInput("unknown request field '" + one_line(key, 40) + "'");
     return r;
 }
@@ -69,6 +106,32 @@ int memory_file(const char* name) {
     return fd;
 }
 
+std::string base64(const std::string& bytes) {
+    static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (std::size_t i = 0; i < bytes.size(); i += 3) {
+        const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+        std::uint32_t v = 0;
+        for (std::size_t k = 0; k < 3; ++k)
+            v = v << 8 | (k < n ? std::uint8_t(bytes[i + k]) : 0u);
+        for (std::size_t k = 0; k < 4; ++k)
+            out += k <= n ? digits[(v >> (18 - 6 * k)) & 63] : '=';
+    }
+    return out;
+}
+
+// A child's output as JSON text. Bytes that are not UTF-8 (a hostile file's contents echoed)
+// are replaced there, and also sent as base64 in "<name>_b64", so a client can check the bytes
+// the program wrote (tests/bad_input.py does).
+void put_output(nlohmann::json& resp, const std::string& name, const std::string& bytes) {
+    resp[name] = bytes;
+    try {
+        (void)nlohmann::json(bytes).dump(); // strict: throws on invalid UTF-8
+    } catch (const nlohmann::json::type_error&) {
+        resp[name + "_b64"] = base64(bytes);
+    }
+}
+
 // Runs one request in a child and describes the outcome as the response object.
 nlohmann::json serve_one(char* argv0, const Request& req,
                          const std::function<int(int, char**)>& run) {
@@ -83,12 +146,26 @@ nlohmann::json serve_one(char* argv0, const Request& req,
         dup2(err_fd, STDERR_FILENO);
         const int null_fd = open("/dev/null", O_RDONLY);
         if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
+        for (const auto& [name, value] : req.env)
+            setenv(name.c_str(), value.c_str(), 1);
+        if (!req.cwd.empty() && chdir(req.cwd.c_str()) != 0) {
+            std::fprintf(stderr, "--serve: cannot enter cwd '%s': %s\n",
+                         one_line(req.cwd, 200).c_str(), std::strerror(errno));
+            _exit(kExitBadInput);
+        }
         std::vector<std::string> storage = req.args;
         std::vector<char*> child_argv{argv0};
         for (std::string& a : storage)
             child_argv.push_back(a.data());
         child_argv.push_back(nullptr);
-        const int rc = run(int(child_argv.size()) - 1, child_argv.data());
+        int rc = kExitFailure;
+        try { // run() reports its own errors; this only keeps a child out of the server's loop
+            rc = run(int(child_argv.size()) - 1, child_argv.data());
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "--serve: error: %s\n", one_line(e.what()).c_str());
+        } catch (...) {
+            std::fprintf(stderr, "--serve: error: unknown exception\n");
+        }
         // _exit, not exit: some libraries the image codec pulls in (log4cplus) join, in an exit
         // handler, a thread that only the parent has, and the child would wait forever.
         std::cout.flush();
@@ -121,12 +198,10 @@ nlohmann::json serve_one(char* argv0, const Request& req,
     const double cpu_s = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
                          1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
     const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    nlohmann::json resp = {{"rc", rc},
-                           {"stdout", read_all(out_fd)},
-                           {"stderr", read_all(err_fd)},
-                           {"wall_s", wall_s},
-                           {"cpu_s", cpu_s},
-                           {"timed_out", timed_out}};
+    nlohmann::json resp = {
+        {"rc", rc}, {"wall_s", wall_s}, {"cpu_s", cpu_s}, {"timed_out", timed_out}};
+    put_output(resp, "stdout", read_all(out_fd));
+    put_output(resp, "stderr", read_all(err_fd));
     close(out_fd);
     close(err_fd);
     return resp;
@@ -138,19 +213,31 @@ bool requested(int argc, char** argv) {
     return argc == 2 && std::string_view(argv[1]) == "--serve";
 }
 
-void add_preload(void (*hook)()) {
-    preload_hooks().push_back(hook);
+int add_module(void (*load)()) {
+    if (modules().size() >= std::size_t(kMaxModules))
+        throw std::logic_error("serve: too many on-demand modules");
+    modules().push_back({load, false});
+    return int(modules().size()) - 1;
+}
+
+void module_loaded(int id) {
+    if (g_needed && id >= 0 && id < kMaxModules) g_needed[id] = 1;
 }
 
 int run_server(int /*argc*/, char** argv, const std::function<int(int, char**)>& run) {
-    // A failed preload is not the server's failure: each child meets it again and reports it
-    // the way the program would alone.
-    for (void (*hook)() : preload_hooks()) {
-        try {
-            hook();
-        } catch (const std::exception&) {
-        }
-    }
+    void* shared = mmap(nullptr, sizeof(int) * kMaxModules, PROT_READ | PROT_WRITE,
+                        MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    if (shared == MAP_FAILED)
+        throw std::runtime_error(std::string("--serve: mmap: ") + std::strerror(errno));
+    g_needed = static_cast<volatile int*>(shared);
+    // Eager by default: a sweep's first run needs the modules too, and loading them here saves
+    // that child its own copy. AA_SERVE_LAZY=1 waits for a child to need each module: for runs
+    // that mostly fail before any work (the bad-input suite).
+    const char* lazy = std::getenv("AA_SERVE_LAZY");
+    if (!(lazy && std::string_view(lazy) == "1"))
+        for (std::size_t i = 0; i < modules().size(); ++i)
+            g_needed[i] = 1;
+    load_needed_modules();
     std::signal(SIGPIPE, SIG_IGN);
     std::string line;
     while (std::getline(std::cin, line)) {
@@ -166,6 +253,7 @@ int run_server(int /*argc*/, char** argv, const std::function<int(int, char**)>&
                     {"cpu_s", 0.0},
                     {"timed_out", false}};
         }
+        load_needed_modules();
         std::cout << resp.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << '\n'
                   << std::flush;
         if (!std::cout) return kExitFailure; // the client went away

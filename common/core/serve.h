@@ -1,15 +1,18 @@
 // One process, many runs: `PROGRAM --serve` reads requests on stdin, one JSON object per line,
-//   {"args": ["--builtin", "wedges", "--json"], "timeout_s": 600}
+//   {"args": ["--builtin", "wedges", "--json"], "timeout_s": 600, "cwd": "/tmp/x",
+//    "env": {"AA_THREADS": "2"}}                       (all but args optional)
 // and answers each with one JSON line on stdout, in order:
 //   {"rc": 0, "stdout": "...", "stderr": "...", "wall_s": 0.41, "cpu_s": 0.77, "timed_out": false}
 // exactly what running `PROGRAM ARGS...` as its own process would give (a failure, a SKIP, a
-// crash: rc is the exit status, or 128 + signal).
+// crash: rc is the exit status, or 128 + signal; past timeout_s the child is killed and
+// timed_out is true). A line that is not a request is answered with rc 2 and its reason.
 //
-// Why: every process that reads or writes an image file loads OpenImageIO (~0.45 s, mostly its
-// dependencies' initialisers). The server loads the on-demand modules once (preload hooks) and
-// then forks a child per request, so each run starts with them in memory. A child is a fresh
-// copy of the server before any GL call (Mesa and its threads are started in the child), so a
-// run sees the same state as a new process, and output bytes are the same.
+// Why: every process that reads or writes an image file loads OpenImageIO (~0.45 s CPU, mostly
+// the dynamic loader binding its ~260 libraries). The server loads the on-demand modules once
+// (add_module; with AA_SERVE_LAZY=1 only once a child has needed each) and forks a child per
+// request, so runs start with them in memory. A child is a fresh copy of the server before any GL call (contexts
+// and Mesa's threads are made in the child), so a run sees the state of a new process, and
+// writes the same bytes (tests/determinism.py checks served against alone).
 // scripts/aa_serve.py is the client; the report and the test scripts use it.
 #pragma once
 
@@ -21,12 +24,16 @@ namespace aa::serve {
 bool requested(int argc, char** argv);
 
 // Runs the server: for each request, forks and calls run(argc, argv) in the child with argv[0]
-// kept and the request's args after it. Returns the server's exit status (0 at end of input,
-// 2 for a request line that is not a request).
+// kept and the request's args after it. Returns 0 at the end of input, 1 if stdout closes.
 int run_server(int argc, char** argv, const std::function<int(int, char**)>& run);
 
-// Registers work a server does once before its first fork (loading a module every child would
-// otherwise load again). Called from static initialisers of the modules' loaders.
-void add_preload(void (*hook)());
+// Registers a module loaded on demand (the image codec, libOSMesa); `load` loads it in this
+// process. Called from static initialisers of the modules' loaders; returns the module's id.
+int add_module(void (*load)());
+
+// A module's loader calls this once it has loaded the module. In a server's child it tells the
+// server, which loads the module itself after that child: later children start with it in
+// memory. Elsewhere it does nothing.
+void module_loaded(int id);
 
 } // namespace aa::serve

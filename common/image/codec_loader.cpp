@@ -16,6 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 double g_load_ms = 0.0;
+extern const int g_module;
 
 fs::path module_path() {
     if (const char* env = std::getenv("AA_IMAGE_CODEC"); env && *env) return env;
@@ -43,11 +44,12 @@ ImageCodec* load() {
     ImageCodec* codec = entry();
     g_load_ms = process_cpu_ms() - cpu0;
     startup::add_load_ms(g_load_ms);
+    serve::module_loaded(g_module);
     return codec;
 }
 
-// A server (core/serve.h) loads the module once, before its children fork.
-const bool g_preload_registered = (serve::add_preload([] { image_codec(); }), true);
+// A server (core/serve.h) loads the module once a child has needed it.
+const int g_module = serve::add_module([] { image_codec(); });
 
 } // namespace
 
