@@ -47,6 +47,22 @@ build() { # build [extra cmake args...]
     cmake --build "$dir" -j "$JOBS"
 }
 
+# Runs "$@" with every program of the suite logging its start-up (common/core/startup.h), then
+# prints the share of the run's time spent starting processes (issue 9's goal: <= 10%).
+with_startup_log() { # with_startup_log WHAT JOBS command...
+    local what=$1 jobs=$2 rc=0
+    shift 2
+    local logf="$BUILD/startup-$what.log"
+    : >"$logf"
+    local t0 t1
+    t0=$(date +%s.%N)
+    AA_STARTUP_LOG=$logf "$@" || rc=$?
+    t1=$(date +%s.%N)
+    python3 "$ROOT/scripts/startup_bench.py" --summarize "$logf" --what "$what" --jobs "$jobs" \
+        --wall "$(python3 -c "print($t1 - $t0)")" >&2 || true
+    return $rc
+}
+
 verb=${1:-main}
 shift || true
 case "$verb" in
@@ -63,15 +79,18 @@ main)
     backend=egl # the samples' default: OSMesa where it is built and works
     "$BUILD/bin/aa_caps" --backend osmesa --json >/dev/null 2>&1 && backend=osmesa
     log "hard cases on $backend"
-    python3 "$ROOT/tests/hard_cases.py" --bin "$BUILD/bin" --backend "$backend" \
-        --report "$ROOT/out/report/hard_cases.json" | tail -n 1 || true
-    python3 "$ROOT/scripts/report.py" --bin "$BUILD/bin" --out "$ROOT/out" "$@" ;;
+    report_all() {
+        python3 "$ROOT/tests/hard_cases.py" --bin "$BUILD/bin" --backend "$backend" \
+            --report "$ROOT/out/report/hard_cases.json" | tail -n 1 || true
+        python3 "$ROOT/scripts/report.py" --bin "$BUILD/bin" --out "$ROOT/out" "$@"
+    }
+    with_startup_log main 1 report_all "$@" ;;
 report)
     python3 "$ROOT/scripts/report.py" --bin "$BUILD/bin" --out "$ROOT/out" "$@" ;;
 test)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS $TEST_PKGS
     build "$BUILD"
-    ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" "$@" ;;
+    with_startup_log test "$JOBS" ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" "$@" ;;
 sanitize)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS
     build "$ROOT/build-asan" -DAA_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo

@@ -91,24 +91,28 @@ def per_program(bin_dir, repeat):
     return out
 
 
-def share(log, wall_s):
+def share(log, wall_s, jobs=1):
     recs = read_log(log)
     start_s = sum(r["pre_main_ms"] + r["load_ms"] for r in recs) / 1e3
     by_prog = {}
     for r in recs:
         by_prog[r["program"]] = by_prog.get(r["program"], 0.0) + (r["pre_main_ms"] + r["load_ms"]) / 1e3
     return {"processes": len(recs), "startup_s": round(start_s, 2), "wall_s": round(wall_s, 1),
+            "jobs": jobs,
             "share": round(start_s / wall_s, 4) if wall_s > 0 else None,
+            "share_of_cores": round(start_s / (wall_s * jobs), 4) if wall_s > 0 else None,
             "by_program_s": {k: round(v, 2) for k, v in sorted(by_prog.items(), key=lambda kv: -kv[1])}}
 
 
 def share_line(what, s):
-    return (f"{what}: {s['processes']} program processes spent {s['startup_s']:.2f} s in start-up "
-            f"of {s['wall_s']:.1f} s wall = {100 * (s['share'] or 0):.1f}% "
-            f"(goal <= {100 * GOAL_SHARE:.0f}%)")
+    line = (f"{what}: {s['processes']} program processes spent {s['startup_s']:.2f} s (CPU) in "
+            f"start-up, {100 * (s['share'] or 0):.1f}% of {s['wall_s']:.1f} s wall")
+    if s["jobs"] > 1:  # parallel jobs: start-up CPU against the CPU time the run had
+        line += (f", {100 * (s['share_of_cores'] or 0):.1f}% of wall x {s['jobs']} jobs")
+    return line + f" (goal <= {100 * GOAL_SHARE:.0f}%)"
 
 
-def run_suite(cmd):
+def run_suite(cmd, jobs=1):
     with tempfile.NamedTemporaryFile(suffix=".log", delete=False) as f:
         log = f.name
     try:
@@ -116,7 +120,7 @@ def run_suite(cmd):
         t0 = time.monotonic()
         p = subprocess.run(cmd, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
         wall = time.monotonic() - t0
-        return share(log, wall), p.returncode
+        return share(log, wall, jobs), p.returncode
     finally:
         os.unlink(log)
 
@@ -130,12 +134,14 @@ def main():
     ap.add_argument("--summarize", metavar="LOG", help="only print the share of a finished run")
     ap.add_argument("--wall", type=float, help="with --summarize: the run's wall seconds")
     ap.add_argument("--what", default="run", help="with --summarize: what the run was")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="with --summarize: parallel jobs the run had (its share of cores)")
     ap.add_argument("--json", help="also write the figures to this file")
     a = ap.parse_args()
     if a.summarize:
         if not a.wall:
             ap.error("--summarize needs --wall")
-        print(share_line(a.what, share(a.summarize, a.wall)))
+        print(share_line(a.what, share(a.summarize, a.wall, a.jobs)))
         return 0
     bin_dir = Path(a.bin).resolve()
     if not bin_dir.is_dir():
@@ -147,11 +153,12 @@ def main():
         print(f"{r['command']:58} {r['judged']:9} {r['wall_ms']:8.1f} {r['startup_ms']:11.1f}  "
               f"{'met' if r['meets_goal'] else 'NOT met'}")
     build = bin_dir.parent
-    suites = {"test": ["ctest", "--test-dir", str(build), "-j", str(os.cpu_count() or 2)],
+    jobs = os.cpu_count() or 2
+    suites = {"test": ["ctest", "--test-dir", str(build), "-j", str(jobs)],
               "report": [sys.executable, str(ROOT / "scripts" / "report.py"), "--bin", str(bin_dir),
                          "--out", tempfile.mkdtemp(prefix="aa-bench-report-"), "--quick"]}
     for name in (["test", "report"] if a.suite == "both" else [a.suite] if a.suite != "none" else []):
-        s, rc = run_suite(suites[name])
+        s, rc = run_suite(suites[name], jobs if name == "test" else 1)
         s["exit"] = rc
         results["suites"][name] = s
         print(share_line(name, s) + (f" [exit {rc}]" if rc else ""))
