@@ -3,7 +3,8 @@
 
   reference_images/ideal/<scene>.exr     refrast --mode exact of scenes/<scene>.json (float).
                                           Driver-independent: any change means the reference moved.
-  reference_images/goldens/<key>/         GL outputs of fixed sample runs, one folder per renderer
+  reference_images/goldens/<key>/         GL outputs of the runs each sample declares
+                                          (samples/<name>/sample.json, "goldens"), one folder per renderer
                                           and CPU vendor (llvmpipe differs by 1 LSB on edges
                                           between Intel and AMD), with manifest.json recording
                                           renderer, CPU vendor, GL version and the runs.
@@ -20,23 +21,24 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import sample_folders  # noqa: E402  (which samples exist, and the goldens each declares)
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 IDEAL = os.path.join(ROOT, "reference_images", "ideal")
 GOLDENS = os.path.join(ROOT, "reference_images", "goldens")
 SCENES = ["perspective", "wedges", "edge"]
 SKIP = 77
 
-# name, program, arguments. Asymmetric patterns on purpose (a jitter sign error shows).
-RUNS = [
-    ("accum_book8_fbo", "accum_jitter", ["--pattern", "book", "--samples", "8", "--accum", "fbo"]),
-    ("accum_rooks16_legacy", "accum_jitter",
-     ["--pattern", "rooks", "--samples", "16", "--accum", "legacy"]),
-    ("accum_halton16_tent_wedges", "accum_jitter",
-     ["--builtin", "wedges", "--pattern", "halton", "--samples", "16", "--filter", "tent"]),
-    ("overdraw_k4_box", "overdraw", ["--factor", "4"]),
-    ("overdraw_k3_gaussian_persp", "overdraw",
-     ["--builtin", "perspective", "--factor", "3", "--filter", "gaussian"]),
-]
+
+
+def declared_runs():
+    """(name, program, arguments) of every golden the sample folders declare (sample.json)."""
+    return [(g["name"], program, [str(a) for a in g["args"]])
+            for program, decl in sample_folders.discover().items()
+            for g in decl.get("goldens", [])]
+
+
 BACKENDS = ["osmesa", "egl"]
 # Tolerances. Ideal: the reference is deterministic double arithmetic; 1e-6 leaves room only for
 # the float32 storage (~6e-8 relative). Goldens: same renderer and CPU vendor should be
@@ -100,10 +102,11 @@ def ideal(bindir, write, results):
 
 def goldens(bindir, write, results):
     skipped = []
+    runs = declared_runs()
     for backend in BACKENDS:
         with tempfile.TemporaryDirectory() as tmp:
             outs = {}
-            for name, program, args in RUNS:
+            for name, program, args in runs:
                 out = os.path.join(tmp, f"{backend}_{name}.png")
                 res, why = run_sample(bindir, program, args, backend, out)
                 if res is None:
@@ -125,7 +128,7 @@ def goldens(bindir, write, results):
                     dest = os.path.join(folder, f"{backend}_{name}.png")
                     shutil.copyfile(out, dest + ".tmp.png")
                     os.replace(dest + ".tmp.png", dest)
-                    program, args = next((p, a) for n, p, a in RUNS if n == name)
+                    program, args = next((p, a) for n, p, a in runs if n == name)
                     manifest["runs"][f"{backend}_{name}"] = {
                         "program": program, "args": args, "backend": backend}
                     print(f"wrote {os.path.relpath(dest, ROOT)}")

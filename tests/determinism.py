@@ -25,6 +25,10 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                "scripts"))
+import sample_folders  # noqa: E402  (which samples exist: the sample folders)
+
 SKIP = 77
 RUNS = 3
 # Per call. The slowest call here renders a 192x128 scene with 8 passes plus its references
@@ -102,10 +106,7 @@ def compare_runs(suite, name, folders, files, jsons):
 # ---------------------------------------------------------------------------------------------
 
 def sample_names(source):
-    if source and os.path.isdir(os.path.join(source, "samples")):
-        d = os.path.join(source, "samples")
-        return sorted(n for n in os.listdir(d) if os.path.isfile(os.path.join(d, n, "main.cpp")))
-    return ["accum_jitter", "overdraw"]
+    return sample_folders.names(os.path.join(source, "samples") if source else None)
 
 
 def check_sample(suite, bindir, work, sample, backend):

@@ -1,8 +1,15 @@
 # End-to-end tests of the samples through their --json results: GL output against the
 # reference's emulation (same sample positions and weights) and against the exact reference.
-# One CTest entry per sample and backend; a backend that cannot run is a SKIP (exit 77).
+# One CTest entry per sample folder that declares checks (samples/<name>/sample.json) and per
+# backend; a backend that cannot run is a SKIP (exit 77).
 find_program(AA_PYTHON3 NAMES python3 REQUIRED)
-foreach(_sample accum_jitter overdraw)
+include(${PROJECT_SOURCE_DIR}/samples/discover.cmake)
+aa_discover_samples(${PROJECT_SOURCE_DIR}/samples _samples)
+foreach(_sample IN LISTS _samples)
+  aa_sample_has_checks(${PROJECT_SOURCE_DIR}/samples ${_sample} _has_checks)
+  if(NOT _has_checks)
+    continue()
+  endif()
   foreach(_backend osmesa egl)
     add_test(NAME sample_${_sample}_${_backend}
              COMMAND ${AA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_samples.py
@@ -11,3 +18,10 @@ foreach(_sample accum_jitter overdraw)
                          LABELS "samples" TIMEOUT 600)
   endforeach()
 endforeach()
+
+# Adding a sample is adding a folder: a trivial one made in a temporary copy of samples/ must be
+# found by CMake's and the scripts' discovery alike (tests/test_sample_discovery.py).
+add_test(NAME sample_discovery
+         COMMAND ${AA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_sample_discovery.py
+                 --cmake ${CMAKE_COMMAND} --source ${PROJECT_SOURCE_DIR})
+set_tests_properties(sample_discovery PROPERTIES LABELS "samples" TIMEOUT 120)

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """End-to-end checks of each sample's output, read from its one-line --json result.
 
-Three kinds of check, each able to fail:
+Each sample's checks live in its folder (samples/<name>/checks.py, named by its sample.json);
+this file holds what they share. Three kinds of check, each able to fail:
   prediction  GL's image against the reference's emulation of the same technique (the same
               sample positions, weights, fill rule and 8-bit passes): what a correct GL must
               output. Fails on a jitter sign error, swapped axes, wrong weights, a driver that
@@ -13,10 +14,15 @@ Three kinds of check, each able to fail:
 Prints one line per case and a closing "N passed, M failed[, K skipped]" line.
 """
 import argparse
+import importlib.util
 import json
 import os
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                "scripts"))
+import sample_folders  # noqa: E402  (scripts/: the sample folders and their declarations)
 
 SKIP = 77
 
@@ -63,84 +69,35 @@ def prediction_case(suite, binary, name, args, samples):
     return res
 
 
-def accum_jitter(suite, binary, backend):
-    paths = ["fbo", "legacy"]
-    # Prediction: asymmetric and symmetric sets, ortho and frustum scenes, non-square windows.
-    for accum in paths:
-        for scene in ["perspective", "wedges"]:
-            for pattern, n in [("book", 3), ("rooks", 8), ("halton", 16), ("book", 16)]:
-                prediction_case(suite, binary, f"{accum} {scene} {pattern}{n} vs emulation",
-                                ["--backend", backend, "--accum", accum, "--builtin", scene,
-                                 "--pattern", pattern, "--samples", str(n)], n)
-        prediction_case(suite, binary, f"{accum} perspective book8 tent vs emulation",
-                        ["--backend", backend, "--accum", accum, "--pattern", "book",
-                         "--samples", "8", "--filter", "tent"], 8)
+class Target:
+    """What a sample's checks(t) (samples/<name>/checks.py) works with: one program on one
+    backend, the suite that counts the results, and the two ways to run it."""
 
-    # Convergence: edge RMSE against the exact reference falls with N (box filter).
-    for scene in ["perspective", "wedges"]:
-        errs = []
-        for pattern, n in [("grid", 1), ("book", 4), ("book", 16)]:
-            res, why = run(binary, ["--backend", backend, "--builtin", scene, "--pattern",
-                                    pattern, "--samples", str(n), "--accum", "fbo"])
-            if res is None:
-                break
-            errs.append(res["metrics"]["edge"]["rmse"])
-        if len(errs) < 3:
-            suite.skip(f"convergence {scene}", why)
-            continue
-        suite.check(f"convergence {scene}", errs[0] > errs[1] > errs[2],
-                    "edge rmse N=1,4,16: " + ", ".join(f"{e:.4f}" for e in errs))
+    def __init__(self, suite, binary, backend):
+        self.suite, self.binary, self.backend = suite, binary, backend
 
-    # Stability: 256 passes on both paths.
-    results = {}
-    for accum in paths:
-        res = prediction_case(suite, binary, f"{accum} 256 passes vs emulation",
-                              ["--backend", backend, "--accum", accum, "--pattern", "jittered",
-                               "--samples", "256"], 256)
-        if res:
-            results[accum] = res
-    if "fbo" in results:
-        # float32 sums of 256 exact multiples of 1/(255*256): rounding is ~1e-7, so GL's float
-        # path may differ from the emulation only where one sample lies within float error of
-        # an edge (one sample = 1/256 here): at most one 8-bit step, nowhere drift. (1.5 steps:
-        # a float k/255 lies a hair above the double k/255.)
-        m = results["fbo"]["prediction"]["max_abs"]
-        suite.check("fbo 256 passes: no drift", m <= 1.5 / 255, f"max vs emulation {m:.6f}")
-    if "legacy" in results:
-        # Mesa's glAccum truncates c*w*32767 each pass: at most 1/32767 lost per pass, so 256
-        # passes may lose 256/32767 = 0.0078 (2/255) before GL_RETURN rounds to 8 bits: bound
-        # 3/255. A wrap above 1.0 would show as an error near 1.
-        m = results["legacy"]["prediction"]["max_abs"]
-        suite.check("legacy 256 passes: bounded truncation, no wrap", m <= 3.0 / 255,
-                    f"max vs emulation {m:.6f} (bound {3 / 255:.6f})")
+    def run(self, args):
+        return run(self.binary, ["--backend", self.backend] + args)
+
+    def prediction_case(self, name, args, samples):
+        return prediction_case(self.suite, self.binary, name, ["--backend", self.backend] + args,
+                               samples)
 
 
-def overdraw(suite, binary, backend):
-    # K = 3 on "perspective" is left out: its receding checker edges pass exactly through
-    # supersample centres (a + 0.5)/3, so ties decide them, and GL's float viewport transform of
-    # the 582-pixel-wide big window rounds vertices across 1/768-px snap boundaries the
-    # double-precision emulation does not cross: measured 98.2-99.4% agreement (known weakness).
-    for scene, factors in [("wedges", [2, 3, 4]), ("perspective", [2, 4])]:
-        for factor in factors:
-            for filt in ["box", "tent", "gaussian"]:
-                prediction_case(suite, binary, f"{scene} factor {factor} {filt} vs emulation",
-                                ["--backend", backend, "--builtin", scene, "--factor",
-                                 str(factor), "--filter", filt], factor * factor)
-    errs = []
-    for factor in [1, 2, 4]:
-        res, why = run(binary, ["--backend", backend, "--factor", str(factor)])
-        if res is None:
-            suite.skip("convergence", why)
-            return
-        errs.append(res["metrics"]["edge"]["rmse"])
-    suite.check("convergence wedges", errs[0] > errs[1] > errs[2],
-                "edge rmse K=1,2,4: " + ", ".join(f"{e:.4f}" for e in errs))
+def load_checks(sample):
+    decl = sample_folders.discover()[sample]
+    path = decl["dir"] / decl["checks"]
+    spec = importlib.util.spec_from_file_location(f"checks_{sample}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.checks
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True)
-    ap.add_argument("--sample", required=True, choices=["accum_jitter", "overdraw"])
+    ap.add_argument("--sample", required=True,
+                    choices=[n for n, d in sample_folders.discover().items() if "checks" in d])
     ap.add_argument("--backend", required=True)
     a = ap.parse_args()
     binary = os.path.join(a.bin, a.sample)
@@ -151,7 +108,7 @@ def main():
     if probe.returncode == SKIP:
         print(f"SKIP: {probe.stderr.strip()}")
         return SKIP
-    {"accum_jitter": accum_jitter, "overdraw": overdraw}[a.sample](suite, binary, a.backend)
+    load_checks(a.sample)(Target(suite, binary, a.backend))
     print(f"{suite.passed} passed, {suite.failed} failed, {suite.skipped} skipped")
     if suite.failed:
         return 1
