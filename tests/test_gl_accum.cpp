@@ -142,9 +142,8 @@ TEST_CASE("legacy glAccum: OSMesa's 16-bit buffer, or Unavailable on EGL", "[gl]
     }
 }
 
-// The float path's configurations: batch 1 = one blended add per pass; 3 (does not divide
-// 256), 16 and 0 (the default batch) = K layers added by the exact ping-pong pass, with each
-// reader. A reader the context lacks (imageLoad below GL 4.2) throws Unavailable: skipped.
+// The float path's configurations: batch 1 (one layer, one add per pass), 3 (does not divide
+// 256), 16 and 0 (the default batch). A context below GL 4.2 throws Unavailable: skipped.
 std::unique_ptr<Accumulator> make_float(Context& ctx, int w, int h, AccumOptions o) {
     try {
         return std::make_unique<Accumulator>(ctx, AccumPath::FloatFbo, w, h, o);
@@ -154,33 +153,23 @@ std::unique_ptr<Accumulator> make_float(Context& ctx, int w, int h, AccumOptions
     }
 }
 
-const char* name_of(AccumReader r) {
-    return r == AccumReader::ImageLoad    ? "imageLoad"
-           : r == AccumReader::TexelFetch ? "texelFetch"
-                                          : "auto";
-}
-
 TEST_CASE("float FBO accumulation: 256 passes of 1/256 sum exactly as float32 does",
           "[gl][accum]") {
     const int batch = GENERATE(1, 3, 16, 0);
-    const AccumReader reader =
-        GENERATE(AccumReader::Auto, AccumReader::TexelFetch, AccumReader::ImageLoad);
-    const bool integer_sums = GENERATE(true, false);
-    INFO("batch option " << batch << ", reader " << name_of(reader)
-                         << (integer_sums ? ", integer sums" : ", term by term"));
+    INFO("batch option " << batch);
     const int w = 6, h = 3;
     auto ctx = make_context(w, h);
-    auto made = make_float(*ctx, w, h, AccumOptions{batch, false, reader, integer_sums});
+    auto made = make_float(*ctx, w, h, AccumOptions{.batch = batch});
     if (!made) return;
     Accumulator& acc = *made;
     const int passes = 256;
     const double weight = 1.0 / passes;
     // The documented arithmetic (accumulator.h), per channel, scale = fl(w / 255):
-    //   term by term (batch 1, or integer_sums off): sum = fl(sum + fl(v * scale)) per pass;
     //   equal weights in batches of K: sum = fl(sum + fl(S * scale)), S = the batch's exact
-    //   integer sum of v (3 does not divide 256: the last batch has 1 pass).
+    //   integer sum of v (3 does not divide 256: the last batch has 1 pass); K = 1 is one
+    //   term per pass.
     const float scale = float(weight / 255.0);
-    const int group = integer_sums ? acc.batch() : 1;
+    const int group = acc.batch();
     float expected[2][4] = {};
     int pending[2][4] = {};
     for (int k = 0; k < passes; ++k) {
@@ -210,11 +199,9 @@ TEST_CASE("float FBO accumulation: 256 passes of 1/256 sum exactly as float32 do
 TEST_CASE("float FBO accumulation neither clamps nor wraps, and takes negative weights",
           "[gl][accum]") {
     const int batch = GENERATE(1, 2, 0);
-    const bool blend = GENERATE(false, true);
-    const AccumReader reader = GENERATE(AccumReader::TexelFetch, AccumReader::ImageLoad);
-    INFO("batch option " << batch << (blend ? " blend" : "") << ", reader " << name_of(reader));
+    INFO("batch option " << batch);
     auto ctx = make_context(4, 4);
-    auto made = make_float(*ctx, 4, 4, AccumOptions{batch, blend, reader});
+    auto made = make_float(*ctx, 4, 4, AccumOptions{.batch = batch});
     if (!made) return;
     Accumulator& acc = *made;
     for (int i = 0; i < 2; ++i) {
@@ -237,32 +224,23 @@ TEST_CASE("batched accumulation: the batch used, reset() and result() in mid-bat
           "[gl][accum]") {
     const int w = 4, h = 2;
     auto ctx = make_context(w, h);
-    SECTION("the default is kDefaultAccumBatch, capped by the units its reader uses") {
-        GLint textures = 0, fragment_images = 0, images = 0;
-        ctx->gl().GetIntegerv(GL_MAX_TEXTURE_IMAGE_UNITS, &textures);
-        const Accumulator texel(*ctx, AccumPath::FloatFbo, w, h,
-                                {1000, false, AccumReader::TexelFetch});
-        CHECK(texel.reader() == AccumReader::TexelFetch);
-        CHECK(texel.batch() == int(textures) - 1); // one unit for the old sum
+    if (!ctx->gl_at_least(4, 2)) {
+        WARN("skipped: the float path needs GL 4.2, this context has " << ctx->gl_version());
+        return;
+    }
+    SECTION("the default is kDefaultAccumBatch, capped by the image units") {
+        GLint fragment_images = 0, images = 0;
+        ctx->gl().GetIntegerv(GL_MAX_FRAGMENT_IMAGE_UNIFORMS, &fragment_images);
+        ctx->gl().GetIntegerv(GL_MAX_IMAGE_UNITS, &images);
+        const int cap = std::min({int(fragment_images), int(images)}) - 1; // one for the sum
         const Accumulator automatic(*ctx, AccumPath::FloatFbo, w, h);
-        if (automatic.reader() == AccumReader::ImageLoad) {
-            ctx->gl().GetIntegerv(GL_MAX_FRAGMENT_IMAGE_UNIFORMS, &fragment_images);
-            ctx->gl().GetIntegerv(GL_MAX_IMAGE_UNITS, &images);
-            const int cap = std::min(fragment_images, images) - 1;
-            CHECK(automatic.batch() == std::min(kDefaultAccumBatch, cap));
-        } else {
-            CHECK(automatic.batch() == std::min(kDefaultAccumBatch, int(textures) - 1));
-        }
-        // Auto picks imageLoad exactly on llvmpipe (where it was measured faster), when the
-        // context has GL 4.2.
-        if (!ctx->is_llvmpipe() || !ctx->gl_at_least(4, 2))
-            CHECK(automatic.reader() == AccumReader::TexelFetch);
-        else
-            CHECK(automatic.reader() == AccumReader::ImageLoad);
-        const Accumulator one(*ctx, AccumPath::FloatFbo, w, h, {1, false});
+        CHECK(automatic.batch() == std::min(kDefaultAccumBatch, cap));
+        const Accumulator many(*ctx, AccumPath::FloatFbo, w, h, {.batch = 1000});
+        CHECK(many.batch() == std::min(cap, 64)); // kMaxBatch keeps the 16-bit lanes exact
+        const Accumulator one(*ctx, AccumPath::FloatFbo, w, h, {.batch = 1});
         CHECK(one.batch() == 1);
     }
-    Accumulator acc(*ctx, AccumPath::FloatFbo, w, h, {4, false});
+    Accumulator acc(*ctx, AccumPath::FloatFbo, w, h, {.batch = 4});
     REQUIRE(acc.batch() == 4);
     auto add_value = [&](int v, double weight) {
         acc.begin_pass();
@@ -304,11 +282,9 @@ TEST_CASE("batched accumulation: the batch used, reset() and result() in mid-bat
 }
 
 TEST_CASE("batched accumulation restores the caller's GL state", "[gl][accum]") {
-    const AccumReader reader = GENERATE(AccumReader::TexelFetch, AccumReader::ImageLoad);
-    INFO("reader " << name_of(reader));
     auto ctx = make_context(4, 4);
     const auto& gl = ctx->gl();
-    auto made = make_float(*ctx, 4, 4, AccumOptions{3, false, reader});
+    auto made = make_float(*ctx, 4, 4, AccumOptions{.batch = 3});
     if (!made) return;
     Accumulator& acc = *made;
     GLuint tex = 0;
@@ -385,64 +361,56 @@ TEST_CASE("batched accumulation restores the caller's GL state", "[gl][accum]") 
 
 TEST_CASE("batched accumulation of a rendered scene equals the unbatched one", "[gl][accum]") {
     // A real scene (depth test, many edges) with 37 jittered passes: 37 is prime, so no batch
-    // divides it, and one weight is negative.
+    // divides it. Two weightings: all weights different (one negative), which every batch adds
+    // term by term, and all equal, which batches sum as integers.
+    const bool equal_weights = GENERATE(false, true);
+    INFO((equal_weights ? "equal weights" : "different weights"));
     const Scene scene = random_triangles_scene(64, 48, 300, 7, 12.0);
     auto ctx = make_context(scene.width, scene.height);
     SceneRenderer renderer(*ctx, scene);
     const int passes = 37;
-    struct Variant {
-        AccumOptions options;
-        std::unique_ptr<Accumulator> acc;
-    };
-    std::vector<Variant> variants;
-    // Term by term (integer_sums off) must give batch 1's bits; integer batch sums (on) and
-    // blending round differently, within float rounding.
-    const AccumReader automatic = AccumReader::Auto, texel = AccumReader::TexelFetch,
-                      image = AccumReader::ImageLoad;
-    for (AccumOptions o :
-         {AccumOptions{1, false}, AccumOptions{0, false, automatic, false},
-          AccumOptions{5, false, texel, false}, AccumOptions{5, false, image, false},
-          AccumOptions{16, false, texel, false}, AccumOptions{0, false},
-          AccumOptions{5, false, texel}, AccumOptions{8, true}, AccumOptions{0, true}})
-        if (auto acc = make_float(*ctx, scene.width, scene.height, o))
-            variants.push_back({o, std::move(acc)});
+    std::vector<std::unique_ptr<Accumulator>> variants;
+    for (int batch : {1, 0, 5, 16})
+        if (auto acc = make_float(*ctx, scene.width, scene.height, {.batch = batch}))
+            variants.push_back(std::move(acc));
+    if (variants.empty()) return;
+    REQUIRE(variants[0]->batch() == 1);
     double sum_abs_weight = 0;
     for (int k = 0; k < passes; ++k) {
         const glm::dvec2 position((k * 0.618034) - std::floor(k * 0.618034), (k + 0.5) / passes);
-        const double weight = k == 11 ? -0.1 : 1.1 / (passes - 1);
+        const double weight = equal_weights ? 1.0 / passes
+                              : k == 11     ? -0.1
+                                            : (1.1 + 0.01 * k) / (passes - 1);
         sum_abs_weight += std::abs(weight);
         const glm::dmat4 projection =
             jittered_projection(scene.projection, shift_for_sample_position(position), scene.width,
                                 scene.height)
                 .matrix();
-        for (Variant& v : variants) {
-            v.acc->begin_pass();
+        for (auto& acc : variants) {
+            acc->begin_pass();
             renderer.clear(scene);
             renderer.draw(projection);
-            v.acc->add(weight);
+            acc->add(weight);
         }
     }
-    const Image reference = variants[0].acc->result();
+    const Image reference = variants[0]->result();
     float mean = 0;
     for (float c : reference.rgba)
         mean += c;
     CHECK(mean / float(reference.rgba.size()) > 0.05f); // the scene really drew something
     for (std::size_t i = 1; i < variants.size(); ++i) {
-        const Variant& v = variants[i];
-        INFO("batch " << v.acc->batch() << (v.options.blend ? " blend" : " ping-pong") << ", "
-                      << name_of(v.acc->reader())
-                      << (v.options.integer_sums ? ", integer sums" : ", term by term"));
-        const Image img = v.acc->result();
+        INFO("batch " << variants[i]->batch());
+        const Image img = variants[i]->result();
         REQUIRE(img.rgba.size() == reference.rgba.size());
         float worst = 0;
         for (std::size_t j = 0; j < img.rgba.size(); ++j)
             worst = std::max(worst, std::abs(img.rgba[j] - reference.rgba[j]));
-        if (!v.options.blend && !v.options.integer_sums) {
-            CHECK(worst == 0.0f); // the same additions in the same order (accumulator.h)
+        if (!equal_weights) {
+            CHECK(worst == 0.0f); // the same additions in the same order (accumulator.md)
         } else {
             // Each path rounds at most twice per pass (term and sum); every rounding is at
             // most 2^-24 of a partial sum, which is at most sum |w| (values <= 1), so they
-            // differ by at most 2 * (passes + passes) * 2^-24 * sum |w| (about 5e-6 here).
+            // differ by at most 2 * (passes + passes) * 2^-24 * sum |w| (about 4.4e-6 here).
             const double bound = 2.0 * (passes + passes) * std::ldexp(1.0, -24) * sum_abs_weight;
             CHECK(worst <= bound);
             // The issue's tolerance for batched vs unbatched sums; measured 4.8e-7 (4 ulps of

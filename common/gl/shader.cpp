@@ -88,4 +88,14 @@ int Program::uniform(const char* name) const {
     return ctx_.gl().GetUniformLocation(program_, name);
 }
 
+void Program::set(const char* name, int value) {
+    use();
+    ctx_.gl().Uniform1i(uniform(name), value);
+}
+
+void Program::set(const char* name, float value) {
+    use();
+    ctx_.gl().Uniform1f(uniform(name), value);
+}
+
 } // namespace aa::gl

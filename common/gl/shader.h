@@ -25,6 +25,10 @@ class Program {
 
     void use();
     int uniform(const char* name) const; // -1 when the program has no such active uniform
+    // Sets a uniform of this program (it is made the current one); a name the program does not
+    // use is ignored, as GL ignores location -1.
+    void set(const char* name, int value);
+    void set(const char* name, float value);
     unsigned id() const { return program_; }
 
   private:

@@ -7,7 +7,7 @@
 // On the benchmark scene (built-in random2000: 1024^2, 2000 seeded triangles drawn from one
 // vertex buffer) it measures, per accumulation variant (legacy glAccum where the backend has
 // it; fbo = the float path as the samples use it, batched; fbo-k1 = the float path with one
-// add per pass, as before batching; --sweep adds other batch sizes K and the blended batch)
+// layer, one add per pass; --sweep adds other batch sizes K)
 //   (a) N jittered passes with accumulation / the same N passes without: the median over the
 //       repeats of the ratio of two ADJACENT runs (paired, so slow drift of the machine's load
 //       cancels), wall time; CPU time (the process's, llvmpipe's threads included) beside it
@@ -90,7 +90,7 @@ struct Options {
 
 // One accumulation configuration under test.
 struct Variant {
-    std::string name; // "legacy", "fbo", "fbo-k1", "fbo-k8", "fbo-blend-k8"
+    std::string name; // "legacy", "fbo", "fbo-k1", "fbo-k8"
     gl::AccumPath path = gl::AccumPath::FloatFbo;
     gl::AccumOptions options;
 };
@@ -101,14 +101,11 @@ struct Variant {
 // plain loop of (a) does that too.
 //   legacy   per pass: read the RGBA8 colour buffer (4 B), read and write Mesa's 4 x int16
 //            accumulation buffer (8 + 8 B); per frame: its clear in reset() (8 B).
-//   fbo K=1  per pass: read the RGBA8 pass (4 B), read and write the RGBA32F sum by blending
-//            (16 + 16 B); per frame: the sum's clear in reset() (16 B).
 //   fbo K    per pass: read its RGBA8 layer once (4 B); per batch of K (ceil(N / K) of them):
 //            write the RGBA32F sum (16 B) and, except for the first batch after reset(), read
-//            the old one (16 B; ping-pong reads it as a texture, blend as the destination).
+//            the old one (16 B).
 double accum_frame_bytes_per_pixel(const gl::Accumulator& acc, int n) {
     if (acc.path() == gl::AccumPath::Legacy) return n * (4.0 + 8.0 + 8.0) + 8.0;
-    if (acc.batch() == 1) return n * (4.0 + 16.0 + 16.0) + 16.0;
     const int batches = (n + acc.batch() - 1) / acc.batch();
     return n * 4.0 + batches * 16.0 + (batches - 1) * 16.0;
 }
@@ -268,13 +265,12 @@ class GlBench {
     std::vector<Variant> available(const std::vector<Variant>& wanted,
                                    std::map<std::string, std::string>& why_not) {
         std::vector<Variant> out;
-        std::map<std::tuple<int, bool, gl::AccumReader, bool>, std::string> seen; // float ones
+        std::map<int, std::string> seen; // float ones, by batch
         for (const Variant& v : wanted) {
             try {
                 gl::Accumulator& acc = accumulator(v);
                 if (v.path == gl::AccumPath::FloatFbo) {
-                    const auto key = std::make_tuple(acc.batch(), acc.blend(), acc.reader(),
-                                                     v.options.integer_sums);
+                    const int key = acc.batch();
                     if (seen.count(key)) {
                         why_not[v.name] = "same configuration as " + seen[key];
                         continue;
@@ -387,34 +383,19 @@ class GlBench {
     std::map<int, std::vector<WeightedSample>> passes_;
 };
 
-// legacy, the default float path (what accum_jitter's --accum fbo gets), the unbatched float
-// path; --sweep adds other batch sizes, the texelFetch reader, term-by-term sums and the
-// blended batch. The benchmark's weights are equal (box filter): batches use integer sums.
+// legacy, the default float path (what accum_jitter's --accum fbo gets), and the float path
+// with one layer (one add per pass); --sweep adds other batch sizes. The variants measured
+// before issue 17 removed them from the library (the texelFetch reader, blended batches,
+// term-by-term sums of equal weights) and their numbers are in common/gl/accumulator.md.
 std::vector<Variant> wanted_variants(const Options& o) {
-    using gl::AccumOptions;
     using gl::AccumPath;
-    using gl::AccumReader;
     std::vector<Variant> v = {{"legacy", AccumPath::Legacy, {}},
                               {"fbo", AccumPath::FloatFbo, {}},
-                              {"fbo-k1", AccumPath::FloatFbo, AccumOptions{1, false}}};
+                              {"fbo-k1", AccumPath::FloatFbo, {.batch = 1}}};
     if (!o.sweep) return v;
     for (int k : {2, 4, 8, 16, 24, 31})
-        v.push_back({"fbo-k" + std::to_string(k), AccumPath::FloatFbo, AccumOptions{k, false}});
-    for (int k : {4, 16})
-        v.push_back({"fbo-texel-k" + std::to_string(k), AccumPath::FloatFbo,
-                     AccumOptions{k, false, AccumReader::TexelFetch}});
-    // Term by term although the weights are equal (the box filter): bit-identical to fbo-k1.
-    for (int k : {16, 31})
-        v.push_back({"fbo-terms-k" + std::to_string(k), AccumPath::FloatFbo,
-                     AccumOptions{k, false, AccumReader::Auto, false}});
-    for (int k : {4, 16})
-        v.push_back(
-            {"fbo-blend-k" + std::to_string(k), AccumPath::FloatFbo, AccumOptions{k, true}});
+        v.push_back({"fbo-k" + std::to_string(k), AccumPath::FloatFbo, {.batch = k}});
     return v;
-}
-
-std::string reader_name(gl::AccumReader r) {
-    return r == gl::AccumReader::ImageLoad ? "imageLoad" : "texelFetch";
 }
 
 struct Target {
@@ -439,15 +420,15 @@ template <class... A> std::string fmt(const char* format, A... args) {
     return s;
 }
 
-int run(const Options& o) {
-    retain_freed_memory(); // else the plain frames' cost depends on what ran first (memory.h)
-    if (!o.json_out.empty()) check_writable(o.json_out);
-    const Scene scene = benchmark_scene(o);
-    const int N = o.passes;
-    nlohmann::json meas;
-    std::vector<Target> targets;
-    meas["load_average_start"] = load_average();
+// What (c) measured of the exact reference.
+struct ReferenceTimes {
+    double ex1 = 0, ex2 = 0, ex_all = 0, speedup = 1;
+    int cores = 1;
+    std::size_t cpus = 1;
+};
 
+// (c), timings only: the exact reference on 1 and 2 threads.
+ReferenceTimes measure_reference(const Options& o, const Scene& scene, nlohmann::json& meas) {
     // (c), measured first (before llvmpipe starts its threads): the exact reference on 1 and
     // 2 threads (bit-identical results, reference.h). This VM's two vCPUs run at different
     // speeds that change within seconds (a single-thread render measured 31 ms pinned to one and
@@ -504,27 +485,20 @@ int run(const Options& o) {
     meas["exact_speedups_1_to_2"] = speedups;
     meas["threads_available"] = cores;
     meas["cpus_available"] = cpus.size();
+    return {ex1, ex2, ex_all, speedup, cores, cpus.size()};
+}
 
-    GlBench bench(o, scene);
-    std::map<std::string, std::string> unavailable;
-    const std::vector<Variant> variants = bench.available(wanted_variants(o), unavailable);
-    if (variants.empty()) throw Unavailable("no accumulation path on " + o.backend);
-    std::fprintf(stderr, "perf_targets: %s (%s), %dx%d, %d triangles, %d passes, load %s\n",
-                 o.backend.c_str(), bench.context().renderer().c_str(), scene.width, scene.height,
-                 int(scene.primitives.size()), N, load_average().c_str());
+void describe_variants(GlBench& bench, const std::vector<Variant>& variants, nlohmann::json& meas) {
     for (const Variant& v : variants) {
         const gl::Accumulator& acc = bench.accumulator(v);
-        meas["variants"][v.name] = {{"path", gl::to_string(v.path)},
-                                    {"batch", acc.batch()},
-                                    {"blend", acc.blend()},
-                                    {"reader", reader_name(acc.reader())},
-                                    {"integer_sums", v.options.integer_sums}};
-        std::fprintf(stderr, "  %-14s %s, batch %d%s, %s\n", v.name.c_str(),
-                     gl::to_string(v.path).c_str(), acc.batch(), acc.blend() ? ", blend" : "",
-                     v.path == gl::AccumPath::Legacy ? "glAccum"
-                                                     : reader_name(acc.reader()).c_str());
+        meas["variants"][v.name] = {{"path", gl::to_string(v.path)}, {"batch", acc.batch()}};
+        std::fprintf(stderr, "  %-14s %s, batch %d\n", v.name.c_str(),
+                     gl::to_string(v.path).c_str(), acc.batch());
     }
+}
 
+void measure_memory(const Options& o, GlBench& bench, const std::vector<Variant>& variants,
+                    nlohmann::json& meas, std::vector<Target>& targets) {
     // (d) first of the GL measurements, before the timed loops. Per variant: one warm-up frame of
     // each size allocates what the path needs once (driver bins, llvmpipe's JIT of each shader
     // variant the first time it draws: a remainder batch of N mod K layers has its own), then
@@ -561,7 +535,14 @@ int run(const Options& o) {
                  reset16 && reset_big ? " (peak reset before each)" : " (peak NOT resettable)",
                  cold16.hwm_kib, cold_big.hwm_kib)});
     }
+}
 
+// Returns the name and median frame time (ms) of the fastest variant.
+std::pair<std::string, double> measure_overhead(const Options& o, GlBench& bench,
+                                                const std::vector<Variant>& variants,
+                                                nlohmann::json& meas,
+                                                std::vector<Target>& targets) {
+    const int N = o.passes;
     // (a) accumulation overhead. Each repeat runs the plain loop and then every variant, in
     // an order rotated per repeat, and keeps accum / plain of that repeat: a paired ratio.
     Series plain;
@@ -614,6 +595,13 @@ int run(const Options& o) {
                  median(plain.cpu), best(a.wall) / best(plain.wall), floor.c_str())});
     }
 
+    return {fastest, fastest_gl};
+}
+
+void measure_bandwidth(const Options& o, const Scene& scene, GlBench& bench,
+                       const std::vector<Variant>& variants, nlohmann::json& meas,
+                       std::vector<Target>& targets) {
+    const int N = o.passes;
     // (b) the accumulate step alone against memcpy, interleaved per repeat.
     // Wall bandwidth is the target's measure; per CPU-second bandwidth is reported beside it:
     // memcpy runs on one thread (its CPU time is its wall time), the accumulate step on
@@ -658,20 +646,29 @@ int run(const Options& o) {
                  bps / 1e9, bytes, median(step_ms[v.name]), copy_bps / 1e9, o.repeat, cpu_bps / 1e9,
                  copy_cpu_bps / 1e9, cpu_bps / copy_cpu_bps)});
     }
+}
 
+// (c)'s targets, against the fastest GL variant of (a).
+void add_reference_targets(const Options& o, const ReferenceTimes& rt,
+                           const std::pair<std::string, double>& fastest_variant,
+                           std::vector<Target>& targets) {
+    const int N = o.passes;
+    const auto& [fastest, fastest_gl] = fastest_variant;
+    const auto& [ex1, ex2, ex_all, speedup, cores, cpus] = rt;
     targets.push_back({"c.time", fmt("exact reference / fastest %d-pass GL accumulation", N),
                        ex_all / fastest_gl, 1.0, "<=", "x",
                        fmt("%.1f ms on %d threads vs %.2f ms (%s, median)", ex_all, cores,
                            fastest_gl, fastest.c_str())});
-    targets.push_back({"c.scaling", "exact reference speed-up, 1 -> 2 threads", speedup, 1.8,
-                       ">=", "x",
-                       fmt("median of %d repeats (1 thread pinned to each CPU, then 2); best %.1f "
-                           "ms -> %.1f ms%s",
-                           o.ref_repeat, ex1, ex2,
-                           cpus.size() < 2 ? " (only 1 CPU: no speed-up possible)" : "")});
-    meas["load_average_end"] = load_average();
+    targets.push_back(
+        {"c.scaling", "exact reference speed-up, 1 -> 2 threads", speedup, 1.8, ">=", "x",
+         fmt("median of %d repeats (1 thread pinned to each CPU, then 2); best %.1f "
+             "ms -> %.1f ms%s",
+             o.ref_repeat, ex1, ex2, cpus < 2 ? " (only 1 CPU: no speed-up possible)" : "")});
+}
 
-    // Report.
+void print_report(const std::vector<Target>& targets,
+                  const std::map<std::string, std::string>& unavailable,
+                  const nlohmann::json& meas) {
     std::printf("%-56s %10s %8s  %s\n", "target", "measured", "goal", "result");
     for (const Target& t : targets)
         std::printf("%-56s %8.3f %-2s %2s %5.2f  %s   %s\n", t.name.c_str(), t.measured,
@@ -682,27 +679,57 @@ int run(const Options& o) {
     std::printf("(load average %s at the start, %s at the end)\n",
                 meas["load_average_start"].get<std::string>().c_str(),
                 meas["load_average_end"].get<std::string>().c_str());
+}
 
-    if (!o.json_out.empty()) {
-        nlohmann::json j;
-        j["program"] = "perf_targets";
-        j["backend"] = gl::to_string(bench.context().backend());
-        j["renderer"] = bench.context().renderer();
-        j["device"] = bench.context().device_name();
-        j["scene"] = scene.name;
-        j["width"] = scene.width;
-        j["height"] = scene.height;
-        j["triangles"] = int(scene.primitives.size());
-        j["passes"] = N;
-        j["memory_passes"] = o.memory_passes;
-        j["repeat"] = o.repeat;
-        j["unavailable"] = unavailable;
-        j["measurements"] = meas;
-        j["targets"] = nlohmann::json::array();
-        for (const Target& t : targets)
-            j["targets"].push_back(to_json(t));
-        write_text_atomically(o.json_out, j.dump(2) + "\n");
-    }
+void write_json(const Options& o, const Scene& scene, GlBench& bench,
+                const std::map<std::string, std::string>& unavailable, const nlohmann::json& meas,
+                const std::vector<Target>& targets) {
+    const int N = o.passes;
+    nlohmann::json j;
+    j["program"] = "perf_targets";
+    j["backend"] = gl::to_string(bench.context().backend());
+    j["renderer"] = bench.context().renderer();
+    j["device"] = bench.context().device_name();
+    j["scene"] = scene.name;
+    j["width"] = scene.width;
+    j["height"] = scene.height;
+    j["triangles"] = int(scene.primitives.size());
+    j["passes"] = N;
+    j["memory_passes"] = o.memory_passes;
+    j["repeat"] = o.repeat;
+    j["unavailable"] = unavailable;
+    j["measurements"] = meas;
+    j["targets"] = nlohmann::json::array();
+    for (const Target& t : targets)
+        j["targets"].push_back(to_json(t));
+    write_text_atomically(o.json_out, j.dump(2) + "\n");
+}
+
+int run(const Options& o) {
+    retain_freed_memory(); // else the plain frames' cost depends on what ran first (memory.h)
+    if (!o.json_out.empty()) check_writable(o.json_out);
+    const Scene scene = benchmark_scene(o);
+    nlohmann::json meas;
+    std::vector<Target> targets;
+    meas["load_average_start"] = load_average();
+    // (c)'s timings first, before llvmpipe starts its threads.
+    const ReferenceTimes rt = measure_reference(o, scene, meas);
+
+    GlBench bench(o, scene);
+    std::map<std::string, std::string> unavailable;
+    const std::vector<Variant> variants = bench.available(wanted_variants(o), unavailable);
+    if (variants.empty()) throw Unavailable("no accumulation path on " + o.backend);
+    std::fprintf(stderr, "perf_targets: %s (%s), %dx%d, %d triangles, %d passes, load %s\n",
+                 o.backend.c_str(), bench.context().renderer().c_str(), scene.width, scene.height,
+                 int(scene.primitives.size()), o.passes, load_average().c_str());
+    describe_variants(bench, variants, meas);
+    measure_memory(o, bench, variants, meas, targets);                        // (d)
+    const auto fastest = measure_overhead(o, bench, variants, meas, targets); // (a)
+    measure_bandwidth(o, scene, bench, variants, meas, targets);              // (b)
+    add_reference_targets(o, rt, fastest, targets);                           // (c)
+    meas["load_average_end"] = load_average();
+    print_report(targets, unavailable, meas);
+    if (!o.json_out.empty()) write_json(o, scene, bench, unavailable, meas, targets);
     return kExitOk;
 }
 
@@ -723,7 +750,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(17, 4096));
     app.add_option("--repeat", o.repeat, "timed repeats per GL measurement (medians are used)")
         ->check(CLI::Range(1, 100));
-    app.add_flag("--sweep", o.sweep, "also measure other batch sizes and the blended batch");
+    app.add_flag("--sweep", o.sweep, "also measure other batch sizes");
     app.add_option("--ref-repeat", o.ref_repeat,
                    "paired timed repeats of the reference at 1 and 2 threads")
         ->check(CLI::Range(1, 100));
