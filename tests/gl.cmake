@@ -2,7 +2,8 @@
 # probe. One binary, registered once per backend: `test_gl --backend B` prints "SKIP: reason"
 # and exits 77 when the backend is unavailable (not built, no display). gl_mixed runs the test
 # that renders with both backends in one process.
-add_executable(test_gl test_gl_main.cpp test_gl_context.cpp test_gl_render.cpp test_gl_accum.cpp)
+add_executable(test_gl test_gl_main.cpp test_gl_context.cpp test_gl_render.cpp test_gl_accum.cpp
+                       test_gl_filter.cpp)
 target_link_libraries(test_gl PRIVATE aa_gl aa_scene aa_image aa_core Catch2::Catch2
                       nlohmann_json::nlohmann_json)
 target_include_directories(test_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

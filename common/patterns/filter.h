@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <string>
 
@@ -27,6 +28,9 @@ struct Filter {
     // of FilterProfile (below), which code evaluating it many times keeps instead.
     double eval1(double d) const;
     double eval(double dx, double dy) const { return eval1(dx) * eval1(dy); }
+    // eval1 as a GLSL function `float <function>(float d)`, this filter's constants written in
+    // (FilterProfile::glsl): shaders that filter use the one definition of the filters.
+    std::string glsl(const char* function) const;
 
     std::string name() const {
         switch (kind) {
@@ -73,6 +77,32 @@ struct FilterProfile {
         return 0.0;
     }
 
+    // value() in GLSL, the same expression per kind beside it here, in float arithmetic with
+    // the constants rounded once to float (tests/test_gl_filter.cpp compares it with
+    // Filter::eval1).
+    std::string glsl(const char* function) const {
+        auto f = [](double v) {
+            char buf[40];
+            std::snprintf(buf, sizeof buf, "%.9g", double(float(v)));
+            std::string s = buf;
+            return s.find_first_of(".e") == std::string::npos ? s + ".0" : s;
+        };
+        std::string body;
+        switch (kind) {
+        case FilterKind::Box:
+            body = "1.0";
+            break;
+        case FilterKind::Tent:
+            body = f(radius) + " - d";
+            break;
+        case FilterKind::Gaussian:
+            body = "max(0.0, exp(-d * d * " + f(inv_two_sigma2) + ") - " + f(floor_value) + ")";
+            break;
+        }
+        return "float " + std::string(function) + "(float d) {\n    d = abs(d);\n    if (d > " +
+               f(radius) + ") return 0.0;\n    return " + body + ";\n}\n";
+    }
+
     double integral(double d) const {
         const double r = radius;
         d = std::clamp(d, -r, r);
@@ -90,6 +120,10 @@ struct FilterProfile {
 
 inline double Filter::eval1(double d) const {
     return FilterProfile(*this).value(d);
+}
+
+inline std::string Filter::glsl(const char* function) const {
+    return FilterProfile(*this).glsl(function);
 }
 
 // Parses "box", "tent" or "gaussian"; throws BadInput otherwise (defined in patterns.cpp).

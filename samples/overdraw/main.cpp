@@ -7,6 +7,7 @@
 #include "app/sample_app.h"
 #include "core/errors.h"
 #include "gl/framebuffer.h"
+#include "gl/fullscreen_pass.h"
 #include "gl/functions.h"
 #include "gl/scene_renderer.h"
 #include "gl/shader.h"
@@ -22,29 +23,15 @@ using namespace aa;
 namespace {
 
 // The reconstruction filter as a texture pass: output pixel (i, j) sums the supersamples whose
-// centres lie within the filter's support, weighted by the filter, and divides by the weights.
-const char* kFilterVertex = R"(#version 330
-void main() {
-    vec2 p = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
-    gl_Position = vec4(p, 0.0, 1.0);
-})";
-
-const char* kFilterFragment = R"(#version 330
+// centres lie within the filter's support, weighted by the filter (its profile generated from
+// patterns/filter.h), and divides by the weights.
+std::string filter_fragment(const Filter& filter) {
+    return "#version 330\n" + filter.glsl("profile") + R"(
 uniform sampler2D supersamples; // (W + 2A) K x (H + 2A) K texels, fetched without filtering
 uniform int factor;             // K supersamples per pixel per axis
 uniform int apron;              // A extra pixels rendered on every side
-uniform int kind;               // 0 box, 1 tent, 2 Gaussian
-uniform float radius, sigma;    // filter support and Gaussian width, in output pixels
+uniform float radius;           // filter support, in output pixels
 out vec4 colour;
-
-float profile(float d) {
-    d = abs(d);
-    if (d > radius) return 0.0;
-    if (kind == 0) return 1.0;
-    if (kind == 1) return radius - d;
-    float s2 = 2.0 * sigma * sigma;
-    return max(0.0, exp(-d * d / s2) - exp(-radius * radius / s2));
-}
 
 void main() {
     vec2 centre = floor(gl_FragCoord.xy) + 0.5 + float(apron); // in big-image output pixels
@@ -64,6 +51,7 @@ void main() {
     }
     colour = sum / weights;
 })";
+}
 
 // The scene as the K-times-larger window must draw it: line widths and point sizes are in
 // pixels, so they grow by K too.
@@ -94,6 +82,70 @@ std::vector<ref::Sample> supersample_grid(int factor, const Filter& filter) {
     return samples;
 }
 
+// The technique's GL objects: the big target with its renderer, the float result and the
+// filter pass.
+class Overdraw {
+  public:
+    Overdraw(gl::Context& ctx, const Scene& scene, const Filter& filter, int factor)
+        : ctx_(ctx), factor_(factor),
+          apron_(filter.kind == FilterKind::Box ? 0 : int(std::ceil(filter.radius))),
+          big_scene_(scaled_for_overdraw(scene, factor)),
+          widened_(widened_projection(scene.projection, apron_, scene.width, scene.height)),
+          renderer_(ctx, big_scene_), big_(ctx, big_target(ctx, scene)),
+          result_(ctx, {.width = scene.width,
+                        .height = scene.height,
+                        .color = gl::ColorFormat::RGBA32F,
+                        .depth = false}),
+          downsample_(ctx, {gl::FullscreenPass::vertex_shader(), "", filter_fragment(filter)}),
+          pass_(ctx) {
+        downsample_.set("supersamples", 0);
+        downsample_.set("factor", factor_);
+        downsample_.set("apron", apron_);
+        downsample_.set("radius", float(filter.radius));
+    }
+
+    // --- The technique: draw big, then filter down with a texture pass. ---
+    Image render_frame() {
+        big_.bind();
+        renderer_.clear();
+        renderer_.draw(widened_.matrix());
+        result_.bind();
+        downsample_.use();
+        ctx_.gl().ActiveTexture(GL_TEXTURE0);
+        ctx_.gl().BindTexture(GL_TEXTURE_2D, big_.color_texture());
+        pass_.draw();
+        return result_.read_rgba();
+    }
+    // ------------------------------------------------------------------------
+
+  private:
+    // (W + 2A) K x (H + 2A) K with depth, its colour a texture the filter pass reads; larger
+    // than the driver's renderbuffers allow is Unavailable, naming the size.
+    gl::FramebufferConfig big_target(gl::Context& ctx, const Scene& scene) const {
+        const int w = (scene.width + 2 * apron_) * factor_;
+        const int h = (scene.height + 2 * apron_) * factor_;
+        const int max_size = gl::max_renderbuffer_size(ctx);
+        if (w > max_size || h > max_size)
+            throw Unavailable("--factor " + std::to_string(factor_) + " needs a " +
+                              std::to_string(w) + "x" + std::to_string(h) +
+                              " buffer; GL_MAX_RENDERBUFFER_SIZE is " + std::to_string(max_size));
+        return {.width = w,
+                .height = h,
+                .color = gl::ColorFormat::RGBA8,
+                .depth = true,
+                .color_texture = true};
+    }
+
+    gl::Context& ctx_;
+    int factor_, apron_;
+    Scene big_scene_;
+    Projection widened_;
+    gl::SceneRenderer renderer_;
+    gl::Framebuffer big_, result_;
+    gl::Program downsample_;
+    gl::FullscreenPass pass_;
+};
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -111,61 +163,20 @@ int main(int argc, char** argv) {
     return app.run(argc, argv, [&](SampleApp& app) {
         const Scene scene = app.scene([] { return builtin_scene("wedges"); });
         const Filter filter = filter_from_name(filter_name);
-        const int apron = filter.kind == FilterKind::Box ? 0 : int(std::ceil(filter.radius));
-        const int big_w = (scene.width + 2 * apron) * factor;
-        const int big_h = (scene.height + 2 * apron) * factor;
-
         auto ctx = app.context(scene);
-        const int max_size = gl::max_renderbuffer_size(*ctx);
-        if (big_w > max_size || big_h > max_size)
-            throw Unavailable("--factor " + std::to_string(factor) + " needs a " +
-                              std::to_string(big_w) + "x" + std::to_string(big_h) +
-                              " buffer; GL_MAX_RENDERBUFFER_SIZE is " + std::to_string(max_size));
-
-        const Scene big_scene = scaled_for_overdraw(scene, factor);
-        gl::SceneRenderer renderer(*ctx, big_scene);
-        gl::Framebuffer big(*ctx, {big_w, big_h, 1, gl::ColorFormat::RGBA8, true, true});
-        gl::Framebuffer result(*ctx,
-                               {scene.width, scene.height, 1, gl::ColorFormat::RGBA32F, false});
-        gl::Program downsample(*ctx, {kFilterVertex, "", kFilterFragment});
-        const Projection widened =
-            widened_projection(scene.projection, apron, scene.width, scene.height);
-        const auto& gl = ctx->gl();
-        unsigned vao = 0;
-        gl.GenVertexArrays(1, &vao);
-
-        // --- The technique: draw big, then filter down with a texture pass. ---
-        auto render_frame = [&] {
-            big.bind();
-            renderer.clear();
-            renderer.draw(widened.matrix());
-            result.bind();
-            downsample.use();
-            gl.ActiveTexture(GL_TEXTURE0);
-            gl.BindTexture(GL_TEXTURE_2D, big.color_texture());
-            gl.Uniform1i(downsample.uniform("supersamples"), 0);
-            gl.Uniform1i(downsample.uniform("factor"), factor);
-            gl.Uniform1i(downsample.uniform("apron"), apron);
-            gl.Uniform1i(downsample.uniform("kind"), int(filter.kind));
-            gl.Uniform1f(downsample.uniform("radius"), float(filter.radius));
-            gl.Uniform1f(downsample.uniform("sigma"), float(filter.sigma));
-            gl.BindVertexArray(vao);
-            gl.DrawArrays(GL_TRIANGLES, 0, 3);
-            gl.BindVertexArray(0);
-            ctx->check();
-            return result.read_rgba();
-        };
-        // ------------------------------------------------------------------------
 
         Outcome out;
         out.technique = "overdraw";
         out.settings = {{"factor", factor}, {"filter", filter_name}};
         out.samples_per_pixel = factor * factor;
-        out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
-        gl.DeleteVertexArrays(1, &vao);
+        // Alive to the end: the scene renderers put back the program current before them.
+        Overdraw technique(*ctx, scene, filter, factor);
+        out.frame_ms = app.time_frames([&] { out.image = technique.render_frame(); });
 
         app.set_reference(out, scene, filter);
-        if (auto eo = app.emulation(*ctx, false, ref::Geometry::Fixed)) {
+        // The big window is an FBO, not the default framebuffer, whose fill rule was measured.
+        const bool default_framebuffer = false;
+        if (auto eo = app.emulation(*ctx, default_framebuffer, ref::Geometry::Fixed)) {
             // GL snaps the big window's vertices to 1/256 of a big pixel: 1/(256 K) of an
             // output pixel.
             eo->subpixel_scale = 256.0 * factor;
