@@ -17,6 +17,7 @@
 #pragma once
 
 #include "patterns/filter.h"
+#include "patterns/weighted_sample.h"
 
 #include <cstdint>
 #include <glm/vec2.hpp>
@@ -47,11 +48,6 @@ inline constexpr int kMaxPatternCount = 1024;
 
 // True for families whose positions depend on the seed.
 bool pattern_is_seeded(const std::string& name);
-
-struct WeightedSample {
-    glm::dvec2 position; // where to sample, pixel-relative (may leave [0,1)^2 for wide filters)
-    double weight;       // accumulation scale; the weights of one pattern sum to 1
-};
 
 // Turns a pattern into accumulation passes for a reconstruction filter.
 //  - box (radius 0.5): positions as given, every weight 1/N.

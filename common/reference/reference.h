@@ -13,6 +13,7 @@
 
 #include "image/image.h"
 #include "patterns/filter.h"
+#include "patterns/weighted_sample.h"
 #include "scene/scene.h"
 
 #include <cstddef>
@@ -103,11 +104,7 @@ std::vector<double> pixel_areas(const WindowScene& scene, int i, int j);
 
 // ---- Point-sampling emulation of GL -------------------------------------------------------
 
-struct Sample {
-    glm::dvec2 position{0.5, 0.5}; // pixel-relative; [0,1)^2 for a box, beyond for wide filters
-    double weight = 1.0;           // the caller normalises the weights
-    double time = 0.0;             // shutter time in [0, 1] (motion blur)
-};
+using Sample = WeightedSample; // patterns/weighted_sample.h: one type for patterns and reference
 
 // Which edges own the samples lying exactly on them (window coordinates, y up). A sample on
 // an edge counts if the edge is a left edge, or a horizontal edge on the named side.

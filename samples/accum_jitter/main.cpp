@@ -17,12 +17,16 @@ using namespace aa;
 int main(int argc, char** argv) {
     SampleApp app("accum_jitter", "Accumulation-buffer jitter antialiasing (book 10.2.2)");
     int samples = 8;
+    std::uint64_t seed = 1;
     std::string pattern_name = "book", filter_name = "box", accum_name = "fbo";
     app.cli()
         .add_option("--samples", samples, "passes (samples per pixel)")
         ->check(CLI::Range(1, 1024));
     app.cli().add_option("--pattern", pattern_name,
                          "sample pattern (book, jitterh, d3d, grid, ...)");
+    app.cli()
+        .add_option("--seed", seed, "seed of the seeded patterns (jittered, rooks)")
+        ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 53));
     app.cli()
         .add_option("--filter", filter_name, "reconstruction filter")
         ->check(CLI::IsMember({"box", "tent", "gaussian"}));
@@ -33,7 +37,7 @@ int main(int argc, char** argv) {
     return app.run(argc, argv, [&](SampleApp& app) {
         const Scene scene = app.scene([] { return builtin_scene("perspective"); });
         const Filter filter = filter_from_name(filter_name);
-        const Pattern pattern = make_pattern(pattern_name, samples);
+        const Pattern pattern = make_pattern(pattern_name, samples, seed);
         const std::vector<WeightedSample> passes = weighted_samples(pattern, filter);
         const gl::AccumPath path = gl::parse_accum_path(accum_name);
 
@@ -60,23 +64,19 @@ int main(int argc, char** argv) {
         Outcome out;
         out.technique = "accum_jitter";
         out.settings = {{"pattern", pattern_name}, {"filter", filter_name}, {"accum", accum_name}};
+        if (seed != 1) out.settings["seed"] = seed; // the default stays out: old results match
         out.samples_per_pixel = samples;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
 
         // The ideal image, and what a correct GL must output with these very positions/weights.
         app.set_reference(out, scene, filter);
         // The fill rule decides samples lying exactly on edges: measure it where passes land.
-        if (auto eo = app.emulation(*ctx, path == gl::AccumPath::Legacy, ref::Geometry::Jittered)) {
-            std::vector<ref::Sample> emulated;
-            for (const WeightedSample& s : passes)
-                emulated.push_back({s.position, s.weight, 0.0});
-            out.prediction = ref::render_emulated(scene, emulated, *eo);
-        }
-        if (path == gl::AccumPath::Legacy) {
-            // Mesa's glAccum truncates each pass to 1/32767, losing at most N/32767 over N
-            // passes (accumulator.h): the float path's tolerance plus that budget.
-            out.prediction_tolerance = 2.0 / 255.0 + passes.size() / 32767.0;
-        }
+        // Legacy passes land in the default framebuffer, float ones in FBO layers.
+        const bool default_framebuffer = path == gl::AccumPath::Legacy;
+        if (auto eo = app.emulation(*ctx, default_framebuffer, ref::Geometry::Jittered))
+            out.prediction = ref::render_emulated(scene, passes, *eo);
+        if (path == gl::AccumPath::Legacy)
+            out.prediction_tolerance += gl::legacy_truncation_bound(int(passes.size()));
 
         if (!app.options().aliased_out.empty()) {
             accum.reset();
