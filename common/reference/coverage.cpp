@@ -475,13 +475,12 @@ void Coverage::add_pieces(int p, int owner, int i, int j, std::vector<Piece>& pi
     }
 }
 
-void Coverage::integrate(int i, int j, std::span<const int> prims, const WeightSet* weights,
-                         PixelScratch& ps, std::vector<double>& out) const {
+// The boundaries of pixel (i, j): its sides, every primitive's pieces, where two primitives'
+// depth order changes, and the filter's kinks; ps.ys starts with the pixel's bottom and top
+// and the horizontal cuts among them.
+void Coverage::collect_boundaries(int i, int j, std::span<const int> prims,
+                                  const WeightSet* weights, PixelScratch& ps) const {
     const int K = int(prims.size());
-    const int M = weights ? weights->count() : 1;
-    out.assign(std::size_t(K + 1) * M, 0.0);
-
-    // Boundaries: the pixel's sides, every primitive's pieces, and the extra cuts.
     auto& pieces = ps.pieces;
     pieces.clear();
     pieces.push_back(vertical_line(0.0, Role::Enter));
@@ -490,9 +489,7 @@ void Coverage::integrate(int i, int j, std::span<const int> prims, const WeightS
         add_pieces(prims[k], k, i, j, pieces);
     auto& ys = ps.ys;
     ys.assign({0.0, 1.0});
-
-    const bool depth = scene_.depth_test;
-    if (depth) {
+    if (scene_.depth_test) {
         ps.planes.resize(K);
         for (int k = 0; k < K; ++k) {
             const DepthPlane& d = prim(prims[k]).depth;
@@ -530,8 +527,13 @@ void Coverage::integrate(int i, int j, std::span<const int> prims, const WeightS
         for (double v : weights->kinks_v)
             ys.push_back(v);
     }
+}
 
-    // Critical ys.
+// The heights between which no boundary starts, ends or crosses another: within each such
+// slab the boundaries' left-to-right order is fixed.
+void Coverage::critical_ys(PixelScratch& ps) const {
+    auto& pieces = ps.pieces;
+    auto& ys = ps.ys;
     for (const Piece& pc : pieces) {
         push_if_inside(ys, pc.ylo, 0.0, 1.0);
         push_if_inside(ys, pc.yhi, 0.0, 1.0);
@@ -541,73 +543,89 @@ void Coverage::integrate(int i, int j, std::span<const int> prims, const WeightS
             crossings(pieces[a], pieces[b], ys);
     std::sort(ys.begin(), ys.end());
     ys.erase(std::unique(ys.begin(), ys.end()), ys.end());
+}
 
+// Adds the slab [ya, yb]'s visible integrals to out, sweeping its boundaries left to right.
+void Coverage::sweep_slab(double ya, double yb, int K, const WeightSet* weights, PixelScratch& ps,
+                          std::vector<double>& out) const {
+    const int M = weights ? weights->count() : 1;
+    const bool depth = scene_.depth_test;
+    const double ym = 0.5 * (ya + yb);
+    auto& pieces = ps.pieces;
     auto& counts = ps.counts;
     auto& events = ps.events;
-    for (std::size_t s = 0; s + 1 < ys.size(); ++s) {
-        const double ya = ys[s], yb = ys[s + 1], ym = 0.5 * (ya + yb);
-        events.clear();
-        for (int k = 0; k < int(pieces.size()); ++k)
-            if (pieces[k].ylo < ym && ym < pieces[k].yhi) events.emplace_back(pieces[k].at(ym), k);
-        std::sort(events.begin(), events.end());
-        if (weights) slab_y_weights(ya, yb, *weights, ps);
+    events.clear();
+    for (int k = 0; k < int(pieces.size()); ++k)
+        if (pieces[k].ylo < ym && ym < pieces[k].yhi) events.emplace_back(pieces[k].at(ym), k);
+    std::sort(events.begin(), events.end());
+    if (weights) slab_y_weights(ya, yb, *weights, ps);
 
-        // Sweep left to right. `top` is the topmost covering primitive (painter's order).
-        counts.assign(K, 0);
-        int top = -1;
-        bool inside = false;
-        double x_prev = 0;
-        auto integral = [&](int k, double x_mid, std::vector<double>& j_out) {
-            if (weights)
-                weighted_integrals(pieces[k], ya, yb, *weights, ps, j_out);
-            else
-                j_out.assign(1, area_integral(pieces[k], x_mid, ya, yb));
-        };
-        auto winner = [&](double x_cell) {
-            if (!depth) return top;
-            int best = -1;
-            double best_z = 0;
-            for (int k = 0; k < K; ++k) // in order, strictly nearer: earlier wins ties
-                if (counts[k] > 0) {
-                    const double z = ps.planes[k].at(x_cell, ym);
-                    if (best < 0 || z < best_z - kDepthTie) best = k, best_z = z;
-                }
-            return best;
-        };
-        for (const auto& [x, k] : events) {
-            const Piece& pc = pieces[k];
-            if (inside) {
-                integral(k, x, ps.j_cur);
-                const int w = winner(0.5 * (x_prev + x));
-                double* dst = &out[std::size_t(w >= 0 ? w : K) * M];
-                for (int m = 0; m < M; ++m)
-                    dst[m] += ps.j_cur[m] - ps.j_prev[m];
-                std::swap(ps.j_prev, ps.j_cur);
-                x_prev = x;
+    // Sweep left to right. `top` is the topmost covering primitive (painter's order).
+    counts.assign(K, 0);
+    int top = -1;
+    bool inside = false;
+    double x_prev = 0;
+    auto integral = [&](int k, double x_mid, std::vector<double>& j_out) {
+        if (weights)
+            weighted_integrals(pieces[k], ya, yb, *weights, ps, j_out);
+        else
+            j_out.assign(1, area_integral(pieces[k], x_mid, ya, yb));
+    };
+    auto winner = [&](double x_cell) {
+        if (!depth) return top;
+        int best = -1;
+        double best_z = 0;
+        for (int k = 0; k < K; ++k) // in order, strictly nearer: earlier wins ties
+            if (counts[k] > 0) {
+                const double z = ps.planes[k].at(x_cell, ym);
+                if (best < 0 || z < best_z - kDepthTie) best = k, best_z = z;
             }
-            switch (pc.role) {
-            case Role::Opens:
-                if (++counts[pc.owner] > 0 && pc.owner > top) top = pc.owner;
-                break;
-            case Role::Closes:
-                if (--counts[pc.owner] <= 0 && pc.owner == top)
-                    while (top >= 0 && counts[top] <= 0)
-                        --top;
-                break;
-            case Role::Split:
-                break;
-            case Role::Enter:
-                inside = true;
-                x_prev = x;
-                integral(k, x, ps.j_prev);
-                break;
-            case Role::Leave:
-                inside = false;
-                break;
-            }
-            if (pc.role == Role::Leave) break;
+        return best;
+    };
+    for (const auto& [x, k] : events) {
+        const Piece& pc = pieces[k];
+        if (inside) {
+            integral(k, x, ps.j_cur);
+            const int w = winner(0.5 * (x_prev + x));
+            double* dst = &out[std::size_t(w >= 0 ? w : K) * M];
+            for (int m = 0; m < M; ++m)
+                dst[m] += ps.j_cur[m] - ps.j_prev[m];
+            std::swap(ps.j_prev, ps.j_cur);
+            x_prev = x;
         }
+        switch (pc.role) {
+        case Role::Opens:
+            if (++counts[pc.owner] > 0 && pc.owner > top) top = pc.owner;
+            break;
+        case Role::Closes:
+            if (--counts[pc.owner] <= 0 && pc.owner == top)
+                while (top >= 0 && counts[top] <= 0)
+                    --top;
+            break;
+        case Role::Split:
+            break;
+        case Role::Enter:
+            inside = true;
+            x_prev = x;
+            integral(k, x, ps.j_prev);
+            break;
+        case Role::Leave:
+            inside = false;
+            break;
+        }
+        if (pc.role == Role::Leave) break;
     }
+}
+
+void Coverage::integrate(int i, int j, std::span<const int> prims, const WeightSet* weights,
+                         PixelScratch& ps, std::vector<double>& out) const {
+    const int K = int(prims.size());
+    const int M = weights ? weights->count() : 1;
+    out.assign(std::size_t(K + 1) * M, 0.0);
+    collect_boundaries(i, j, prims, weights, ps);
+    critical_ys(ps);
+    for (std::size_t s = 0; s + 1 < ps.ys.size(); ++s)
+        sweep_slab(ps.ys[s], ps.ys[s + 1], K, weights, ps, out);
 }
 
 double Coverage::polygon_area_in_pixel(int p, int i, int j) const {

@@ -147,6 +147,12 @@ class Coverage {
     // Returns true when a single full-covering primitive is all that is left.
     bool depth_prune(int i, int j, std::span<const int> entries, std::vector<int>& kept) const;
     void add_pieces(int p, int owner, int i, int j, std::vector<Piece>& pieces) const;
+    // The three steps of integrate().
+    void collect_boundaries(int i, int j, std::span<const int> prims, const WeightSet* weights,
+                            PixelScratch& ps) const;
+    void critical_ys(PixelScratch& ps) const;
+    void sweep_slab(double ya, double yb, int K, const WeightSet* weights, PixelScratch& ps,
+                    std::vector<double>& out) const;
 
     // A polygon edge that is not horizontal, as x = x0 + slope * (y - ylo) over [ylo, yhi].
     struct Edge {

@@ -215,32 +215,41 @@ std::string csv_quote(const std::string& s) {
     return q + "\"";
 }
 
-aa::OptimizeResult anneal(int count, int lattice, bool centres, bool n_rooks, bool pin,
-                          const EdgeSet& edges, int iterations) {
+// What an annealed set is held to, besides its count.
+struct Constraints {
+    int lattice = 256;         // positions on a lattice x lattice grid of the pixel
+    bool cell_centres = false; // at the lattice cells' centres rather than their corners
+    bool n_rooks = false;      // one sample per row and per column of the lattice
+    bool pin_centre = false;   // one sample fixed at (0.5, 0.5)
+};
+
+aa::OptimizeResult anneal(int count, const Constraints& c, const EdgeSet& edges, int iterations) {
     aa::OptimizeOptions o;
     o.count = count;
-    o.lattice = lattice;
-    o.cell_centres = centres;
-    o.n_rooks = n_rooks;
-    o.pin_centre = pin;
+    o.lattice = c.lattice;
+    o.cell_centres = c.cell_centres;
+    o.n_rooks = c.n_rooks;
+    o.pin_centre = c.pin_centre;
     o.iterations = iterations;
     o.restarts = 2;
     o.seed = 7;
     return aa::optimize_pattern(o, edges);
 }
 
-std::vector<RuleRow> rules(const EdgeSet& edges, int iterations) {
-    std::vector<RuleRow> out;
-    auto P = [](const char* f, int n) { return aa::make_pattern(f, n).positions; };
-    const std::string err = "rms_edge_error";
+std::vector<glm::dvec2> positions(const char* family, int n) {
+    return aa::make_pattern(family, n).positions;
+}
 
-    // Rule 1: a subpixel grid at least 4x the sample rate in each direction. The best set the
-    // annealer finds on an S x S lattice of cell centres, S = m * sqrt(N), m = 1, 2, 4, 8.
+// Rule 1: a subpixel grid at least 4x the sample rate in each direction.
+void rule_subpixel_grid(const EdgeSet& edges, int iterations, std::vector<RuleRow>& out) {
+    const std::string err = "rms_edge_error";
+    // The best set the annealer finds on an S x S lattice of cell centres, S = m * sqrt(N), m = 1,
+    // 2, 4, 8.
     for (int n : {4, 16}) {
         int rate = int(std::lround(std::sqrt(n)));
         std::map<int, double> best, vert;
         for (int m : {1, 2, 4, 8}) {
-            auto r = anneal(n, m * rate, true, false, false, edges, iterations);
+            auto r = anneal(n, {.lattice = m * rate, .cell_centres = true}, edges, iterations);
             best[m] = r.error.rms;
             vert[m] = r.error.rms_near_vertical;
         }
@@ -260,49 +269,54 @@ std::vector<RuleRow> rules(const EdgeSet& edges, int iterations) {
         out.push_back({"1 subpixel grid >= 4x", n, err + " (best found)", lat(4), best[4], lat(8),
                        best[8], false, "does a lattice finer than 4x still help?"});
     }
+}
 
-    // Rule 2: unique x and y coordinates.
-    {
-        auto g = aa::edge_error(P("grid", 4), edges), b = aa::edge_error(P("book", 4), edges);
-        out.push_back({"2 unique x and y", 4, "rms_near_vertical", "grid 4 (2 distinct x)",
-                       g.rms_near_vertical, "book 4 (4 distinct x)", b.rms_near_vertical, false,
-                       "the book's moving-rectangle example: 2 vs 4 distinct x on near-vertical "
-                       "edges"});
-        out.push_back({"2 unique x and y", 4, "bar_hit_rate (1/8 px wide vertical bar)",
-                       "grid 4 (2 distinct x)", aa::bar_study(P("grid", 4)).hit_rate,
-                       "book 4 (4 distinct x)", aa::bar_study(P("book", 4)).hit_rate, true,
-                       "share of bar positions inside the pixel seen by at least one sample"});
-        out.push_back({"2 unique x and y", 4, "rms over near-axis edges",
-                       "book 4 near-horizontal (2 distinct y)", b.rms_near_horizontal,
-                       "book 4 near-vertical (4 distinct x)", b.rms_near_vertical, false,
-                       "the book's 4-set follows the rule in x only"});
-        auto g16 = aa::edge_error(P("grid", 16), edges);
-        double rk = 0, rk_all = 0;
-        for (int s = 1; s <= 16; ++s) {
-            auto e = aa::edge_error(aa::make_pattern("rooks", 16, s).positions, edges);
-            rk += e.rms_near_vertical / 16, rk_all += e.rms / 16;
-        }
-        out.push_back({"2 unique x and y", 16, "rms_near_vertical", "grid 16 (4 distinct x)",
-                       g16.rms_near_vertical, "rooks 16 (mean of seeds 1..16)", rk, false,
-                       "random N-rooks vs the regular grid on near-vertical edges"});
-        out.push_back({"2 unique x and y", 16, err, "grid 16 (4 distinct x)", g16.rms,
-                       "rooks 16 (mean of seeds 1..16)", rk_all, false,
-                       "the same sets over all edges"});
-        auto free16 = anneal(16, 256, false, false, false, edges, iterations).error;
-        auto rook16 = anneal(16, 256, false, true, false, edges, iterations).error;
-        out.push_back({"2 unique x and y", 16, err + " (best found)", "free positions on 1/256",
-                       free16.rms, "N-rooks on 1/256", rook16.rms, false,
-                       "what the N-rooks constraint costs or buys at the optimum"});
-        out.push_back({"2 unique x and y", 16, "rms_near_vertical (of those sets)",
-                       "free positions on 1/256", free16.rms_near_vertical, "N-rooks on 1/256",
-                       rook16.rms_near_vertical, false, "the same sets on near-vertical edges"});
+// Rule 2: unique x and y coordinates.
+void rule_unique_xy(const EdgeSet& edges, int iterations, std::vector<RuleRow>& out) {
+    const std::string err = "rms_edge_error";
+    auto g = aa::edge_error(positions("grid", 4), edges),
+         b = aa::edge_error(positions("book", 4), edges);
+    out.push_back({"2 unique x and y", 4, "rms_near_vertical", "grid 4 (2 distinct x)",
+                   g.rms_near_vertical, "book 4 (4 distinct x)", b.rms_near_vertical, false,
+                   "the book's moving-rectangle example: 2 vs 4 distinct x on near-vertical "
+                   "edges"});
+    out.push_back({"2 unique x and y", 4, "bar_hit_rate (1/8 px wide vertical bar)",
+                   "grid 4 (2 distinct x)", aa::bar_study(positions("grid", 4)).hit_rate,
+                   "book 4 (4 distinct x)", aa::bar_study(positions("book", 4)).hit_rate, true,
+                   "share of bar positions inside the pixel seen by at least one sample"});
+    out.push_back({"2 unique x and y", 4, "rms over near-axis edges",
+                   "book 4 near-horizontal (2 distinct y)", b.rms_near_horizontal,
+                   "book 4 near-vertical (4 distinct x)", b.rms_near_vertical, false,
+                   "the book's 4-set follows the rule in x only"});
+    auto g16 = aa::edge_error(positions("grid", 16), edges);
+    double rk = 0, rk_all = 0;
+    for (int s = 1; s <= 16; ++s) {
+        auto e = aa::edge_error(aa::make_pattern("rooks", 16, s).positions, edges);
+        rk += e.rms_near_vertical / 16, rk_all += e.rms / 16;
     }
+    out.push_back({"2 unique x and y", 16, "rms_near_vertical", "grid 16 (4 distinct x)",
+                   g16.rms_near_vertical, "rooks 16 (mean of seeds 1..16)", rk, false,
+                   "random N-rooks vs the regular grid on near-vertical edges"});
+    out.push_back({"2 unique x and y", 16, err, "grid 16 (4 distinct x)", g16.rms,
+                   "rooks 16 (mean of seeds 1..16)", rk_all, false,
+                   "the same sets over all edges"});
+    auto free16 = anneal(16, {}, edges, iterations).error;
+    auto rook16 = anneal(16, {.n_rooks = true}, edges, iterations).error;
+    out.push_back({"2 unique x and y", 16, err + " (best found)", "free positions on 1/256",
+                   free16.rms, "N-rooks on 1/256", rook16.rms, false,
+                   "what the N-rooks constraint costs or buys at the optimum"});
+    out.push_back({"2 unique x and y", 16, "rms_near_vertical (of those sets)",
+                   "free positions on 1/256", free16.rms_near_vertical, "N-rooks on 1/256",
+                   rook16.rms_near_vertical, false, "the same sets on near-vertical edges"});
+}
 
-    // Rule 3: one sample close to the pixel centre.
+// Rule 3: one sample close to the pixel centre.
+void rule_centre_sample(const EdgeSet& edges, int iterations, std::vector<RuleRow>& out) {
+    const std::string err = "rms_edge_error";
     EdgeSet central = central_edges(edges, 0.125);
     for (int n : {5, 9}) {
-        auto free = anneal(n, 256, false, true, false, edges, iterations);
-        auto pin = anneal(n, 256, false, true, true, edges, iterations);
+        auto free = anneal(n, {.n_rooks = true}, edges, iterations);
+        auto pin = anneal(n, {.n_rooks = true, .pin_centre = true}, edges, iterations);
         out.push_back({"3 sample near the centre", n, err + " (best found)", "N-rooks, free",
                        free.error.rms, "N-rooks with a sample at (0.5,0.5)", pin.error.rms, false,
                        "what pinning a centre sample costs or buys at the optimum"});
@@ -314,14 +328,21 @@ std::vector<RuleRow> rules(const EdgeSet& edges, int iterations) {
                        "edges through the middle of the pixel, where the centre sample sits"});
     }
     {
-        auto corners = P("book", 5);
+        auto corners = positions("book", 5);
         corners.erase(corners.begin()); // drop (0.5, 0.5): the 4 outer points
         out.push_back({"3 sample near the centre", 5, "rms over edges within 1/8 px of the centre",
                        "book 5 without its centre sample (4 points)",
                        aa::edge_error(corners, central).rms, "book 5",
-                       aa::edge_error(P("book", 5), central).rms, false,
+                       aa::edge_error(positions("book", 5), central).rms, false,
                        "adding the centre sample to the 4 outer points of the 5-set"});
     }
+}
+
+std::vector<RuleRow> rules(const EdgeSet& edges, int iterations) {
+    std::vector<RuleRow> out;
+    rule_subpixel_grid(edges, iterations, out);
+    rule_unique_xy(edges, iterations, out);
+    rule_centre_sample(edges, iterations, out);
     return out;
 }
 
