@@ -5,6 +5,8 @@
 #include "core/errors.h"
 #include "core/memory.h"
 #include "gl/caps.h"
+#include "gl/framebuffer.h"
+#include "gl/scene_renderer.h"
 #include "image/compare.h"
 #include "scene/builtin.h"
 
@@ -107,8 +109,7 @@ void SampleApp::write_optional(const std::string& path, const Image& image) cons
     if (!path.empty()) write_image(path, image);
 }
 
-int SampleApp::finish(const Outcome& o, const Scene& scene, const gl::Context& gl) const {
-    const Comparison cmp = compare_images(o.image, o.reference, &o.edge_mask);
+void SampleApp::write_images(const Outcome& o, const Scene& scene, gl::Context& ctx) const {
     write_optional(opt_.out, o.image);
     write_optional(opt_.ref_out, o.reference);
     // Full scale of the heatmap: 1/4 of the range, so an edge error of one sample in four is
@@ -116,7 +117,36 @@ int SampleApp::finish(const Outcome& o, const Scene& scene, const gl::Context& g
     // slack), the rounding any 8-bit output has against the float reference.
     if (!opt_.diff_out.empty())
         write_image(opt_.diff_out, diff_heatmap(o.image, o.reference, 0.25, 0.51 / 255.0));
+    if (o.prediction) write_optional(opt_.prediction_out, *o.prediction);
+    if (!opt_.aliased_out.empty()) {
+        gl::SceneRenderer plain(ctx, scene);
+        ctx.bind_default_framebuffer();
+        plain.clear();
+        plain.draw();
+        write_image(opt_.aliased_out,
+                    gl::read_rgba(ctx, 0, 0, scene.width, scene.height, gl::ColorFormat::RGBA8));
+    }
+}
 
+SampleApp::Verdict SampleApp::judge(const Outcome& o) const {
+    Verdict v;
+    v.reference = compare_images(o.image, o.reference, &o.edge_mask);
+    if (o.prediction) {
+        const Comparison p = compare_images(o.image, *o.prediction);
+        const double within = fraction_within(o.image, *o.prediction, o.prediction_tolerance);
+        v.prediction_ok = within >= o.prediction_min_fraction;
+        v.prediction = {{"max_abs", p.all.max_abs},
+                        {"rmse", p.all.rmse},
+                        {"tolerance", o.prediction_tolerance},
+                        {"fraction_within", within},
+                        {"min_fraction", o.prediction_min_fraction},
+                        {"pass", v.prediction_ok}};
+    }
+    return v;
+}
+
+nlohmann::json SampleApp::result_json(const Outcome& o, const Verdict& v, const Scene& scene,
+                                      const gl::Context& ctx) const {
     nlohmann::json j;
     j["sample"] = name_;
     j["technique"] = o.technique;
@@ -124,49 +154,51 @@ int SampleApp::finish(const Outcome& o, const Scene& scene, const gl::Context& g
     j["scene"] = scene.name;
     j["width"] = scene.width;
     j["height"] = scene.height;
-    j["backend"] = gl::to_string(gl.backend());
-    j["renderer"] = gl.renderer();
+    j["backend"] = gl::to_string(ctx.backend());
+    j["renderer"] = ctx.renderer();
     j["samples"] = o.samples_per_pixel;
     j["frame_ms"] = median(o.frame_ms);
     j["frame_ms_all"] = o.frame_ms;
     j["reference"] = o.reference_kind;
-    j["metrics"] = to_json(cmp);
-    bool prediction_ok = true;
-    if (o.prediction) write_optional(opt_.prediction_out, *o.prediction);
-    if (o.prediction) {
-        const Comparison p = compare_images(o.image, *o.prediction);
-        const double within = fraction_within(o.image, *o.prediction, o.prediction_tolerance);
-        prediction_ok = within >= o.prediction_min_fraction;
-        j["prediction"] = {{"max_abs", p.all.max_abs},
-                           {"rmse", p.all.rmse},
-                           {"tolerance", o.prediction_tolerance},
-                           {"fraction_within", within},
-                           {"min_fraction", o.prediction_min_fraction},
-                           {"pass", prediction_ok}};
-    }
+    j["metrics"] = to_json(v.reference);
+    if (!v.prediction.is_null()) j["prediction"] = v.prediction;
     if (!opt_.out.empty()) j["out"] = opt_.out;
+    return j;
+}
 
+void SampleApp::print(const Outcome& o, const Verdict& v, const nlohmann::json& result,
+                      const gl::Context& ctx) const {
     if (opt_.json) {
-        std::cout << j.dump() << std::endl;
-    } else {
-        std::printf("%s on %s (%s): %d samples/pixel, %.2f ms/frame\n", o.technique.c_str(),
-                    gl::to_string(gl.backend()).c_str(), gl.renderer().c_str(), o.samples_per_pixel,
-                    median(o.frame_ms));
-        std::printf("  vs %s reference: rmse %.5f (edge %.5f), max %.4f at (%d,%d)\n",
-                    o.reference_kind.c_str(), cmp.all.rmse, cmp.edge.rmse, cmp.all.max_abs,
-                    cmp.all.max_x, cmp.all.max_y);
-        if (o.prediction)
-            std::printf("  vs emulation: %.2f%% of pixels within %.4f (need %.0f%%): %s\n",
-                        100.0 * j["prediction"]["fraction_within"].get<double>(),
-                        o.prediction_tolerance, 100.0 * o.prediction_min_fraction,
-                        prediction_ok ? "ok" : "MISMATCH");
+        std::cout << result.dump() << std::endl;
+        return;
     }
-    if (opt_.check && !prediction_ok) {
+    const Comparison& cmp = v.reference;
+    std::printf("%s on %s (%s): %d samples/pixel, %.2f ms/frame\n", o.technique.c_str(),
+                gl::to_string(ctx.backend()).c_str(), ctx.renderer().c_str(), o.samples_per_pixel,
+                median(o.frame_ms));
+    std::printf("  vs %s reference: rmse %.5f (edge %.5f), max %.4f at (%d,%d)\n",
+                o.reference_kind.c_str(), cmp.all.rmse, cmp.edge.rmse, cmp.all.max_abs,
+                cmp.all.max_x, cmp.all.max_y);
+    if (!v.prediction.is_null())
+        std::printf("  vs emulation: %.2f%% of pixels within %.4f (need %.0f%%): %s\n",
+                    100.0 * v.prediction["fraction_within"].get<double>(), o.prediction_tolerance,
+                    100.0 * o.prediction_min_fraction, v.prediction_ok ? "ok" : "MISMATCH");
+}
+
+int SampleApp::exit_status(const Verdict& v) const {
+    if (opt_.check && !v.prediction_ok) {
         std::fprintf(stderr, "%s: GL output does not match the emulation prediction\n",
                      name_.c_str());
         return kExitFailure;
     }
     return kExitOk;
+}
+
+int SampleApp::finish(const Outcome& o, const Scene& scene, gl::Context& ctx) const {
+    write_images(o, scene, ctx);
+    const Verdict v = judge(o);
+    print(o, v, result_json(o, v, scene, ctx), ctx);
+    return exit_status(v);
 }
 
 int SampleApp::run(int argc, char** argv, const std::function<int(SampleApp&)>& body) {

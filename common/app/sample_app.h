@@ -8,6 +8,7 @@
 
 #include "core/timing.h" // median, for the frame times
 #include "gl/context.h"
+#include "image/compare.h"
 #include "image/image.h"
 #include "patterns/filter.h"
 #include "reference/reference.h"
@@ -89,11 +90,30 @@ class SampleApp {
     // reference, or the filtered one for tent/Gaussian; the edge mask always from the exact one.
     void set_reference(Outcome& outcome, const Scene& scene, const Filter& filter) const;
 
-    // Writes the requested images, compares with the reference and prediction, prints the
-    // result line (JSON with --json). Returns the exit status.
-    int finish(const Outcome& outcome, const Scene& scene, const gl::Context& gl) const;
+    // finish() in steps a sample may call on their own: write the requested images, judge
+    // the output, build the JSON result, print it, choose the exit status.
+    struct Verdict {
+        Comparison reference;      // output vs the ideal image (edge mask applied)
+        nlohmann::json prediction; // null without a prediction, else its agreement figures
+        bool prediction_ok = true; // true without a prediction
+    };
+    // --out, --ref-out, --diff-out, --prediction-out (each when given), and --aliased-out, the
+    // scene drawn once with its own projection (one sample at each pixel centre) into the
+    // context's default 8-bit framebuffer: the same aliased image for every sample.
+    void write_images(const Outcome& outcome, const Scene& scene, gl::Context& ctx) const;
+    Verdict judge(const Outcome& outcome) const;
+    nlohmann::json result_json(const Outcome& outcome, const Verdict& verdict, const Scene& scene,
+                               const gl::Context& ctx) const;
+    // One line of JSON with --json, else a short human summary.
+    void print(const Outcome& outcome, const Verdict& verdict, const nlohmann::json& result,
+               const gl::Context& ctx) const;
+    // kExitFailure when --check is given and the prediction missed, else kExitOk.
+    int exit_status(const Verdict& verdict) const;
 
-    // Writes an extra image (e.g. the aliased one) if its path was given; no-op otherwise.
+    // All of the above in order. Returns the exit status.
+    int finish(const Outcome& outcome, const Scene& scene, gl::Context& ctx) const;
+
+    // Writes an extra image if its path was given; no-op otherwise.
     void write_optional(const std::string& path, const Image& image) const;
 
   private:

@@ -78,14 +78,6 @@ int main(int argc, char** argv) {
         if (path == gl::AccumPath::Legacy)
             out.prediction_tolerance += gl::legacy_truncation_bound(int(passes.size()));
 
-        if (!app.options().aliased_out.empty()) {
-            accum.reset();
-            accum.begin_pass();
-            renderer.clear(scene);
-            renderer.draw(scene.projection.matrix());
-            accum.add(1.0);
-            app.write_optional(app.options().aliased_out, accum.result());
-        }
         return app.finish(out, scene, *ctx);
     });
 }

@@ -183,15 +183,6 @@ int main(int argc, char** argv) {
             out.prediction = ref::render_emulated(scene, supersample_grid(factor, filter), *eo);
         }
 
-        if (!app.options().aliased_out.empty()) {
-            gl::SceneRenderer plain(*ctx, scene);
-            ctx->bind_default_framebuffer();
-            plain.clear();
-            plain.draw();
-            app.write_optional(
-                app.options().aliased_out,
-                gl::read_rgba(*ctx, 0, 0, scene.width, scene.height, gl::ColorFormat::RGBA8));
-        }
         return app.finish(out, scene, *ctx);
     });
 }
