@@ -70,7 +70,12 @@ TEST_CASE("an FBO round-trips a known image exactly", "[gl]") {
     const auto& gl = ctx->gl();
     const int w = 13, h = 7;
     SECTION("RGBA8") {
-        Framebuffer fb(*ctx, {w, h, 1, ColorFormat::RGBA8, false, true});
+        Framebuffer fb(*ctx, {.width = w,
+                              .height = h,
+                              .samples = 1,
+                              .color = ColorFormat::RGBA8,
+                              .depth = false,
+                              .color_texture = true});
         std::vector<std::uint8_t> bytes(std::size_t(w) * h * 4);
         for (std::size_t i = 0; i < bytes.size(); ++i)
             bytes[i] = std::uint8_t((i * 37 + 11) % 256);
@@ -85,7 +90,12 @@ TEST_CASE("an FBO round-trips a known image exactly", "[gl]") {
             REQUIRE(img.rgba[i] == bytes[i] / 255.f);
     }
     SECTION("RGBA32F") {
-        Framebuffer fb(*ctx, {w, h, 1, ColorFormat::RGBA32F, false, true});
+        Framebuffer fb(*ctx, {.width = w,
+                              .height = h,
+                              .samples = 1,
+                              .color = ColorFormat::RGBA32F,
+                              .depth = false,
+                              .color_texture = true});
         std::vector<float> values(std::size_t(w) * h * 4);
         for (std::size_t i = 0; i < values.size(); ++i)
             values[i] = float(i) * 0.0371f - 1.5f;
@@ -98,7 +108,9 @@ TEST_CASE("an FBO round-trips a known image exactly", "[gl]") {
             REQUIRE(img.rgba[i] == values[i]);
     }
     SECTION("multisampled: read_rgba resolves") {
-        Framebuffer fb(*ctx, {w, h, 4, ColorFormat::RGBA8, true});
+        Framebuffer fb(
+            *ctx,
+            {.width = w, .height = h, .samples = 4, .color = ColorFormat::RGBA8, .depth = true});
         CHECK(fb.multisampled());
         fb.bind();
         gl.ClearColor(10 / 255.f, 20 / 255.f, 30 / 255.f, 1.f);
@@ -126,7 +138,8 @@ TEST_CASE("multisample positions are queried, not assumed", "[gl]") {
         WARN("GL_MAX_SAMPLES is " << max_n << ": no 4x test");
         return;
     }
-    Framebuffer fb(*ctx, {8, 8, 4, ColorFormat::RGBA8, false});
+    Framebuffer fb(
+        *ctx, {.width = 8, .height = 8, .samples = 4, .color = ColorFormat::RGBA8, .depth = false});
     CHECK(fb.samples() >= 4); // GL may give more than requested, never fewer
     const auto pos = sample_positions(fb);
     REQUIRE(int(pos.size()) == fb.samples());
@@ -146,7 +159,9 @@ TEST_CASE("multisample positions are queried, not assumed", "[gl]") {
             CHECK(pos[i].y == expected[i].y);
         }
         // llvmpipe has 0, 1 and 4 samples only: 2 becomes 4 (measured).
-        Framebuffer two(*ctx, {8, 8, 2, ColorFormat::RGBA8, false});
+        Framebuffer two(
+            *ctx,
+            {.width = 8, .height = 8, .samples = 2, .color = ColorFormat::RGBA8, .depth = false});
         CHECK(two.samples() == 4);
     }
 }
@@ -301,7 +316,11 @@ TEST_CASE("the capability probe measures and leaves the context clean", "[gl]") 
         p.vertices = {{3.3, 2.1, 0}, {28.7, 9.4, 0}, {11.2, 29.6, 0}};
         s.primitives = {p};
         SceneRenderer r(*ctx, s);
-        Framebuffer fb(*ctx, {32, 32, caps.max_samples, ColorFormat::RGBA8, true});
+        Framebuffer fb(*ctx, {.width = 32,
+                              .height = 32,
+                              .samples = caps.max_samples,
+                              .color = ColorFormat::RGBA8,
+                              .depth = true});
         fb.bind();
         r.clear();
         r.draw();

@@ -102,7 +102,11 @@ void check_samples(Context& ctx, const Scene& scene,
         return;
     }
     SceneRenderer r(ctx, scene);
-    Framebuffer fb(ctx, {scene.width, scene.height, 4, ColorFormat::RGBA8, true});
+    Framebuffer fb(ctx, {.width = scene.width,
+                         .height = scene.height,
+                         .samples = 4,
+                         .color = ColorFormat::RGBA8,
+                         .depth = true});
     const auto positions = sample_positions(fb);
     r.clear();
     r.draw();

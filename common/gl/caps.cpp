@@ -158,7 +158,11 @@ CoverageProbe probe_smooth(Context& ctx, ProbeDrawer& drawer, GLenum smooth_cap,
                            GLenum mode, const std::vector<glm::vec2>& prim) {
     const Functions& gl = ctx.gl();
     CoverageProbe out;
-    Framebuffer fb(ctx, {kProbeSize, kProbeSize, 1, ColorFormat::RGBA8, false});
+    Framebuffer fb(ctx, {.width = kProbeSize,
+                         .height = kProbeSize,
+                         .samples = 1,
+                         .color = ColorFormat::RGBA8,
+                         .depth = false});
     fb.bind();
     gl.ClearColor(0, 0, 0, 0);
     gl.Clear(GL_COLOR_BUFFER_BIT);
@@ -180,7 +184,11 @@ CoverageProbe probe_msaa(Context& ctx, ProbeDrawer& drawer, int samples) {
     CoverageProbe out;
     out.enable_accepted = ctx.gl().IsEnabled(GL_MULTISAMPLE) == GL_TRUE;
     if (samples < 2) return out;
-    Framebuffer fb(ctx, {kProbeSize, kProbeSize, samples, ColorFormat::RGBA8, false});
+    Framebuffer fb(ctx, {.width = kProbeSize,
+                         .height = kProbeSize,
+                         .samples = samples,
+                         .color = ColorFormat::RGBA8,
+                         .depth = false});
     fb.bind();
     ctx.gl().ClearColor(0, 0, 0, 0);
     ctx.gl().Clear(GL_COLOR_BUFFER_BIT);
@@ -269,8 +277,11 @@ FillRule probe_fill_rule(Context& ctx, bool default_framebuffer) {
         ctx.bind_default_framebuffer();
         gl.Viewport(0, 0, kProbeSize, kProbeSize);
     } else {
-        fb = std::make_unique<Framebuffer>(
-            ctx, FramebufferConfig{kProbeSize, kProbeSize, 1, ColorFormat::RGBA8, false});
+        fb = std::make_unique<Framebuffer>(ctx, FramebufferConfig{.width = kProbeSize,
+                                                                  .height = kProbeSize,
+                                                                  .samples = 1,
+                                                                  .color = ColorFormat::RGBA8,
+                                                                  .depth = false});
         fb->bind();
     }
     auto covered = [&](const std::vector<glm::vec2>& tri, int x, int y) {
@@ -320,7 +331,11 @@ Caps probe_caps(Context& ctx) {
 
         for (int n = 1; n <= c.max_samples; ++n) {
             try {
-                Framebuffer fb(ctx, {8, 8, n, ColorFormat::RGBA8, false});
+                Framebuffer fb(ctx, {.width = 8,
+                                     .height = 8,
+                                     .samples = n,
+                                     .color = ColorFormat::RGBA8,
+                                     .depth = false});
                 c.sample_counts.push_back({n, fb.samples(), sample_positions(fb)});
             } catch (const Unavailable&) { // this count is refused: not listed
             }

@@ -67,7 +67,11 @@ nlohmann::json bench(const aa::gl::ContextConfig& base) {
         *ctx, runs, [&] { renderer.clear(), renderer.draw(); }, &cpu);
     j["pass_cpu_ms"] = cpu;
     {
-        Framebuffer msaa(*ctx, {scene.width, scene.height, 4, ColorFormat::RGBA8, true});
+        Framebuffer msaa(*ctx, {.width = scene.width,
+                                .height = scene.height,
+                                .samples = 4,
+                                .color = ColorFormat::RGBA8,
+                                .depth = true});
         msaa.bind();
         renderer.clear(), renderer.draw();
         j["pass_msaa_ms"] = median_ms(
