@@ -746,7 +746,11 @@ table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 13px; }
 th, td { border: 1px solid #bbb; padding: 2px 6px; text-align: left; }
 td.n { text-align: right; font-variant-numeric: tabular-nums; }
 tr.skipped td { color: #888; } tr.error td { background: #fdd; } tr.front td { background: #efe; }
-.showcase { display: flex; flex-wrap: nowrap; gap: 12px; overflow-x: auto; }
+/* One row of four images that shrinks to the window (at most 2x pixels): a fixed row of
+   4 x 384 px plus gaps overflowed a 1400 px window and cut the diff column. */
+.showcase { display: grid; grid-template-columns: repeat(4, minmax(0, max-content)); gap: 12px; }
+.showcase figure { min-width: 0; }
+.showcase img.px { max-width: 100%; height: auto; }
 .plots { display: flex; flex-wrap: wrap; gap: 12px; }
 figure { margin: 0; } figcaption { font-size: 12px; text-align: center; }
 img.plot { width: 640px; }

@@ -32,11 +32,23 @@ window.addEventListener('load', function () {
   }
   var out = document.createElement('pre');
   out.id = 'aa-img-check';
-  out.textContent = 'AA_IMG_CHECK ' + JSON.stringify({total: imgs.length, broken: bad}) + ' END';
+  // An image row wider than the window (the page is opened 1400 px wide, WINDOW_WIDTH) cuts
+  // its last column, the diff heatmap: every showcase image must end inside the window.
+  var cut = [];
+  var width = document.documentElement.clientWidth;
+  var rows = document.querySelectorAll('.showcase img');
+  for (var k = 0; k < rows.length; ++k) {
+    if (rows[k].getBoundingClientRect().right > width + 0.5) cut.push(rows[k].getAttribute('src'));
+  }
+  out.textContent = 'AA_IMG_CHECK ' + JSON.stringify({total: imgs.length, broken: bad, cut: cut,
+                                                      width: width}) + ' END';
   document.body.appendChild(out);
 });
 </script>
 """
+
+# The narrowest window the report is laid out for (issue 17: its image rows overflowed 1400 px).
+WINDOW_WIDTH = 1400
 
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                   "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -92,7 +104,8 @@ def check_page(chromium, report_dir, work):
     cmd = [chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
            # Virtual time lets the load event fire before the DOM is dumped, however slow the
            # machine; 30 s of it is far beyond what local files need.
-           "--virtual-time-budget=30000", "--dump-dom", checked.as_uri()]
+           f"--window-size={WINDOW_WIDTH},900", "--virtual-time-budget=30000", "--dump-dom",
+           checked.as_uri()]
     try:
         p = subprocess.run(cmd, capture_output=True, text=True, timeout=180, stdin=subprocess.DEVNULL)
     except subprocess.TimeoutExpired:
@@ -109,6 +122,9 @@ def check_page(chromium, report_dir, work):
     if result["broken"]:
         fail(f"image did not load in the browser: {result['broken'][0]} "
              f"({len(result['broken'])} of {result['total']} broken)")
+    if result.get("cut"):
+        fail(f"image row wider than a {result['width']} px window: {result['cut'][0]} ends "
+             f"outside it ({len(result['cut'])} images cut)")
     return result["total"]
 
 
