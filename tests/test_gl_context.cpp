@@ -220,8 +220,8 @@ TEST_CASE("the EGL device list and explicit device choice", "[gl]") {
 
 TEST_CASE("llvmpipe's fill rule for samples exactly on an edge", "[gl]") {
     auto ctx = make_context(64, 64);
-    const FillRule fbo = probe_fill_rule(*ctx, false);
-    const FillRule def = probe_fill_rule(*ctx, true);
+    const FillRule fbo = probe_fill_rule(*ctx, DrawTarget::Fbo);
+    const FillRule def = probe_fill_rule(*ctx, DrawTarget::DefaultFramebuffer);
     // Any rasterizer must own each on-edge sample exactly once: one of top/bottom, left/right.
     CHECK(fbo.name() != "inconsistent");
     CHECK(def.name() != "inconsistent");

@@ -47,9 +47,9 @@ gl::Backend SampleApp::backend() const {
     return gl::backend_compiled_in(gl::Backend::OSMesa) ? gl::Backend::OSMesa : gl::Backend::EGL;
 }
 
-std::optional<ref::EmulateOptions> SampleApp::emulation(gl::Context& ctx, bool default_framebuffer,
-                                                        ref::Geometry geometry) const {
-    const gl::FillRule rule = gl::probe_fill_rule(ctx, default_framebuffer);
+std::optional<ref::EmulateOptions>
+SampleApp::emulation(gl::Context& ctx, gl::DrawTarget passes_target, ref::Geometry geometry) const {
+    const gl::FillRule rule = gl::probe_fill_rule(ctx, passes_target);
     const bool consistent = rule.bottom_edge_inside != rule.top_edge_inside &&
                             rule.left_edge_inside != rule.right_edge_inside;
     if (!consistent || !rule.left_edge_inside) { // the emulation knows top- and bottom-left

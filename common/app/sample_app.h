@@ -7,6 +7,7 @@
 #pragma once
 
 #include "core/timing.h" // median, for the frame times
+#include "gl/caps.h"     // DrawTarget
 #include "gl/context.h"
 #include "image/compare.h"
 #include "image/image.h"
@@ -76,10 +77,10 @@ class SampleApp {
     gl::Backend backend() const;
 
     // Emulation options that predict this driver's output (ref::render_emulated): its rule for
-    // samples exactly on an edge, measured by drawing into the default framebuffer or an FBO
-    // (never assumed); RGBA8 quantisation of every pass; --threads. Empty, saying so on stderr,
+    // samples exactly on an edge, measured by drawing into the target the passes use (never
+    // assumed); RGBA8 quantisation of every pass; --threads. Empty, saying so on stderr,
     // when the driver follows neither top-left nor bottom-left: then no prediction is possible.
-    std::optional<ref::EmulateOptions> emulation(gl::Context& ctx, bool default_framebuffer,
+    std::optional<ref::EmulateOptions> emulation(gl::Context& ctx, gl::DrawTarget passes_target,
                                                  ref::Geometry geometry) const;
 
     // Runs `frame` --repeat times (after one untimed warm-up), returning each frame's ms.

@@ -264,7 +264,7 @@ std::string FillRule::name() const {
            (left_edge_inside ? "left" : "right");
 }
 
-FillRule probe_fill_rule(Context& ctx, bool default_framebuffer) {
+FillRule probe_fill_rule(Context& ctx, DrawTarget target) {
     ctx.make_current();
     const Functions& gl = ctx.gl();
     SavedState saved(gl);
@@ -273,7 +273,8 @@ FillRule probe_fill_rule(Context& ctx, bool default_framebuffer) {
     EnableGuard no_scissor(gl, GL_SCISSOR_TEST, false);
     ProbeDrawer drawer(ctx);
     std::unique_ptr<Framebuffer> fb;
-    if (default_framebuffer && ctx.width() >= kProbeSize && ctx.height() >= kProbeSize) {
+    if (target == DrawTarget::DefaultFramebuffer && ctx.width() >= kProbeSize &&
+        ctx.height() >= kProbeSize) {
         ctx.bind_default_framebuffer();
         gl.Viewport(0, 0, kProbeSize, kProbeSize);
     } else {
@@ -378,8 +379,8 @@ Caps probe_caps(Context& ctx) {
             c.msaa_after_smooth = probe_msaa(ctx, drawer, c.max_samples);
         }
     }
-    c.fill_rule_fbo = probe_fill_rule(ctx, false);
-    c.fill_rule_default = probe_fill_rule(ctx, true);
+    c.fill_rule_fbo = probe_fill_rule(ctx, DrawTarget::Fbo);
+    c.fill_rule_default = probe_fill_rule(ctx, DrawTarget::DefaultFramebuffer);
     c.state_restored = watched_state(gl) == before;
     ctx.check();
     return c;

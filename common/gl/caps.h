@@ -70,7 +70,9 @@ struct Caps {
 };
 
 Caps probe_caps(Context& ctx);
-FillRule probe_fill_rule(Context& ctx, bool default_framebuffer);
+// Where the passes a fill rule is measured for are drawn: the rule may differ between them.
+enum class DrawTarget { DefaultFramebuffer, Fbo };
+FillRule probe_fill_rule(Context& ctx, DrawTarget target);
 
 nlohmann::json to_json(const Caps& caps);
 std::string to_text(const Caps& caps); // human-readable, one fact per line

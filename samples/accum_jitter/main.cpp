@@ -72,8 +72,10 @@ int main(int argc, char** argv) {
         app.set_reference(out, scene, filter);
         // The fill rule decides samples lying exactly on edges: measure it where passes land.
         // Legacy passes land in the default framebuffer, float ones in FBO layers.
-        const bool default_framebuffer = path == gl::AccumPath::Legacy;
-        if (auto eo = app.emulation(*ctx, default_framebuffer, ref::Geometry::Jittered))
+        const gl::DrawTarget target = path == gl::AccumPath::Legacy
+                                          ? gl::DrawTarget::DefaultFramebuffer
+                                          : gl::DrawTarget::Fbo;
+        if (auto eo = app.emulation(*ctx, target, ref::Geometry::Jittered))
             out.prediction = ref::render_emulated(scene, passes, *eo);
         if (path == gl::AccumPath::Legacy)
             out.prediction_tolerance += gl::legacy_truncation_bound(int(passes.size()));

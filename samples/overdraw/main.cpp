@@ -174,9 +174,8 @@ int main(int argc, char** argv) {
         out.frame_ms = app.time_frames([&] { out.image = technique.render_frame(); });
 
         app.set_reference(out, scene, filter);
-        // The big window is an FBO, not the default framebuffer, whose fill rule was measured.
-        const bool default_framebuffer = false;
-        if (auto eo = app.emulation(*ctx, default_framebuffer, ref::Geometry::Fixed)) {
+        // The big window is an FBO: the fill rule is measured in one.
+        if (auto eo = app.emulation(*ctx, gl::DrawTarget::Fbo, ref::Geometry::Fixed)) {
             // GL snaps the big window's vertices to 1/256 of a big pixel: 1/(256 K) of an
             // output pixel.
             eo->subpixel_scale = 256.0 * factor;
