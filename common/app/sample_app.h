@@ -7,7 +7,9 @@
 #pragma once
 
 #include "core/timing.h" // median, for the frame times
+#include "gl/caps.h"     // DrawTarget
 #include "gl/context.h"
+#include "image/compare.h"
 #include "image/image.h"
 #include "patterns/filter.h"
 #include "reference/reference.h"
@@ -75,10 +77,10 @@ class SampleApp {
     gl::Backend backend() const;
 
     // Emulation options that predict this driver's output (ref::render_emulated): its rule for
-    // samples exactly on an edge, measured by drawing into the default framebuffer or an FBO
-    // (never assumed); RGBA8 quantisation of every pass; --threads. Empty, saying so on stderr,
+    // samples exactly on an edge, measured by drawing into the target the passes use (never
+    // assumed); RGBA8 quantisation of every pass; --threads. Empty, saying so on stderr,
     // when the driver follows neither top-left nor bottom-left: then no prediction is possible.
-    std::optional<ref::EmulateOptions> emulation(gl::Context& ctx, bool default_framebuffer,
+    std::optional<ref::EmulateOptions> emulation(gl::Context& ctx, gl::DrawTarget passes_target,
                                                  ref::Geometry geometry) const;
 
     // Runs `frame` --repeat times (after one untimed warm-up), returning each frame's ms.
@@ -89,11 +91,30 @@ class SampleApp {
     // reference, or the filtered one for tent/Gaussian; the edge mask always from the exact one.
     void set_reference(Outcome& outcome, const Scene& scene, const Filter& filter) const;
 
-    // Writes the requested images, compares with the reference and prediction, prints the
-    // result line (JSON with --json). Returns the exit status.
-    int finish(const Outcome& outcome, const Scene& scene, const gl::Context& gl) const;
+    // finish() in steps a sample may call on their own: write the requested images, judge
+    // the output, build the JSON result, print it, choose the exit status.
+    struct Verdict {
+        Comparison reference;      // output vs the ideal image (edge mask applied)
+        nlohmann::json prediction; // null without a prediction, else its agreement figures
+        bool prediction_ok = true; // true without a prediction
+    };
+    // --out, --ref-out, --diff-out, --prediction-out (each when given), and --aliased-out, the
+    // scene drawn once with its own projection (one sample at each pixel centre) into the
+    // context's default 8-bit framebuffer: the same aliased image for every sample.
+    void write_images(const Outcome& outcome, const Scene& scene, gl::Context& ctx) const;
+    Verdict judge(const Outcome& outcome) const;
+    nlohmann::json result_json(const Outcome& outcome, const Verdict& verdict, const Scene& scene,
+                               const gl::Context& ctx) const;
+    // One line of JSON with --json, else a short human summary.
+    void print(const Outcome& outcome, const Verdict& verdict, const nlohmann::json& result,
+               const gl::Context& ctx) const;
+    // kExitFailure when --check is given and the prediction missed, else kExitOk.
+    int exit_status(const Verdict& verdict) const;
 
-    // Writes an extra image (e.g. the aliased one) if its path was given; no-op otherwise.
+    // All of the above in order. Returns the exit status.
+    int finish(const Outcome& outcome, const Scene& scene, gl::Context& ctx) const;
+
+    // Writes an extra image if its path was given; no-op otherwise.
     void write_optional(const std::string& path, const Image& image) const;
 
   private:
