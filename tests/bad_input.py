@@ -80,6 +80,10 @@ def write_fixtures(fx):
         "size0.json": scene(width=0),
         "size_neg.json": scene(height=-1),
         "size_huge.json": scene(width=16385),
+        # 1e13 px from the view: past kMaxCoordinatePx (common/scene/scene.h), where double
+        # rounding in clipping reaches a visible part of a pixel.
+        "too_far.json": scene(primitives=[{"type": "triangle", "vertices": [
+            [1, 1, 0], [1e13, 3, 0], [6, 14, 0]], "color": [1, 1, 1, 1]}]),
         "unknown_type.json": scene(primitives=[{"type": "quad", "color": [1, 1, 1, 1]}]),
         "unknown_field.json": scene(colour=[1, 1, 1, 1]),
         "deep.json": scene(comment=json.loads("[" * 100 + "]" * 100)),
@@ -136,6 +140,8 @@ SAMPLE_COMMON = [  # (name suffix, args, words) run for every sample
     ("scene width 0", ["--scene", "{fx}/size0.json"], ["width"]),
     ("scene height -1", ["--scene", "{fx}/size_neg.json"], ["height"]),
     ("scene width 16385", ["--scene", "{fx}/size_huge.json"], ["width", "16385"]),
+    ("scene vertex 1e13 px away", ["--scene", "{fx}/too_far.json"],
+     ["too_far.json", "primitives[0].vertices[1]", "pixels"]),
     ("scene unknown primitive", ["--scene", "{fx}/unknown_type.json"], ["type", "quad"]),
     ("scene unknown field", ["--scene", "{fx}/unknown_field.json"], ["colour"]),
     ("scene 100 levels deep", ["--scene", "{fx}/deep.json"], ["comment", "nesting"]),
@@ -240,6 +246,7 @@ CASES = sample_cases("accum_jitter") + [
     ("scene empty", "empty.json", ["empty"]),
     ("scene width 0", "size0.json", ["width"]),
     ("scene width 16385", "size_huge.json", ["width"]),
+    ("scene vertex 1e13 px away", "too_far.json", ["primitives[0].vertices[1]"]),
     ("scene unknown primitive", "unknown_type.json", ["quad"]),
     ("scene 100 levels deep", "deep.json", ["nesting"]),
     ("scene 10^6+1 primitives", "too_many.json", ["primitives"]),

@@ -125,6 +125,73 @@ class Cases:
                                            f"max {p['max_abs']:.4f} (bound {bound:.4f})")
         return res
 
+    def far_and_huge(self):
+        """Primitives far outside the view (issue 16): the GL renderer once recentred every vertex
+        on the box around all of them, so one vertex at 1e10 cost every other primitive its
+        float precision (a blank image, a slanted line drawn flat). It now clips in double to a
+        guard band first (common/gl/scene_renderer.h)."""
+        base = [tri((6.3, 5.1, 0), (58.2, 9.7, 0), (22.4, 50.6, 0), (0.2, 0.5, 1, 1)),
+                tri((40.2, 30.3, 0), (60.7, 58.1, 0), (30.1, 61.2, 0), (1, 0.6, 0.2, 1)),
+                {"type": "line", "vertices": [[4.2, 40.3, 0], [60.1, 20.7, 0]], "width": 2.5,
+                 "color": [0.9, 1, 0.9, 1]}]
+        # All on one side, so the box around every vertex is centred far from the view.
+        far = [tri((1e10, 1e10, 0), (1e10 + 1, 1e10, 0), (1e10, 1e10 + 1, 0)),
+               {"type": "point", "position": [3e9, 1e10, 0], "size": 4, "color": [1, 1, 1, 1],
+                "name": "far point", "comment": ["a primitive may carry these too", 1]},
+               {"type": "line", "vertices": [[1e10, 2e10, 0], [2e10, 1e10, 0]], "width": 3,
+                "color": [1, 1, 1, 1]}]
+        # Under the scene, a triangle whose long edge (slope 1.1, through (32, 20)) crosses the
+        # window; its other edges lie 1e10 px away.
+        def huge(R):
+            return [tri((32 - R, 20 - 1.1 * R, 0), (32 + R, 20 + 1.1 * R, 0),
+                        (32 + R, 20 - 1.1 * R, 0), (0.5, 0.5, 0.5, 1))]
+        # 1e10, and 8e11 near the loader's limit (1e12 window pixels, common/scene/scene.h).
+        paths = {k: self.scene_file(f"far_{k}", ortho_scene(64, 64, prims)) for k, prims in
+                 [("base", base), ("far", base + far), ("far_first", far + base),
+                  ("huge", huge(1e10) + base), ("huge_limit", huge(8e11) + base)]}
+        runs = [("accum_jitter", ["--accum", "fbo", "--pattern", "rooks", "--samples", "8"]),
+                ("accum_jitter", ["--accum", "legacy", "--pattern", "rooks", "--samples", "8"]),
+                ("overdraw", ["--factor", "4"])]
+        for program, args in runs:
+            label = f"{program} {' '.join(args[:2])}"
+            images = {}
+            for k in ["base", "far", "far_first"]:
+                out = os.path.join(self.tmp, f"far_{k}_{program}_{args[1]}.png")
+                res, why = self.sample(program, paths[k], args, out)
+                images[k] = (out, res, why)
+            for k in ["far", "far_first"]:
+                exp = ("primitives at 1e10 outside the view change no byte of the image "
+                       f"({'after' if k == 'far' else 'before'} the visible ones)")
+                (out, res, why), (base_out, base_res, base_why) = images[k], images["base"]
+                case = f"far primitives, {k}: {label}"
+                if res is None or base_res is None:
+                    self.skip(case, exp, why or base_why)
+                    continue
+                if "error" in res or "error" in base_res:
+                    self.record(case, exp, False, res.get("error") or base_res.get("error"))
+                    continue
+                with open(out, "rb") as f, open(base_out, "rb") as g:
+                    same = f.read() == g.read()
+                _, j = self.same_images(out, base_out, 1.0)
+                self.record(case, exp, same,
+                            "identical bytes" if same else
+                            f"differs: max {j.get('all', {}).get('max_abs', 'n/a')}")
+            for k, reach in [("huge", "1e10"), ("huge_limit", "8e11")]:
+                exp = (f"a triangle with vertices at +-{reach} under the scene matches the "
+                       "emulation like any other scene: <= 2/255 on >= 99% of pixels")
+                case = f"huge triangle ({reach}) crossing the window: {label}"
+                res, why = self.sample(program, paths[k], args)
+                if res is None:
+                    self.skip(case, exp, why)
+                    continue
+                if "error" in res:
+                    self.record(case, exp, False, res["error"])
+                    continue
+                p = res["prediction"]
+                # The floor of every emulation case here (see predicted()): measured 99.98-100%.
+                self.record(case, exp, p["fraction_within"] >= 0.99,
+                            f"{100 * p['fraction_within']:.2f}% within, max {p['max_abs']:.4f}")
+
     def run_all(self):
         detail = self.scene_file("detail", ortho_scene(64, 64, detail_scene()))
         for pattern, n in [("rooks", 16), ("halton", 16), ("book", 9)]:
@@ -187,6 +254,8 @@ class Cases:
             ok, j = self.same_images(out, images[0.0][0], 1.5 * STEP)
             self.record(f"coordinates offset by {off:g}", exp, ok,
                         f"max {j.get('all', {}).get('max_abs', 'n/a')}")
+
+        self.far_and_huge()
 
         # Near/far ratio 1e6 with frustum jitter, depth-tested.
         deep = {"width": 96, "height": 64, "background": [0, 0, 0, 1], "depth_test": True,

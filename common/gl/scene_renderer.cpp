@@ -5,9 +5,12 @@
 #include "gl/functions.h"
 #include "gl/shader.h"
 
+#include <algorithm>
+#include <array>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <limits>
+#include <utility>
 
 namespace aa::gl {
 
@@ -135,16 +138,124 @@ GLenum mode_of(PrimitiveType t) {
                                         : GL_POINTS;
 }
 
-// The centre of the box around every vertex at both ends of its motion.
-glm::dvec3 scene_centre(const Scene& scene) {
+// The view volume and a guard band around it, in clip space: |x| <= gx w, |y| <= gy w,
+// |z| <= gz w. Every primitive is clipped to it in double before its vertices become float, so
+// a vertex far outside the view (1e10) never reaches float32, nor pulls the recentring point
+// away from what is visible. The band must hold everything a draw can show: projections
+// shifted by a few pixels (jitter, overdraw's apron) and half the widest line or disc.
+struct GuardBand {
+    double gx, gy, gz;
+};
+
+GuardBand guard_band(const Scene& scene) {
+    double reach_px = 0.0; // how far outside the window a primitive's drawn shape may reach
+    for (const auto& p : scene.primitives)
+        reach_px = std::max(reach_px, 0.5 * (p.type == PrimitiveType::Line ? p.width : p.size));
+    const double margin_px = reach_px + kMaxViewShiftPx + 2.0;
+    // One whole window more on every side, plus the margin: clipped edges then end far outside
+    // what any pixel sees, and the band stays small enough for float (its size in pixels times
+    // 2^-24 is the rounding of a clipped vertex: under 1e-3 px even for 16384-pixel windows).
+    return {3.0 + 2.0 * margin_px / scene.width, 3.0 + 2.0 * margin_px / scene.height, 3.0};
+}
+
+// The six half-spaces of the band as distances (>= 0 inside) of clip-space point c.
+std::array<double, 6> band_distances(const glm::dvec4& c, const GuardBand& g) {
+    return {g.gx * c.w + c.x, g.gx * c.w - c.x, g.gy * c.w + c.y,
+            g.gy * c.w - c.y, g.gz * c.w + c.z, g.gz * c.w - c.z};
+}
+
+struct ClipVertex {
+    glm::dvec3 v; // object space
+    glm::dvec4 c; // clip space (mvp * v), kept in step with v
+};
+
+// Sutherland-Hodgman against the band. The cut points are interpolated in object space with the
+// parameter found in clip space (clip coordinates are affine in object coordinates), so the
+// cut keeps the original edge's line; `closed` is false for a line segment.
+std::vector<ClipVertex> clip_to_band(std::vector<ClipVertex> poly, const GuardBand& g,
+                                     const glm::dmat4& mvp, bool closed) {
+    for (int plane = 0; plane < 6 && !poly.empty(); ++plane) {
+        std::vector<ClipVertex> out;
+        const std::size_t n = poly.size();
+        const std::size_t edges = closed ? n : n - 1;
+        auto dist = [&](const ClipVertex& q) { return band_distances(q.c, g)[plane]; };
+        if (!closed && dist(poly[0]) >= 0) out.push_back(poly[0]);
+        for (std::size_t i = 0; i < edges; ++i) {
+            const ClipVertex& a = poly[i];
+            const ClipVertex& b = poly[(i + 1) % n];
+            const double da = dist(a), db = dist(b);
+            if ((da >= 0) != (db >= 0)) {
+                // From the inside end, so the cut point's rounding is relative to the kept part.
+                const bool a_in = da >= 0;
+                const ClipVertex& in = a_in ? a : b;
+                const ClipVertex& outside = a_in ? b : a;
+                const double din = a_in ? da : db, dout = a_in ? db : da;
+                const double t = din / (din - dout);
+                ClipVertex cut;
+                cut.v = in.v + t * (outside.v - in.v);
+                cut.c = mvp * glm::dvec4(cut.v, 1.0);
+                out.push_back(cut);
+            }
+            if (db >= 0) out.push_back(b);
+        }
+        poly = std::move(out);
+        if (!closed && poly.size() < 2) poly.clear();
+    }
+    return poly;
+}
+
+// A primitive as the pieces to upload: triangles (3 vertices each), one segment or one point;
+// nothing when it lies outside the band. A moving primitive is only culled, when all its
+// positions over the shutter lie beyond one plane of the band: it is drawn unclipped otherwise.
+std::vector<glm::dvec3> visible_part(const Primitive& p, const glm::dmat4& mvp,
+                                     const GuardBand& g) {
+    auto to_clip = [&](const glm::dvec3& v) { return mvp * glm::dvec4(v, 1.0); };
+    if (p.moves() || p.type == PrimitiveType::Point) {
+        std::array<bool, 6> all_out;
+        all_out.fill(true);
+        for (const auto& v : p.vertices)
+            for (const glm::dvec3& at : {v, v + p.motion_translate}) {
+                const auto d = band_distances(to_clip(at), g);
+                for (int k = 0; k < 6; ++k)
+                    all_out[k] = all_out[k] && d[k] < 0;
+            }
+        for (bool out : all_out)
+            if (out) return {};
+        return p.vertices;
+    }
+    std::vector<ClipVertex> poly;
+    for (const auto& v : p.vertices)
+        poly.push_back({v, to_clip(v)});
+    const bool inside = std::all_of(poly.begin(), poly.end(), [&](const ClipVertex& q) {
+        const auto d = band_distances(q.c, g);
+        return std::all_of(d.begin(), d.end(), [](double x) { return x >= 0; });
+    });
+    if (inside) return p.vertices; // the common case: the very vertices of the file
+    poly = clip_to_band(std::move(poly), g, mvp, p.type == PrimitiveType::Triangle);
+    std::vector<glm::dvec3> out;
+    if (p.type == PrimitiveType::Line) {
+        if (poly.size() == 2) out = {poly[0].v, poly[1].v};
+        return out;
+    }
+    // A fan over the clipped polygon: its inner edges are shared exactly, so the fill rule
+    // gives each sample on them to one triangle, as the unclipped triangle would have.
+    for (std::size_t i = 1; i + 1 < poly.size(); ++i)
+        out.insert(out.end(), {poly[0].v, poly[i].v, poly[i + 1].v});
+    return out;
+}
+
+// The centre of the box around what is uploaded (at both ends of any motion): after the clip
+// this lies in or near the view, whatever the coordinates of primitives outside it.
+glm::dvec3
+box_centre(const std::vector<std::pair<const Primitive*, std::vector<glm::dvec3>>>& kept) {
     constexpr double inf = std::numeric_limits<double>::infinity();
     glm::dvec3 lo(inf), hi(-inf);
-    for (const auto& p : scene.primitives)
-        for (const auto& v : p.vertices) {
-            lo = glm::min(lo, glm::min(v, v + p.motion_translate));
-            hi = glm::max(hi, glm::max(v, v + p.motion_translate));
+    for (const auto& [p, vertices] : kept)
+        for (const auto& v : vertices) {
+            lo = glm::min(lo, glm::min(v, v + p->motion_translate));
+            hi = glm::max(hi, glm::max(v, v + p->motion_translate));
         }
-    return scene.primitives.empty() ? glm::dvec3(0.0) : 0.5 * (lo + hi);
+    return lo.x <= hi.x ? 0.5 * (lo + hi) : glm::dvec3(0.0);
 }
 
 Context& current_or_throw() {
@@ -160,32 +271,39 @@ SceneRenderer::SceneRenderer(const Scene& scene) : SceneRenderer(current_or_thro
 SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene) : ctx_(ctx) {
     scene_ = scene;
     scene_.primitives.clear();
-    centre_ = scene_centre(scene);
-
-    std::vector<float> data;
-    data.reserve(scene.primitives.size() * 3 * kFloatsPerVertex);
+    const glm::dmat4 mvp = scene.projection.matrix() * scene.modelview;
+    const GuardBand band = guard_band(scene);
+    std::vector<std::pair<const Primitive*, std::vector<glm::dvec3>>> kept;
     for (const auto& p : scene.primitives) {
         const int n = vertices_of(p.type);
         if (int(p.vertices.size()) != n)
             throw BadInput("scene '" + scene.name + "': a primitive has " +
                            std::to_string(p.vertices.size()) + " vertices, expected " +
                            std::to_string(n));
+        std::vector<glm::dvec3> part = visible_part(p, mvp, band);
+        if (!part.empty()) kept.emplace_back(&p, std::move(part));
+    }
+    centre_ = box_centre(kept);
+
+    std::vector<float> data;
+    data.reserve(kept.size() * 3 * kFloatsPerVertex);
+    for (const auto& [p, vertices] : kept) {
         const int first = int(data.size() / kFloatsPerVertex);
-        if (runs_.empty() || runs_.back().type != p.type) runs_.push_back({p.type, first, 0});
-        runs_.back().count += n;
-        const float param = float(p.type == PrimitiveType::Line ? p.width : p.size);
-        for (const auto& v : p.vertices) {
+        if (runs_.empty() || runs_.back().type != p->type) runs_.push_back({p->type, first, 0});
+        runs_.back().count += int(vertices.size());
+        const float param = float(p->type == PrimitiveType::Line ? p->width : p->size);
+        for (const auto& v : vertices) {
             const glm::dvec3 rel = v - centre_; // in double: the big offsets cancel exactly here
             const float vertex[kFloatsPerVertex] = {float(rel.x),
                                                     float(rel.y),
                                                     float(rel.z),
-                                                    float(p.motion_translate.x),
-                                                    float(p.motion_translate.y),
-                                                    float(p.motion_translate.z),
-                                                    float(p.color.r),
-                                                    float(p.color.g),
-                                                    float(p.color.b),
-                                                    float(p.color.a),
+                                                    float(p->motion_translate.x),
+                                                    float(p->motion_translate.y),
+                                                    float(p->motion_translate.z),
+                                                    float(p->color.r),
+                                                    float(p->color.g),
+                                                    float(p->color.b),
+                                                    float(p->color.a),
                                                     param};
             data.insert(data.end(), vertex, vertex + kFloatsPerVertex);
         }

@@ -5,8 +5,11 @@
 //   depth test GL_LESS when scene.depth_test.
 //
 // Precision: scenes may sit far from the origin (1e5..1e7), where float32 vertices lose whole
-// pixels. The renderer subtracts the scene's centre from every vertex in double on the CPU and
-// folds that translation into the matrix in double, so only small numbers reach float32.
+// pixels, and a primitive may reach far outside the view (1e10). The renderer first clips every
+// primitive in double to a guard band around the scene's view volume (about three windows wide
+// in each direction), then subtracts the centre of what is left from every vertex in double and
+// folds that translation into the matrix in double, so only small numbers reach float32 and a
+// far primitive costs the others nothing. Moving primitives are culled but not clipped.
 #pragma once
 
 #include "scene/scene.h"
@@ -16,6 +19,11 @@
 #include <vector>
 
 namespace aa::gl {
+
+// draw(projection) may show the view of the scene's own projection shifted or widened by up to
+// this many window pixels (jitter, overdraw's apron); anything further out may have been
+// clipped away.
+inline constexpr double kMaxViewShiftPx = 16.0;
 
 class Context;
 class Program;

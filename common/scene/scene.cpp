@@ -2,8 +2,10 @@
 
 #include "core/errors.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
@@ -173,20 +175,20 @@ Primitive read_primitive(const Reader& r, const json& v, const std::string& wher
     Primitive p;
     const std::string t = type.get<std::string>();
     if (t == "triangle") {
-        r.only_keys(v, where, {"type", "vertices", "color", "motion"});
+        r.only_keys(v, where, {"type", "vertices", "color", "motion", "name", "comment"});
         p.type = PrimitiveType::Triangle;
         const json& vs = r.array(r.field(v, where, "vertices"), where + ".vertices", 3);
         for (int k = 0; k < 3; ++k)
             p.vertices.push_back(r.vec3(vs[k], where + ".vertices[" + std::to_string(k) + "]"));
     } else if (t == "line") {
-        r.only_keys(v, where, {"type", "vertices", "width", "color", "motion"});
+        r.only_keys(v, where, {"type", "vertices", "width", "color", "motion", "name", "comment"});
         p.type = PrimitiveType::Line;
         const json& vs = r.array(r.field(v, where, "vertices"), where + ".vertices", 2);
         for (int k = 0; k < 2; ++k)
             p.vertices.push_back(r.vec3(vs[k], where + ".vertices[" + std::to_string(k) + "]"));
         if (v.contains("width")) p.width = r.number_in(v["width"], where + ".width", 1e-6, 1024);
     } else if (t == "point") {
-        r.only_keys(v, where, {"type", "position", "size", "color", "motion"});
+        r.only_keys(v, where, {"type", "position", "size", "color", "motion", "name", "comment"});
         p.type = PrimitiveType::Point;
         p.vertices.push_back(r.vec3(r.field(v, where, "position"), where + ".position"));
         if (v.contains("size")) p.size = r.number_in(v["size"], where + ".size", 1e-6, 1024);
@@ -195,6 +197,9 @@ Primitive read_primitive(const Reader& r, const json& v, const std::string& wher
                "unknown primitive type " + in_quotes(t) + " (expected triangle, line or point)");
     }
     p.color = r.color(r.field(v, where, "color"), where + ".color");
+    // A label for the user, as at scene level; `comment` may hold anything and is ignored.
+    if (v.contains("name") && !v["name"].is_string())
+        r.fail(where + ".name", "expected a string, got " + Reader::shown(v["name"]));
     if (v.contains("motion")) {
         const json& m = v["motion"];
         r.expect_object(m, where + ".motion");
@@ -203,6 +208,34 @@ Primitive read_primitive(const Reader& r, const json& v, const std::string& wher
             r.vec3(r.field(m, where + ".motion", "translate"), where + ".motion.translate");
     }
     return p;
+}
+
+// Refuses a vertex (at either end of its motion) whose clip coordinates, in window pixels,
+// exceed kMaxCoordinatePx: beyond it double rounding in clipping (the GL drawing) and in the
+// reference reaches a visible part of a pixel (README, "Scene files").
+void check_range(const Reader& r, const Scene& s) {
+    const glm::dmat4 mvp = s.projection.matrix() * s.modelview;
+    const glm::dvec4 px_per_unit(0.5 * s.width, 0.5 * s.height, 0.5 * std::max(s.width, s.height),
+                                 0.5 * std::max(s.width, s.height));
+    for (std::size_t k = 0; k < s.primitives.size(); ++k) {
+        const Primitive& p = s.primitives[k];
+        for (std::size_t i = 0; i < p.vertices.size(); ++i)
+            for (const glm::dvec3& at : {p.vertices[i], p.vertices[i] + p.motion_translate}) {
+                const glm::dvec4 c = glm::abs(mvp * glm::dvec4(at, 1.0)) * px_per_unit;
+                const double reach = std::max(std::max(c.x, c.y), std::max(c.z, c.w));
+                if (reach <= kMaxCoordinatePx) continue; // (false for NaN: refused too)
+                std::string where = "primitives[" + std::to_string(k) + "]";
+                where += p.type == PrimitiveType::Point ? std::string(".position")
+                                                        : ".vertices[" + std::to_string(i) + "]";
+                char what[160];
+                std::snprintf(what, sizeof what,
+                              "lies %.3g window pixels from the view%s; at most %.0e is drawn "
+                              "exactly",
+                              reach, at == p.vertices[i] ? "" : " at the end of its motion",
+                              kMaxCoordinatePx);
+                r.fail(where, what);
+            }
+    }
 }
 
 // The whole scene. `converted`, when given, holds the primitives the parser already read one by
@@ -238,12 +271,13 @@ Scene read_scene(const Reader& r, const json& j, std::vector<Primitive>* convert
         r.fail("primitives", "more than " + std::to_string(kMaxPrimitives) + " primitives");
     if (converted && converted->size() == prims.size()) {
         s.primitives = std::move(*converted);
-        return s;
+    } else {
+        s.primitives.reserve(prims.size());
+        for (std::size_t k = 0; k < prims.size(); ++k)
+            s.primitives.push_back(
+                read_primitive(r, prims[k], "primitives[" + std::to_string(k) + "]"));
     }
-    s.primitives.reserve(prims.size());
-    for (std::size_t k = 0; k < prims.size(); ++k)
-        s.primitives.push_back(
-            read_primitive(r, prims[k], "primitives[" + std::to_string(k) + "]"));
+    check_range(r, s);
     return s;
 }
 

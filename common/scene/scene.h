@@ -58,6 +58,11 @@ struct Scene {
 // Limits enforced by the loader (and by samples for --width/--height style flags).
 inline constexpr int kMaxImageSize = 16384;
 inline constexpr std::size_t kMaxPrimitives = 1000000;
+// How far from the view a vertex may lie, in window pixels of its clip coordinates (x and y
+// scaled by half the window, z and w by half its larger side): measured, a window-crossing edge
+// of a triangle with vertices this far gives the very image it gives from 1e3 px on GL, and the
+// exact reference moves by 4e-5; at 1e14 GL misses the emulation by 16/255 (README).
+inline constexpr double kMaxCoordinatePx = 1e12;
 
 // Parses and validates a scene. `origin` names the source in error messages (a file name).
 // Throws BadInput with a one-line message naming origin and the offending field, e.g.
