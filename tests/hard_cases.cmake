@@ -1,6 +1,8 @@
 # Hard cases for numerical stability (tests/hard_cases.py): slivers, sub-pixel triangles, ties on
-# pixel corners/centres/sample points, shared edges, 1e5/1e7 offsets, near/far 1e6, 256 and 1024
-# passes, zero-length lines, sub-pixel points. Each case states its expectation.
+# pixel corners/centres/sample points, shared edges, 1e5/1e7 offsets, primitives at 1e10 outside
+# or across the view (1e10, 8e11), near/far 1e6, 256 and 1024 passes, zero-length lines, sub-pixel
+# points, what the written files hold, a 16384^2 frame refused at once. Each case states its
+# expectation.
 find_program(AA_PYTHON3 NAMES python3 REQUIRED)
 foreach(_backend osmesa egl)
   add_test(NAME hard_cases_${_backend}

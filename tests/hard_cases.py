@@ -12,6 +12,8 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
+import zlib
 
 SKIP = 77
 STEP = 1.0 / 255  # one 8-bit step
@@ -54,6 +56,44 @@ def detail_scene():
         prims.append(tri((x, y, 0), (x + d, y, 0), (x, y + d, 0), (0.3, 1, 0.6, 1)))
     prims.append(tri((10, 10, 0), (54, 12, 0), (20, 40, 0), (0.2, 0.4, 1, 1)))
     return prims
+
+
+def read_png(path):
+    """(width, height, channels, rows top first as bytes, chunk types) of an 8-bit PNG without
+    interlacing: what the suite writes. No imaging library needed."""
+    with open(path, "rb") as f:
+        data = f.read()
+    pos, idat, kinds = 8, b"", []
+    while pos < len(data):
+        n = int.from_bytes(data[pos:pos + 4], "big")
+        kind, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + n]
+        kinds.append(kind.decode("latin-1"))
+        if kind == b"IHDR":
+            w, h = int.from_bytes(body[0:4], "big"), int.from_bytes(body[4:8], "big")
+            depth, ctype, interlace = body[8], body[9], body[12]
+            assert depth == 8 and interlace == 0, "only 8-bit non-interlaced PNGs"
+            nc = {0: 1, 2: 3, 4: 2, 6: 4}[ctype]
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    raw, stride, rows, prev = zlib.decompress(idat), w * nc, [], bytearray(w * nc)
+    for y in range(h):
+        ftype, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - nc] if i >= nc else 0
+            b, c = prev[i], prev[i - nc] if i >= nc else 0
+            if ftype == 1:
+                line[i] = (line[i] + a) & 255
+            elif ftype == 2:
+                line[i] = (line[i] + b) & 255
+            elif ftype == 3:
+                line[i] = (line[i] + (a + b) // 2) & 255
+            elif ftype == 4:
+                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append(bytes(line))
+        prev = line
+    return w, h, nc, rows, kinds
 
 
 class Cases:
@@ -192,6 +232,92 @@ class Cases:
                 self.record(case, exp, p["fraction_within"] >= 0.99,
                             f"{100 * p['fraction_within']:.2f}% within, max {p['max_abs']:.4f}")
 
+    def files_meaning(self):
+        """What the written files hold (issue 16). PNGs hold the framebuffer's values unconverted
+        (0.1 is stored as 26) and keep their sRGB tag: a viewer shows them as a gamma-2.2 display
+        shows that framebuffer (the book's 10.4). Alpha is 1 unless --keep-alpha (a scene's
+        alpha is not blended; a display ignores it). --diff-out has one fixed scale, printed in
+        --json."""
+        prims = [tri((3.2, 2.9, 0), (29.1, 4.2, 0), (12.3, 28.7, 0), (0.1, 0.5, 0.9, 0.5))]
+        path = self.scene_file("half_alpha", ortho_scene(32, 32, prims,
+                                                         background=[0.1, 0.1, 0.1, 0.25]))
+        inside, outside = (12, 10), (1, 30)  # window pixels: fully covered, background
+        runs = [("accum_jitter", ["--accum", "fbo", "--pattern", "rooks", "--samples", "8"]),
+                ("accum_jitter", ["--accum", "legacy", "--pattern", "rooks", "--samples", "8"]),
+                ("overdraw", ["--factor", "4"])]
+        for program, args in runs:
+            label = f"{program} {' '.join(args[:2])}"
+            files = {flag: os.path.join(self.tmp, f"meaning_{program}_{args[1]}_{flag[2:]}.png")
+                     for flag in ["--out", "--ref-out", "--aliased-out", "--diff-out",
+                                  "--prediction-out"]}
+            extra = [a for flag, f in files.items() if flag != "--out" for a in (flag, f)]
+            exp = ("every image file has alpha 255; --out holds the framebuffer unconverted "
+                   "(colour 0.1 -> 26, 0.5 -> 128, 0.9 -> 230) with its sRGB tag; --json gives "
+                   "diff_scale 0.25")
+            case = f"written files: {label}"
+            res, why = self.sample(program, path, args + extra, files["--out"])
+            if res is None:
+                self.skip(case, exp, why)
+                continue
+            if "error" in res:
+                self.record(case, exp, False, res["error"])
+                continue
+            problems = []
+            for flag, f in files.items():
+                w, h, nc, rows, kinds = read_png(f)
+                alphas = {r[i] for r in rows for i in range(3, len(r), 4)} if nc == 4 else {255}
+                if alphas != {255}:
+                    problems.append(f"{flag} alpha {sorted(alphas)[:4]}")
+                if flag == "--out":
+                    def px(xy):
+                        return tuple(rows[h - 1 - xy[1]][4 * xy[0]:4 * xy[0] + 3])
+                    if px(inside) != (26, 128, 230) or px(outside) != (26, 26, 26):
+                        problems.append(f"--out pixels {px(inside)}, {px(outside)}")
+                    if "sRGB" not in kinds:
+                        problems.append(f"--out chunks {kinds}")
+            if res.get("diff_scale") != 0.25:
+                problems.append(f"diff_scale {res.get('diff_scale')}")
+            self.record(case, exp, not problems, "; ".join(problems) or "as stated")
+
+            exp = "--keep-alpha writes the framebuffer's alpha: 0.5 -> 128, 0.25 -> 64"
+            case = f"--keep-alpha: {label}"
+            kept = os.path.join(self.tmp, f"meaning_{program}_{args[1]}_kept.png")
+            res, why = self.sample(program, path, args + ["--keep-alpha"], kept)
+            if res is None or "error" in res:
+                self.record(case, exp, False, why or res["error"])
+                continue
+            w, h, nc, rows, _ = read_png(kept)
+            got = [rows[h - 1 - y][4 * x + 3] if nc == 4 else 255 for x, y in [inside, outside]]
+            self.record(case, exp, got == [128, 64], f"alpha {got[0]}, {got[1]}")
+
+    def huge_frame(self):
+        """A 16384^2 scene (inside the loader's limit) that this machine cannot hold: refused
+        before any work. It once ran 32 s and took 6.5 GB before failing. The child gets 16 GiB
+        of address space (RLIMIT_AS) so that the frame does not fit on any machine; the memory
+        estimate (common/app/sample_app.cpp) must see that before creating a context."""
+        big = self.scene_file("frame16384", ortho_scene(16384, 16384, [
+            tri((1000.2, 900.1, 0), (15000.3, 2000.7, 0), (7000.5, 15000.2, 0))]))
+
+        def limited():
+            import resource
+            resource.setrlimit(resource.RLIMIT_AS, (16 << 30, 16 << 30))
+
+        runs = [("accum_jitter", ["--accum", "fbo"]), ("accum_jitter", ["--accum", "legacy"]),
+                ("overdraw", ["--factor", "1"]), ("overdraw", ["--factor", "4"])]
+        for program, args in runs:
+            # One second is the issue's bound; a refusal measured 0.05-0.1 s here.
+            exp = "refused (exit 2, or SKIP 77 with its reason) within 1 s, no output file"
+            case = f"16384^2 frame: {program} {' '.join(args)}"
+            out = os.path.join(self.tmp, f"frame16384_{program}_{args[1]}.png")
+            cmd = [os.path.join(self.bin, program), "--backend", self.backend, "--scene", big,
+                   "--out", out] + args
+            t0 = time.monotonic()
+            p = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
+                               preexec_fn=limited)
+            dt = time.monotonic() - t0
+            ok = p.returncode in (2, SKIP) and dt <= 1.0 and not os.path.exists(out)
+            self.record(case, exp, ok, f"exit {p.returncode} in {dt:.2f} s: {p.stderr.strip()}")
+
     def run_all(self):
         detail = self.scene_file("detail", ortho_scene(64, 64, detail_scene()))
         for pattern, n in [("rooks", 16), ("halton", 16), ("book", 9)]:
@@ -256,6 +382,8 @@ class Cases:
                         f"max {j.get('all', {}).get('max_abs', 'n/a')}")
 
         self.far_and_huge()
+        self.files_meaning()
+        self.huge_frame()
 
         # Near/far ratio 1e6 with frustum jitter, depth-tested.
         deep = {"width": 96, "height": 64, "background": [0, 0, 0, 1], "depth_test": True,

@@ -5,6 +5,9 @@
 #include "core/errors.h"
 #include "core/memory.h"
 #include "gl/caps.h"
+#include "gl/framebuffer.h"
+#include "gl/functions.h"
+#include "gl/scene_renderer.h"
 #include "image/compare.h"
 #include "scene/builtin.h"
 
@@ -12,6 +15,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <utility>
 
 namespace aa {
 
@@ -25,17 +29,24 @@ SampleApp::SampleApp(std::string name, std::string description)
         ->check(CLI::IsMember(builtin_scene_names()));
     cli_.add_option("--out", opt_.out, "output image (.png or .exr)");
     cli_.add_option("--ref-out", opt_.ref_out, "write the reference image (.png or .exr)");
-    cli_.add_option("--diff-out", opt_.diff_out, "write a heatmap of |out - reference|");
+    cli_.add_option("--diff-out", opt_.diff_out,
+                    "write a heatmap of |out - reference| (fixed scale: white at 0.25, black at "
+                    "or under half an 8-bit step)");
     cli_.add_option("--aliased-out", opt_.aliased_out, "write the one-sample (aliased) image");
     cli_.add_option("--prediction-out", opt_.prediction_out,
                     "write the emulation's prediction of the GL image");
+    cli_.add_flag("--keep-alpha", opt_.keep_alpha,
+                  "write the framebuffer's alpha into the images (default: alpha 1, the RGB a "
+                  "display shows)");
     cli_.add_flag("--json", opt_.json, "print one line of JSON");
     cli_.add_flag("--caps", opt_.caps, "print the capability probe of the backend and exit");
     cli_.add_flag("--check", opt_.check, "exit 1 if GL output misses the predicted image");
     cli_.add_option("--repeat", opt_.repeat, "timed frames (median reported)")
-        ->check(CLI::Range(1, 1000));
+        ->capture_default_str()
+        ->check(IntegerIn(1, 1000));
     cli_.add_option("--threads", opt_.threads, "reference threads (0 = all cores)")
-        ->check(CLI::Range(0, 256));
+        ->capture_default_str()
+        ->check(IntegerIn(0, 256));
     cli_.get_formatter()->column_width(28);
 }
 
@@ -103,20 +114,125 @@ void SampleApp::set_reference(Outcome& o, const Scene& scene, const Filter& filt
     }
 }
 
-void SampleApp::write_optional(const std::string& path, const Image& image) const {
-    if (!path.empty()) write_image(path, image);
+namespace {
+
+// The common outputs, with the flag that names each in messages.
+std::vector<std::pair<std::string, std::string>> output_flags(const CommonOptions& o) {
+    return {{"--out", o.out},
+            {"--ref-out", o.ref_out},
+            {"--diff-out", o.diff_out},
+            {"--aliased-out", o.aliased_out},
+            {"--prediction-out", o.prediction_out}};
 }
 
-int SampleApp::finish(const Outcome& o, const Scene& scene, const gl::Context& gl) const {
-    const Comparison cmp = compare_images(o.image, o.reference, &o.edge_mask);
-    write_optional(opt_.out, o.image);
-    write_optional(opt_.ref_out, o.reference);
-    // Full scale of the heatmap: 1/4 of the range, so an edge error of one sample in four is
-    // saturated and smaller ones stay visible. Noise floor: half an 8-bit step (plus float
-    // slack), the rounding any 8-bit output has against the float reference.
-    if (!opt_.diff_out.empty())
-        write_image(opt_.diff_out, diff_heatmap(o.image, o.reference, 0.25, 0.51 / 255.0));
+std::string gib(double bytes) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f GiB", bytes / double(1 << 30));
+    return buf;
+}
 
+} // namespace
+
+double SampleApp::estimated_bytes(const Scene& scene, const FrameNeeds& needs) const {
+    // What every sample holds per output pixel: RGBA float images (the output, the exact
+    // reference and its coverage work, the prediction and the diff) of 16 bytes each, and the
+    // emulation's per-thread accumulators. An upper bound: the peak resident memory of a 2048^2
+    // run less that of a 64^2 run, per pixel, measured 178 (accum_jitter fbo; estimated 236),
+    // 88 (legacy; 144) and 222 (overdraw --factor 4; 272) bytes on llvmpipe (README, "Limits").
+    constexpr double kAppBytesPerPixel = 112.0;
+    const double pixels = double(scene.width) * double(scene.height);
+    return pixels * (kAppBytesPerPixel + needs.gl_bytes_per_pixel);
+}
+
+void SampleApp::require_memory(const Scene& scene, const FrameNeeds& needs) const {
+    const double need = estimated_bytes(scene, needs);
+    const double have = memory_available_bytes();
+    if (need > have)
+        throw Unavailable("a " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
+                          " scene needs about " + gib(need) + " of memory; " + gib(have) +
+                          " is available");
+}
+
+void SampleApp::require_frame(gl::Context& ctx, const FrameNeeds& needs) const {
+    const auto& gl = ctx.gl();
+    GLint viewport[2] = {0, 0};
+    gl.GetIntegerv(GL_MAX_VIEWPORT_DIMS, viewport);
+    const int renderbuffer = gl::max_renderbuffer_size(ctx), texture = gl::max_texture_size(ctx);
+    const struct {
+        const char* name;
+        int w, h;
+    } limits[] = {{"GL_MAX_VIEWPORT_DIMS", viewport[0], viewport[1]},
+                  {"GL_MAX_RENDERBUFFER_SIZE", renderbuffer, renderbuffer},
+                  {"GL_MAX_TEXTURE_SIZE", texture, texture}};
+    for (const auto& l : limits)
+        if (needs.width > l.w || needs.height > l.h)
+            throw Unavailable("a " + std::to_string(needs.width) + "x" +
+                              std::to_string(needs.height) + " frame exceeds this driver's " +
+                              l.name + " (" + std::to_string(l.w) + "x" + std::to_string(l.h) +
+                              ")");
+    if (needs.float_width > 0 && needs.float_height > 0) {
+        // llvmpipe refuses a texture over 2 GiB (Mesa 22.3: 32-bit offsets), so an RGBA32F
+        // target stops at 11585^2 although its size limits say 16384: create one and drop it.
+        try {
+            gl::Framebuffer probe(ctx, {needs.float_width, needs.float_height, 1,
+                                        gl::ColorFormat::RGBA32F, false, true});
+        } catch (const Unavailable& e) {
+            throw Unavailable("the driver has no " + std::to_string(needs.float_width) + "x" +
+                              std::to_string(needs.float_height) + " float target: " + e.what());
+        }
+        ctx.bind_default_framebuffer();
+    }
+}
+
+Judgement SampleApp::judge(const Outcome& o) const {
+    Judgement j;
+    j.reference = compare_images(o.image, o.reference, &o.edge_mask);
+    if (o.prediction) {
+        j.prediction = compare_images(o.image, *o.prediction);
+        j.fraction_within = fraction_within(o.image, *o.prediction, o.prediction_tolerance);
+        j.prediction_ok = j.fraction_within >= o.prediction_min_fraction;
+    }
+    return j;
+}
+
+Image SampleApp::aliased_image(gl::Context& ctx, const Scene& scene) const {
+    gl::SceneRenderer renderer(ctx, scene);
+    gl::Framebuffer target(ctx, {scene.width, scene.height, 1, gl::ColorFormat::RGBA8, true});
+    target.bind();
+    renderer.clear();
+    renderer.draw();
+    return target.read_rgba();
+}
+
+void SampleApp::write_outputs(const Outcome& o, const std::optional<Image>& aliased) const {
+    OutputFiles files;
+    for (const auto& [flag, path] : output_flags(opt_))
+        if (!path.empty()) files.add(flag, path);
+    auto put = [&](const std::string& path, const Image& image) {
+        if (!path.empty())
+            files.stage(path, [&](const std::filesystem::path& tmp) { write_image(tmp, image); });
+    };
+    // A display shows a framebuffer's RGB and ignores its alpha, which a scene's colours set but
+    // nothing blends with (README, "Output files"): the files hold alpha 1 so that a viewer shows
+    // them as the framebuffer looks, unless --keep-alpha.
+    auto shown = [&](const Image& image) {
+        if (opt_.keep_alpha) return image;
+        Image opaque = image;
+        for (std::size_t i = 3; i < opaque.rgba.size(); i += 4)
+            opaque.rgba[i] = 1.0f;
+        return opaque;
+    };
+    put(opt_.out, shown(o.image));
+    put(opt_.ref_out, shown(o.reference));
+    if (!opt_.diff_out.empty())
+        put(opt_.diff_out, diff_heatmap(o.image, o.reference, kDiffFullScale, kDiffNoiseFloor));
+    if (aliased) put(opt_.aliased_out, shown(*aliased));
+    if (o.prediction) put(opt_.prediction_out, shown(*o.prediction));
+    files.commit();
+}
+
+nlohmann::json SampleApp::result_json(const Outcome& o, const Judgement& jd, const Scene& scene,
+                                      const gl::Context& gl) const {
     nlohmann::json j;
     j["sample"] = name_;
     j["technique"] = o.technique;
@@ -130,43 +246,55 @@ int SampleApp::finish(const Outcome& o, const Scene& scene, const gl::Context& g
     j["frame_ms"] = median(o.frame_ms);
     j["frame_ms_all"] = o.frame_ms;
     j["reference"] = o.reference_kind;
-    j["metrics"] = to_json(cmp);
-    bool prediction_ok = true;
-    if (o.prediction) write_optional(opt_.prediction_out, *o.prediction);
-    if (o.prediction) {
-        const Comparison p = compare_images(o.image, *o.prediction);
-        const double within = fraction_within(o.image, *o.prediction, o.prediction_tolerance);
-        prediction_ok = within >= o.prediction_min_fraction;
-        j["prediction"] = {{"max_abs", p.all.max_abs},
-                           {"rmse", p.all.rmse},
-                           {"tolerance", o.prediction_tolerance},
-                           {"fraction_within", within},
-                           {"min_fraction", o.prediction_min_fraction},
-                           {"pass", prediction_ok}};
-    }
+    j["metrics"] = to_json(jd.reference);
+    if (jd.prediction)
+        j["prediction"] = {
+            {"max_abs", jd.prediction->all.max_abs},     {"rmse", jd.prediction->all.rmse},
+            {"tolerance", o.prediction_tolerance},       {"fraction_within", jd.fraction_within},
+            {"min_fraction", o.prediction_min_fraction}, {"pass", jd.prediction_ok}};
     if (!opt_.out.empty()) j["out"] = opt_.out;
+    // The --diff-out heatmap's fixed colour scale: the error shown white, and the largest one
+    // still shown black.
+    j["diff_scale"] = kDiffFullScale;
+    j["diff_noise_floor"] = kDiffNoiseFloor;
+    return j;
+}
 
+void SampleApp::print_result(const Outcome& o, const Judgement& jd, const Scene& scene,
+                             const gl::Context& gl) const {
     if (opt_.json) {
-        std::cout << j.dump() << std::endl;
-    } else {
-        std::printf("%s on %s (%s): %d samples/pixel, %.2f ms/frame\n", o.technique.c_str(),
-                    gl::to_string(gl.backend()).c_str(), gl.renderer().c_str(), o.samples_per_pixel,
-                    median(o.frame_ms));
-        std::printf("  vs %s reference: rmse %.5f (edge %.5f), max %.4f at (%d,%d)\n",
-                    o.reference_kind.c_str(), cmp.all.rmse, cmp.edge.rmse, cmp.all.max_abs,
-                    cmp.all.max_x, cmp.all.max_y);
-        if (o.prediction)
-            std::printf("  vs emulation: %.2f%% of pixels within %.4f (need %.0f%%): %s\n",
-                        100.0 * j["prediction"]["fraction_within"].get<double>(),
-                        o.prediction_tolerance, 100.0 * o.prediction_min_fraction,
-                        prediction_ok ? "ok" : "MISMATCH");
+        std::cout << result_json(o, jd, scene, gl).dump() << std::endl;
+        return;
     }
-    if (opt_.check && !prediction_ok) {
+    const Comparison& cmp = jd.reference;
+    std::printf("%s on %s (%s): %d samples/pixel, %.2f ms/frame\n", o.technique.c_str(),
+                gl::to_string(gl.backend()).c_str(), gl.renderer().c_str(), o.samples_per_pixel,
+                median(o.frame_ms));
+    std::printf("  vs %s reference: rmse %.5f (edge %.5f), max %.4f at (%d,%d)\n",
+                o.reference_kind.c_str(), cmp.all.rmse, cmp.edge.rmse, cmp.all.max_abs,
+                cmp.all.max_x, cmp.all.max_y);
+    if (jd.prediction)
+        std::printf("  vs emulation: %.2f%% of pixels within %.4f (need %.0f%%): %s\n",
+                    100.0 * jd.fraction_within, o.prediction_tolerance,
+                    100.0 * o.prediction_min_fraction, jd.prediction_ok ? "ok" : "MISMATCH");
+}
+
+int SampleApp::exit_status(const Judgement& jd) const {
+    if (opt_.check && !jd.prediction_ok) {
         std::fprintf(stderr, "%s: GL output does not match the emulation prediction\n",
                      name_.c_str());
         return kExitFailure;
     }
     return kExitOk;
+}
+
+int SampleApp::finish(const Outcome& o, const Scene& scene, gl::Context& gl) const {
+    const Judgement jd = judge(o);
+    std::optional<Image> aliased;
+    if (!opt_.aliased_out.empty()) aliased = aliased_image(gl, scene);
+    write_outputs(o, aliased);
+    print_result(o, jd, scene, gl);
+    return exit_status(jd);
 }
 
 int SampleApp::run(int argc, char** argv, const std::function<int(SampleApp&)>& body) {
@@ -175,12 +303,13 @@ int SampleApp::run(int argc, char** argv, const std::function<int(SampleApp&)>& 
         return tool_main(name_, argc, argv, [&](int c, char** v) { return run(c, v, body); });
     return tool_main(name_, [&] {
         parse_cli(cli_, argc, argv);
-        // Fail fast on output paths, before any rendering.
-        for (const std::string* p :
-             {&opt_.out, &opt_.ref_out, &opt_.diff_out, &opt_.aliased_out, &opt_.prediction_out}) {
-            if (p->empty()) continue;
-            format_for_path(*p);
-            check_writable(*p);
+        // Fail fast on output paths, before any rendering: each must be writable and name a
+        // file of its own (write_outputs checks again when it writes).
+        OutputFiles outputs;
+        for (const auto& [flag, path] : output_flags(opt_)) {
+            if (path.empty()) continue;
+            format_for_path(path);
+            outputs.add(flag, path);
         }
         if (!opt_.scene_file.empty() && !opt_.builtin.empty())
             throw BadInput("--scene and --builtin are exclusive");

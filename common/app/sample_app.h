@@ -2,12 +2,17 @@
 // output against the reference, writing files and the one-line JSON result.
 //
 // A sample's main() declares its own flags on cli(), then calls run() with its body; the body
-// renders with the technique and hands an Outcome to finish(). Errors map to exit statuses:
-// bad input 2, missing capability 77 (SKIP), GL or check failure 1 (core/errors.h).
+// checks what its frame needs (require_frame), renders with the technique and hands an Outcome
+// to finish(). finish() is a sequence of steps a sample may also call one by one: judge(),
+// aliased_image(), write_outputs(), result_json(), print_result(), exit_status(). Errors map to
+// exit statuses: bad input 2, missing capability 77 (SKIP), GL or check failure 1
+// (core/errors.h). Every output path is checked before the body runs, and the files are written
+// all or nothing: a run that fails leaves none of them.
 #pragma once
 
 #include "core/timing.h" // median, for the frame times
 #include "gl/context.h"
+#include "image/compare.h"
 #include "image/image.h"
 #include "patterns/filter.h"
 #include "reference/reference.h"
@@ -38,7 +43,16 @@ struct CommonOptions {
     bool check = false;         // --check: exit 1 when GL output misses the emulation prediction
     int repeat = 3;             // --repeat: timed frames; the median is reported
     int threads = 0;            // reference threads (0 = all cores)
+    bool keep_alpha = false;    // --keep-alpha: the framebuffer's alpha in the files, not 1
 };
+
+// The --diff-out heatmap's colour scale, the same for every image so that diffs compare by eye
+// (printed in --json as diff_scale and diff_noise_floor). Full scale 1/4 of the range: an edge
+// error of one sample in four is white and smaller ones stay visible. Noise floor: half an 8-bit
+// step (plus float slack), the rounding any 8-bit output has against the float reference; errors
+// at or under it are black.
+inline constexpr double kDiffFullScale = 0.25;
+inline constexpr double kDiffNoiseFloor = 0.51 / 255.0;
 
 // What a sample produced, for finish() to judge and report.
 struct Outcome {
@@ -55,6 +69,25 @@ struct Outcome {
     std::optional<Image> prediction;
     double prediction_tolerance = 2.0 / 255.0; // per pixel, max channel
     double prediction_min_fraction = 0.99;     // of pixels within tolerance
+};
+
+// The Outcome judged: against the reference, and against the prediction when there is one.
+struct Judgement {
+    Comparison reference;
+    std::optional<Comparison> prediction;
+    double fraction_within = 1.0; // of pixels within prediction_tolerance
+    bool prediction_ok = true;
+};
+
+// What a sample's frame needs, checked by require_frame() before any work.
+struct FrameNeeds {
+    int width = 0, height = 0; // the largest render target or viewport it draws into
+    // GL memory per output pixel (targets, read-backs), besides what every sample holds
+    // (images, reference; SampleApp adds that).
+    double gl_bytes_per_pixel = 0;
+    // The RGBA32F target it needs (float sums, a float result), 0 x 0 for none: require_frame
+    // asks the driver for one, since a driver may cap a texture's bytes below its size limits.
+    int float_width = 0, float_height = 0;
 };
 
 class SampleApp {
@@ -89,12 +122,36 @@ class SampleApp {
     // reference, or the filtered one for tent/Gaussian; the edge mask always from the exact one.
     void set_reference(Outcome& outcome, const Scene& scene, const Filter& filter) const;
 
-    // Writes the requested images, compares with the reference and prediction, prints the
-    // result line (JSON with --json). Returns the exit status.
-    int finish(const Outcome& outcome, const Scene& scene, const gl::Context& gl) const;
+    // Refuses (Unavailable, SKIP) a run that needs more memory than the process may have
+    // (estimated). Call it before context(): a context of the scene's size alone takes 12 bytes
+    // a pixel, and 3 GiB and 15 s at 16384^2 on llvmpipe.
+    void require_memory(const Scene& scene, const FrameNeeds& needs) const;
+    // Refuses (Unavailable, SKIP) a frame the driver cannot hold: larger than
+    // GL_MAX_VIEWPORT_DIMS, GL_MAX_RENDERBUFFER_SIZE or GL_MAX_TEXTURE_SIZE. Call it right after
+    // context(), before rendering.
+    void require_frame(gl::Context& ctx, const FrameNeeds& needs) const;
+    // The memory a run of `scene` is estimated to need, for require_frame and the README.
+    double estimated_bytes(const Scene& scene, const FrameNeeds& needs) const;
 
-    // Writes an extra image (e.g. the aliased one) if its path was given; no-op otherwise.
-    void write_optional(const std::string& path, const Image& image) const;
+    // --- finish() and its steps ---
+    // Compares the image with the reference and the prediction.
+    Judgement judge(const Outcome& outcome) const;
+    // The aliased image every sample writes for --aliased-out: the scene drawn once with its
+    // own projection, one sample at each pixel centre, into an RGBA8 target of the scene's size.
+    Image aliased_image(gl::Context& ctx, const Scene& scene) const;
+    // Writes every requested image (--out, --ref-out, --diff-out, --prediction-out and
+    // `aliased` for --aliased-out), all or nothing.
+    void write_outputs(const Outcome& outcome, const std::optional<Image>& aliased) const;
+    // The --json line.
+    nlohmann::json result_json(const Outcome& outcome, const Judgement& judgement,
+                               const Scene& scene, const gl::Context& gl) const;
+    // Prints the result: the JSON line with --json, a few lines of text otherwise.
+    void print_result(const Outcome& outcome, const Judgement& judgement, const Scene& scene,
+                      const gl::Context& gl) const;
+    // 1 when --check and the prediction was missed (saying so on stderr), else 0.
+    int exit_status(const Judgement& judgement) const;
+    // All of the above in order; returns the exit status.
+    int finish(const Outcome& outcome, const Scene& scene, gl::Context& gl) const;
 
   private:
     std::string name_;

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <exception>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 namespace aa {
@@ -33,6 +34,28 @@ inline void parse_cli(CLI::App& app, int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         throw BadInput(one_line(e.what()) + " (see --help)");
     }
+}
+
+// CLI::Range for integer flags, telling "not an integer" ("abc", "1.5") apart from "out of range"
+// (CLI::Range says "not in range" for both).
+inline CLI::Validator IntegerIn(long long lo, long long hi) {
+    const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    return CLI::Validator(
+        [lo, hi, range](std::string& text) -> std::string {
+            std::size_t used = 0;
+            long long v = 0;
+            try {
+                v = std::stoll(text, &used, 10);
+            } catch (const std::out_of_range&) {
+                return "'" + text + "' is not in " + range;
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used == 0 || used != text.size()) return "'" + text + "' is not an integer";
+            if (v < lo || v > hi) return "'" + text + "' is not in " + range;
+            return {};
+        },
+        "INT in " + range);
 }
 
 // Runs body() and maps what it throws to the conventions above.

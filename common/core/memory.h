@@ -13,4 +13,9 @@ namespace aa {
 // this called first, both orders measure the same. No effect with other C libraries.
 void retain_freed_memory();
 
+// The bytes this process may still allocate, as far as the system tells: the kernel's
+// MemAvailable, lowered by the address-space and data limits (setrlimit) and a cgroup's
+// memory.max. Infinity when none is known. For refusing, before any work, a run that cannot fit.
+double memory_available_bytes();
+
 } // namespace aa

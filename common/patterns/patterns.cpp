@@ -140,7 +140,22 @@ const Family& family(const std::string& name) {
     throw BadInput("unknown sample pattern '" + name + "' (supported: " + list + ")");
 }
 
-std::string count_list(const std::string& name, const std::vector<int>& counts) {
+} // namespace
+
+std::vector<std::string> pattern_names() {
+    std::vector<std::string> n;
+    for (const auto& f : families())
+        n.push_back(f.name);
+    return n;
+}
+
+std::vector<int> pattern_counts(const std::string& name) {
+    return family(name).counts();
+}
+
+std::string pattern_count_list(const std::string& name) {
+    const std::vector<int> counts = pattern_counts(name);
+    if (counts.empty()) return "any count 1.." + std::to_string(kMaxPatternCount);
     std::ostringstream s;
     if (name == "grid") {
         // The full list is long; say the rule and the start.
@@ -155,19 +170,6 @@ std::string count_list(const std::string& name, const std::vector<int>& counts) 
     return s.str();
 }
 
-} // namespace
-
-std::vector<std::string> pattern_names() {
-    std::vector<std::string> n;
-    for (const auto& f : families())
-        n.push_back(f.name);
-    return n;
-}
-
-std::vector<int> pattern_counts(const std::string& name) {
-    return family(name).counts();
-}
-
 bool pattern_is_seeded(const std::string& name) {
     return family(name).seeded;
 }
@@ -178,8 +180,7 @@ Pattern make_pattern(const std::string& name, int count, std::uint64_t seed) {
     bool ok = counts.empty() ? (count >= 1 && count <= kMaxPatternCount)
                              : std::find(counts.begin(), counts.end(), count) != counts.end();
     if (!ok) {
-        std::string supported = counts.empty() ? "any count 1.." + std::to_string(kMaxPatternCount)
-                                               : count_list(name, counts);
+        const std::string supported = pattern_count_list(name);
         throw BadInput("sample pattern '" + name + "' has no " + std::to_string(count) +
                        "-sample set (supported: " + supported + ")");
     }

@@ -42,6 +42,9 @@ std::vector<std::string> pattern_names();
 // The counts a family supports, ascending; empty means any count in 1..kMaxPatternCount.
 // Throws BadInput for an unknown family.
 std::vector<int> pattern_counts(const std::string& name);
+// The counts of pattern_counts() as text for messages and help: "2, 3, 4", "any count 1..1024",
+// or for grid its rule and first counts.
+std::string pattern_count_list(const std::string& name);
 
 inline constexpr int kMaxPatternCount = 1024;
 

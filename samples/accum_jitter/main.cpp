@@ -5,6 +5,8 @@
 // (i + px, j + py); the pass is then added into the accumulation buffer with the filter's
 // weight for that sample. After N passes the buffer holds the filtered image.
 #include "app/sample_app.h"
+#include "app/tool_main.h"
+#include "core/errors.h"
 #include "gl/accumulator.h"
 #include "gl/scene_renderer.h"
 #include "patterns/patterns.h"
@@ -12,32 +14,79 @@
 #include "scene/builtin.h"
 #include "scene/jitter.h"
 
+#include <algorithm>
+
 using namespace aa;
+
+namespace {
+
+// What --samples accepts, pattern by pattern, for the help ("book: 2, 3, ...; rooks: any ...").
+// (Appended piece by piece: "; " + std::string trips GCC 12's false -Wrestrict, bug 105329.)
+std::string pattern_counts_text() {
+    std::string text;
+    for (const std::string& name : pattern_names()) {
+        if (!text.empty()) text += "; ";
+        text += name;
+        text += ": ";
+        text += pattern_count_list(name);
+    }
+    return text;
+}
+
+// The check the help promises, before any work, naming the flag: each pattern has its counts.
+void check_pattern_count(const std::string& pattern, int samples) {
+    const std::vector<int> counts = pattern_counts(pattern);
+    if (counts.empty() || std::find(counts.begin(), counts.end(), samples) != counts.end()) return;
+    throw BadInput("--samples " + std::to_string(samples) + ": pattern '" + pattern +
+                   "' has sets of " + pattern_count_list(pattern) +
+                   " samples (choose another with --pattern)");
+}
+
+} // namespace
 
 int main(int argc, char** argv) {
     SampleApp app("accum_jitter", "Accumulation-buffer jitter antialiasing (book 10.2.2)");
     int samples = 8;
     std::string pattern_name = "book", filter_name = "box", accum_name = "fbo";
     app.cli()
-        .add_option("--samples", samples, "passes (samples per pixel)")
-        ->check(CLI::Range(1, 1024));
-    app.cli().add_option("--pattern", pattern_name,
-                         "sample pattern (book, jitterh, d3d, grid, ...)");
+        .add_option("--samples", samples,
+                    "passes (samples per pixel): the counts --pattern has (" +
+                        pattern_counts_text() + ")")
+        ->capture_default_str()
+        ->check(IntegerIn(1, kMaxPatternCount));
+    app.cli()
+        .add_option("--pattern", pattern_name, "sample pattern")
+        ->capture_default_str()
+        ->check(CLI::IsMember(pattern_names()));
     app.cli()
         .add_option("--filter", filter_name, "reconstruction filter")
+        ->capture_default_str()
         ->check(CLI::IsMember({"box", "tent", "gaussian"}));
     app.cli()
-        .add_option("--accum", accum_name, "legacy (glAccum) or fbo (float FBO)")
+        .add_option("--accum", accum_name,
+                    "legacy (glAccum; OSMesa only) or fbo (float FBO, on every backend)")
+        ->capture_default_str()
         ->check(CLI::IsMember({"legacy", "fbo"}));
 
+    app.cli().footer("Without --scene or --builtin: the built-in scene 'perspective'.");
     return app.run(argc, argv, [&](SampleApp& app) {
+        check_pattern_count(pattern_name, samples);
         const Scene scene = app.scene([] { return builtin_scene("perspective"); });
         const Filter filter = filter_from_name(filter_name);
         const Pattern pattern = make_pattern(pattern_name, samples);
         const std::vector<WeightedSample> passes = weighted_samples(pattern, filter);
         const gl::AccumPath path = gl::parse_accum_path(accum_name);
 
+        // GL memory per pixel, measured with the frame's peak resident memory (README,
+        // "Limits"): legacy, the window's colour, depth and 16-bit accumulation buffer and the
+        // float read-back; fbo, besides the window, the batch of RGBA8 pass layers, two RGBA32F
+        // sums and the read-back.
+        const bool legacy = path == gl::AccumPath::Legacy;
+        const FrameNeeds needs{scene.width, scene.height, legacy ? 32.0 : 124.0,
+                               legacy ? 0 : scene.width, legacy ? 0 : scene.height};
+        app.require_memory(scene, needs);
         auto ctx = app.context(scene, path == gl::AccumPath::Legacy);
+        app.require_frame(*ctx, needs);
         gl::SceneRenderer renderer(*ctx, scene);
         gl::Accumulator accum(*ctx, path, scene.width, scene.height);
 
@@ -78,14 +127,6 @@ int main(int argc, char** argv) {
             out.prediction_tolerance = 2.0 / 255.0 + passes.size() / 32767.0;
         }
 
-        if (!app.options().aliased_out.empty()) {
-            accum.reset();
-            accum.begin_pass();
-            renderer.clear(scene);
-            renderer.draw(scene.projection.matrix());
-            accum.add(1.0);
-            app.write_optional(app.options().aliased_out, accum.result());
-        }
         return app.finish(out, scene, *ctx);
     });
 }

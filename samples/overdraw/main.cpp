@@ -5,6 +5,7 @@
 // K x K supersamples it covers (box) or a wider, weighted neighbourhood (tent, Gaussian).
 // The supersamples sit on a regular grid, so the remaining aliasing is regular too.
 #include "app/sample_app.h"
+#include "app/tool_main.h"
 #include "core/errors.h"
 #include "gl/framebuffer.h"
 #include "gl/functions.h"
@@ -103,11 +104,14 @@ int main(int argc, char** argv) {
     std::string filter_name = "box";
     app.cli()
         .add_option("--factor", factor, "supersamples per pixel per axis (K)")
-        ->check(CLI::Range(1, 64));
+        ->capture_default_str()
+        ->check(IntegerIn(1, 64));
     app.cli()
         .add_option("--filter", filter_name, "reconstruction filter")
+        ->capture_default_str()
         ->check(CLI::IsMember({"box", "tent", "gaussian"}));
 
+    app.cli().footer("Without --scene or --builtin: the built-in scene 'wedges'.");
     return app.run(argc, argv, [&](SampleApp& app) {
         const Scene scene = app.scene([] { return builtin_scene("wedges"); });
         const Filter filter = filter_from_name(filter_name);
@@ -115,12 +119,13 @@ int main(int argc, char** argv) {
         const int big_w = (scene.width + 2 * apron) * factor;
         const int big_h = (scene.height + 2 * apron) * factor;
 
+        // GL memory per output pixel: the big RGBA8 target and its depth (8 bytes per
+        // supersample), the RGBA32F result and its float read-back.
+        const double big_pixels = double(big_w) * big_h / (double(scene.width) * scene.height);
+        const FrameNeeds needs{big_w, big_h, 8.0 * big_pixels + 32.0, scene.width, scene.height};
+        app.require_memory(scene, needs);
         auto ctx = app.context(scene);
-        const int max_size = gl::max_renderbuffer_size(*ctx);
-        if (big_w > max_size || big_h > max_size)
-            throw Unavailable("--factor " + std::to_string(factor) + " needs a " +
-                              std::to_string(big_w) + "x" + std::to_string(big_h) +
-                              " buffer; GL_MAX_RENDERBUFFER_SIZE is " + std::to_string(max_size));
+        app.require_frame(*ctx, needs);
 
         const Scene big_scene = scaled_for_overdraw(scene, factor);
         gl::SceneRenderer renderer(*ctx, big_scene);
@@ -172,15 +177,6 @@ int main(int argc, char** argv) {
             out.prediction = ref::render_emulated(scene, supersample_grid(factor, filter), *eo);
         }
 
-        if (!app.options().aliased_out.empty()) {
-            gl::SceneRenderer plain(*ctx, scene);
-            ctx->bind_default_framebuffer();
-            plain.clear();
-            plain.draw();
-            app.write_optional(
-                app.options().aliased_out,
-                gl::read_rgba(*ctx, 0, 0, scene.width, scene.height, gl::ColorFormat::RGBA8));
-        }
         return app.finish(out, scene, *ctx);
     });
 }

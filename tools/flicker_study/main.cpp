@@ -348,14 +348,17 @@ void write_outputs(const fs::path& dir, const Study& st, const std::vector<Metho
 
 int run(int argc, char** argv) {
     CLI::App app{"Measures the flicker of a moving quarter-pixel fragment under point, box, "
-                 "tent and Gaussian sampling (book 10.3, Figure 10.2)."};
+                 "tent and Gaussian sampling (book 10.3, Figure 10.2).",
+                 "flicker_study"};
     std::string out;
     Study st;
     app.add_option("--out", out, "output folder (created if missing)")->required();
-    app.add_option("--pixels", st.pixels, "pixels the fragment travels")->check(CLI::Range(1, 64));
+    app.add_option("--pixels", st.pixels, "pixels the fragment travels")
+        ->check(aa::IntegerIn(1, 64));
     app.add_option("--steps", st.steps, "positions per pixel (the book: 8)")
-        ->check(CLI::Range(1, 256));
-    app.add_option("--rows", st.rows, "vertical offsets within a pixel")->check(CLI::Range(1, 64));
+        ->check(aa::IntegerIn(1, 256));
+    app.add_option("--rows", st.rows, "vertical offsets within a pixel")
+        ->check(aa::IntegerIn(1, 64));
     app.add_option("--size", st.size, "side of the square fragment in pixels (0 < F <= 1)");
     aa::parse_cli(app, argc, argv);
     if (!(st.size > 0 && st.size <= 1)) // CLI::Range is closed; 0 would be an empty fragment

@@ -36,7 +36,10 @@ struct Options {
 };
 
 // Thresholds are decimals or fractions, so 8-bit steps read as written in tests: "2/255".
+// Only a finite number >= 0 is a threshold: "2/0" or "1e999" would silently pass every pair.
+// `allow_inf` admits the word "inf" itself (the default of --hardfail: no limit).
 double parse_threshold(const std::string& flag, const std::string& text, bool allow_inf) {
+    if (allow_inf && text == "inf") return std::numeric_limits<double>::infinity();
     auto parse = [&](const std::string& s) -> double {
         std::size_t used = 0;
         double v = 0;
@@ -53,8 +56,9 @@ double parse_threshold(const std::string& flag, const std::string& text, bool al
     double v = slash == std::string::npos
                    ? parse(text)
                    : parse(text.substr(0, slash)) / parse(text.substr(slash + 1));
-    if (std::isnan(v) || v < 0 || (std::isinf(v) && !allow_inf))
-        throw BadInput(flag + ": '" + text + "' must be a number >= 0");
+    if (!std::isfinite(v) || v < 0)
+        throw BadInput(flag + ": '" + text + "' must be a finite number >= 0" +
+                       (allow_inf ? " (or inf)" : ""));
     return v;
 }
 
@@ -131,8 +135,8 @@ Verdict decide(const aa::ErrorStats& all, double fail, double failpercent, doubl
 }
 
 int run(const Options& opt) {
-    const double fail = parse_threshold("--fail", opt.fail, true);
-    const double warn = parse_threshold("--warn", opt.warn, true);
+    const double fail = parse_threshold("--fail", opt.fail, false);
+    const double warn = parse_threshold("--warn", opt.warn, false);
     const double hardfail = parse_threshold("--hardfail", opt.hardfail, true);
     check_percent("--failpercent", opt.failpercent);
     check_percent("--warnpercent", opt.warnpercent);

@@ -396,23 +396,24 @@ void write_optimized(const fs::path& dir, const EdgeSet& edges, int iterations, 
 }
 
 int run(int argc, char** argv) {
-    CLI::App app{"Ranks sample patterns by edge-coverage error; measures the book's rules."};
+    CLI::App app{"Ranks sample patterns by edge-coverage error; measures the book's rules.",
+                 "pattern_study"};
     std::string out;
     int max_count = 66, seeds = 16, iterations = 40000, restarts = 4, rule_iterations = 6000;
     bool optimize = false;
     app.add_option("--out", out, "output folder (created if missing)")->required();
     app.add_option("--max-count", max_count, "largest sample count studied")
-        ->check(CLI::Range(1, aa::kMaxPatternCount));
+        ->check(aa::IntegerIn(1, aa::kMaxPatternCount));
     app.add_option("--seeds", seeds, "seeds averaged for the seeded families")
-        ->check(CLI::Range(1, 1000));
+        ->check(aa::IntegerIn(1, 1000));
     app.add_option("--rule-iterations", rule_iterations,
                    "annealing moves per run in the rules study")
-        ->check(CLI::Range(100, 1000000));
+        ->check(aa::IntegerIn(100, 1000000));
     app.add_flag("--optimize", optimize,
                  "also anneal the optimized tables (slow) into optimized_tables.inc");
     app.add_option("--iterations", iterations, "annealing moves per restart for --optimize")
-        ->check(CLI::Range(100, 10000000));
-    app.add_option("--restarts", restarts, "restarts for --optimize")->check(CLI::Range(1, 64));
+        ->check(aa::IntegerIn(100, 10000000));
+    app.add_option("--restarts", restarts, "restarts for --optimize")->check(aa::IntegerIn(1, 64));
     aa::parse_cli(app, argc, argv);
 
     fs::path dir(out);

@@ -716,16 +716,17 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"osmesa", "egl"}));
     app.add_option("--device", o.device, "EGL device: index or name substring");
     app.add_option("--json", o.json_out, "write the results as JSON here");
-    app.add_option("--size", o.size, "window width and height")->check(CLI::Range(16, 8192));
-    app.add_option("--triangles", o.triangles, "random triangles")->check(CLI::Range(1, 1000000));
-    app.add_option("--passes", o.passes, "passes N for (a)-(c)")->check(CLI::Range(1, 1024));
+    app.add_option("--size", o.size, "window width and height")->check(aa::IntegerIn(16, 8192));
+    app.add_option("--triangles", o.triangles, "random triangles")
+        ->check(aa::IntegerIn(1, 1000000));
+    app.add_option("--passes", o.passes, "passes N for (a)-(c)")->check(aa::IntegerIn(1, 1024));
     app.add_option("--memory-passes", o.memory_passes, "the large N of (d) (vs 16)")
-        ->check(CLI::Range(17, 4096));
+        ->check(aa::IntegerIn(17, 4096));
     app.add_option("--repeat", o.repeat, "timed repeats per GL measurement (medians are used)")
-        ->check(CLI::Range(1, 100));
+        ->check(aa::IntegerIn(1, 100));
     app.add_flag("--sweep", o.sweep, "also measure other batch sizes and the blended batch");
     app.add_option("--ref-repeat", o.ref_repeat,
                    "paired timed repeats of the reference at 1 and 2 threads")
-        ->check(CLI::Range(1, 100));
+        ->check(aa::IntegerIn(1, 100));
     return tool_main(app, argc, argv, [&] { return run(o); });
 }
