@@ -182,12 +182,19 @@ class Cases:
                 "color": [1, 1, 1, 1]}]
         # Under the scene, a triangle whose long edge (slope 1.1, through (32, 20)) crosses the
         # window; its other edges lie 1e10 px away.
+        # A moving sliver along x + y = -100, off the window's corner, reaching 1e10 px away on
+        # one side only: no single plane of the band culls it, and the clip skips moving
+        # primitives, so it must not pull the recentring point either.
+        moving = [dict(tri((-1e3, 1e3 - 100, 0), (1e10, -1e10 - 100, 0), (1e10, -1e10 - 101, 0)),
+                       motion={"translate": [1e-3, 0, 0]})]
+
         def huge(R):
             return [tri((32 - R, 20 - 1.1 * R, 0), (32 + R, 20 + 1.1 * R, 0),
                         (32 + R, 20 - 1.1 * R, 0), (0.5, 0.5, 0.5, 1))]
         # 1e10, and 8e11 near the loader's limit (1e12 window pixels, common/scene/scene.h).
         paths = {k: self.scene_file(f"far_{k}", ortho_scene(64, 64, prims)) for k, prims in
                  [("base", base), ("far", base + far), ("far_first", far + base),
+                  ("far_moving", base + moving),
                   ("huge", huge(1e10) + base), ("huge_limit", huge(8e11) + base)]}
         runs = [("accum_jitter", ["--accum", "fbo", "--pattern", "rooks", "--samples", "8"]),
                 ("accum_jitter", ["--accum", "legacy", "--pattern", "rooks", "--samples", "8"]),
@@ -195,13 +202,14 @@ class Cases:
         for program, args in runs:
             label = f"{program} {' '.join(args[:2])}"
             images = {}
-            for k in ["base", "far", "far_first"]:
+            for k in ["base", "far", "far_first", "far_moving"]:
                 out = os.path.join(self.tmp, f"far_{k}_{program}_{args[1]}.png")
                 res, why = self.sample(program, paths[k], args, out)
                 images[k] = (out, res, why)
-            for k in ["far", "far_first"]:
+            for k in ["far", "far_first", "far_moving"]:
                 exp = ("primitives at 1e10 outside the view change no byte of the image "
-                       f"({'after' if k == 'far' else 'before'} the visible ones)")
+                       + {"far": "(after the visible ones)", "far_first": "(before them)",
+                          "far_moving": "(a moving sliver, not culled)"}[k])
                 (out, res, why), (base_out, base_res, base_why) = images[k], images["base"]
                 case = f"far primitives, {k}: {label}"
                 if res is None or base_res is None:
@@ -318,6 +326,43 @@ class Cases:
             ok = p.returncode in (2, SKIP) and dt <= 1.0 and not os.path.exists(out)
             self.record(case, exp, ok, f"exit {p.returncode} in {dt:.2f} s: {p.stderr.strip()}")
 
+    def cli_facts(self):
+        """What a new user reads before running anything (issue 16): --help states every
+        default, the usage lines name the program (not its build path), and --json's `scene`
+        means the same in a sample and in refrast."""
+        helps = {
+            "accum_jitter": ["--samples INT:INT in [1, 1024]=8", "=book", "=box", "=fbo",
+                             "--repeat INT:INT in [1, 1000]=3", "book: 2, 3, 4, 5, 6, 8, 9, 12, 16",
+                             "scene 'perspective'"],
+            "overdraw": ["--factor INT:INT in [1, 64]=4", "=box", "scene 'wedges'"],
+            "pattern_study": ["Usage: pattern_study "],
+            "flicker_study": ["Usage: flicker_study "],
+        }
+        for program, words in helps.items():
+            p = subprocess.run([os.path.join(self.bin, program), "--help"], capture_output=True,
+                               text=True, timeout=60)
+            missing = [w for w in words if w not in p.stdout]
+            self.record(f"--help: {program}", "exit 0; the help states " + ", ".join(words),
+                        p.returncode == 0 and not missing,
+                        f"exit {p.returncode}" + (f", lacks {missing}" if missing else ""))
+        prims = [tri((2.5, 2.5, 0), (12.5, 3.5, 0), (6.5, 12.5, 0))]
+        for named in [False, True]:
+            extra = {"name": "a name"} if named else {}
+            path = self.scene_file("named" if named else "unnamed", ortho_scene(16, 16, prims,
+                                                                                **extra))
+            res, why = self.sample("accum_jitter", path, [])
+            exr = os.path.join(self.tmp, "named.exr")
+            p = subprocess.run([os.path.join(self.bin, "refrast"), "--scene", path, "--out", exr,
+                                "--json"], capture_output=True, text=True, timeout=60)
+            want = "a name" if named else "unnamed"
+            case = f"--json scene field, {'named' if named else 'unnamed'} scene"
+            exp = f"accum_jitter and refrast both say '{want}' (the name, else the file's stem)"
+            if res is None or "error" in res or p.returncode != 0:
+                self.record(case, exp, False, why or res.get("error") or p.stderr.strip())
+                continue
+            got = (res.get("scene"), json.loads(p.stdout.strip().splitlines()[-1]).get("scene"))
+            self.record(case, exp, got == (want, want), f"sample {got[0]!r}, refrast {got[1]!r}")
+
     def run_all(self):
         detail = self.scene_file("detail", ortho_scene(64, 64, detail_scene()))
         for pattern, n in [("rooks", 16), ("halton", 16), ("book", 9)]:
@@ -384,6 +429,7 @@ class Cases:
         self.far_and_huge()
         self.files_meaning()
         self.huge_frame()
+        self.cli_facts()
 
         # Near/far ratio 1e6 with frustum jitter, depth-tested.
         deep = {"width": 96, "height": 64, "background": [0, 0, 0, 1], "depth_test": True,

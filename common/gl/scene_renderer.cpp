@@ -245,17 +245,24 @@ std::vector<glm::dvec3> visible_part(const Primitive& p, const glm::dmat4& mvp,
 }
 
 // The centre of the box around what is uploaded (at both ends of any motion): after the clip
-// this lies in or near the view, whatever the coordinates of primitives outside it.
+// this lies in or near the view, whatever the coordinates of primitives outside it. Moving
+// primitives are only culled, not clipped, so one of them may still reach far outside: they
+// count only when nothing else is drawn, and cost no other primitive its precision.
 glm::dvec3
 box_centre(const std::vector<std::pair<const Primitive*, std::vector<glm::dvec3>>>& kept) {
     constexpr double inf = std::numeric_limits<double>::infinity();
-    glm::dvec3 lo(inf), hi(-inf);
-    for (const auto& [p, vertices] : kept)
-        for (const auto& v : vertices) {
-            lo = glm::min(lo, glm::min(v, v + p->motion_translate));
-            hi = glm::max(hi, glm::max(v, v + p->motion_translate));
+    for (const bool with_moving : {false, true}) {
+        glm::dvec3 lo(inf), hi(-inf);
+        for (const auto& [p, vertices] : kept) {
+            if (p->moves() && !with_moving) continue;
+            for (const auto& v : vertices) {
+                lo = glm::min(lo, glm::min(v, v + p->motion_translate));
+                hi = glm::max(hi, glm::max(v, v + p->motion_translate));
+            }
         }
-    return lo.x <= hi.x ? 0.5 * (lo + hi) : glm::dvec3(0.0);
+        if (lo.x <= hi.x) return 0.5 * (lo + hi);
+    }
+    return glm::dvec3(0.0);
 }
 
 Context& current_or_throw() {

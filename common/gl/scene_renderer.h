@@ -9,7 +9,8 @@
 // primitive in double to a guard band around the scene's view volume (about three windows wide
 // in each direction), then subtracts the centre of what is left from every vertex in double and
 // folds that translation into the matrix in double, so only small numbers reach float32 and a
-// far primitive costs the others nothing. Moving primitives are culled but not clipped.
+// far primitive costs the others nothing. Moving primitives are culled but not clipped, and
+// left out of the centre (unless nothing else is drawn): a far one costs only itself.
 #pragma once
 
 #include "scene/scene.h"

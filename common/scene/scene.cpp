@@ -210,34 +210,6 @@ Primitive read_primitive(const Reader& r, const json& v, const std::string& wher
     return p;
 }
 
-// Refuses a vertex (at either end of its motion) whose clip coordinates, in window pixels,
-// exceed kMaxCoordinatePx: beyond it double rounding in clipping (the GL drawing) and in the
-// reference reaches a visible part of a pixel (README, "Scene files").
-void check_range(const Reader& r, const Scene& s) {
-    const glm::dmat4 mvp = s.projection.matrix() * s.modelview;
-    const glm::dvec4 px_per_unit(0.5 * s.width, 0.5 * s.height, 0.5 * std::max(s.width, s.height),
-                                 0.5 * std::max(s.width, s.height));
-    for (std::size_t k = 0; k < s.primitives.size(); ++k) {
-        const Primitive& p = s.primitives[k];
-        for (std::size_t i = 0; i < p.vertices.size(); ++i)
-            for (const glm::dvec3& at : {p.vertices[i], p.vertices[i] + p.motion_translate}) {
-                const glm::dvec4 c = glm::abs(mvp * glm::dvec4(at, 1.0)) * px_per_unit;
-                const double reach = std::max(std::max(c.x, c.y), std::max(c.z, c.w));
-                if (reach <= kMaxCoordinatePx) continue; // (false for NaN: refused too)
-                std::string where = "primitives[" + std::to_string(k) + "]";
-                where += p.type == PrimitiveType::Point ? std::string(".position")
-                                                        : ".vertices[" + std::to_string(i) + "]";
-                char what[160];
-                std::snprintf(what, sizeof what,
-                              "lies %.3g window pixels from the view%s; at most %.0e is drawn "
-                              "exactly",
-                              reach, at == p.vertices[i] ? "" : " at the end of its motion",
-                              kMaxCoordinatePx);
-                r.fail(where, what);
-            }
-    }
-}
-
 // The whole scene. `converted`, when given, holds the primitives the parser already read one by
 // one (their places in j["primitives"] are then nulls); otherwise they are read from j.
 Scene read_scene(const Reader& r, const json& j, std::vector<Primitive>* converted) {
@@ -277,7 +249,6 @@ Scene read_scene(const Reader& r, const json& j, std::vector<Primitive>* convert
             s.primitives.push_back(
                 read_primitive(r, prims[k], "primitives[" + std::to_string(k) + "]"));
     }
-    check_range(r, s);
     return s;
 }
 
@@ -447,6 +418,31 @@ Scene parse_scene(const std::string& text, const std::string& origin) {
     return read_scene(reader, j, &builder.primitives());
 }
 
+void check_scene_range(const Scene& s, const std::string& origin) {
+    const glm::dmat4 mvp = s.projection.matrix() * s.modelview;
+    const glm::dvec4 px_per_unit(0.5 * s.width, 0.5 * s.height, 0.5 * std::max(s.width, s.height),
+                                 0.5 * std::max(s.width, s.height));
+    for (std::size_t k = 0; k < s.primitives.size(); ++k) {
+        const Primitive& p = s.primitives[k];
+        for (std::size_t i = 0; i < p.vertices.size(); ++i)
+            for (const glm::dvec3& at : {p.vertices[i], p.vertices[i] + p.motion_translate}) {
+                const glm::dvec4 c = glm::abs(mvp * glm::dvec4(at, 1.0)) * px_per_unit;
+                const double reach = std::max(std::max(c.x, c.y), std::max(c.z, c.w));
+                if (reach <= kMaxCoordinatePx) continue; // (false for NaN: refused too)
+                std::string where = "primitives[" + std::to_string(k) + "]";
+                where += p.type == PrimitiveType::Point ? std::string(".position")
+                                                        : ".vertices[" + std::to_string(i) + "]";
+                char what[160];
+                std::snprintf(what, sizeof what,
+                              "lies %.3g window pixels from the view%s; at most %.0e is drawn "
+                              "exactly",
+                              reach, at == p.vertices[i] ? "" : " at the end of its motion",
+                              kMaxCoordinatePx);
+                throw BadInput(one_line(origin, 300) + ": " + where + ": " + what);
+            }
+    }
+}
+
 Scene load_scene(const std::filesystem::path& path) {
     namespace fs = std::filesystem;
     const std::string name = path.string();
@@ -471,6 +467,7 @@ Scene load_scene(const std::filesystem::path& path) {
     }
     if (in.bad()) throw BadInput(one_line(name, 300) + ": cannot read scene file: read error");
     Scene s = parse_scene(text, name);
+    check_scene_range(s, name);
     if (!s.name.empty() && s.name == "scene") s.name = path.stem().string();
     return s;
 }

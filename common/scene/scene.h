@@ -64,6 +64,13 @@ inline constexpr std::size_t kMaxPrimitives = 1000000;
 // exact reference moves by 4e-5; at 1e14 GL misses the emulation by 16/255 (README).
 inline constexpr double kMaxCoordinatePx = 1e12;
 
+// Refuses (BadInput naming origin and the vertex) a vertex, at either end of its motion, whose
+// clip coordinates in window pixels exceed kMaxCoordinatePx: beyond it double rounding in the
+// GL side's clipping and in the reference reaches a visible part of a pixel (README, "Scene
+// files"). load_scene() calls it; parse_scene() and scene_from_json() keep any finite number,
+// so that every scene survives its text form.
+void check_scene_range(const Scene& scene, const std::string& origin);
+
 // Parses and validates a scene. `origin` names the source in error messages (a file name).
 // Throws BadInput with a one-line message naming origin and the offending field, e.g.
 //   "scene.json: primitives[3].color[1]: expected a number in [0,1], got \"red\"".
