@@ -9,6 +9,7 @@ import argparse
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -325,6 +326,32 @@ class Cases:
             dt = time.monotonic() - t0
             ok = p.returncode in (2, SKIP) and dt <= 1.0 and not os.path.exists(out)
             self.record(case, exp, ok, f"exit {p.returncode} in {dt:.2f} s: {p.stderr.strip()}")
+
+        # Frames that fit in memory but not in the driver, checked on a small context before
+        # the real one (which alone took 3.5-6 s and 1.1-1.6 GB at 11600^2): the size limits
+        # (4 x 4100 > 16384) and llvmpipe's 2 GiB per texture (an 11600^2 RGBA32F target).
+        caps = subprocess.run([os.path.join(self.bin, "aa_caps"), "--backend", self.backend],
+                              capture_output=True, text=True, timeout=120).stdout
+        limit = re.search(r"max renderbuffer:\s*(\d+)", caps)
+        for size, factor, applies, why in [
+                (4100, 4, limit and int(limit.group(1)) < 4 * 4100, "GL_MAX_RENDERBUFFER_SIZE"),
+                (11600, 1, "llvmpipe" in caps, "llvmpipe's 2 GiB texture limit")]:
+            case = f"{size}^2 frame past {why}: overdraw --factor {factor}"
+            exp = "SKIP (77) naming the limit within 1 s, no output file"
+            if not applies:
+                self.skip(case, exp, f"this driver has no such limit at {size}^2")
+                continue
+            path = self.scene_file(f"frame{size}", ortho_scene(size, size, [
+                tri((10.2, 9.1, 0), (size - 5.3, 20.7, 0), (size / 2, size - 3.2, 0))]))
+            out = os.path.join(self.tmp, f"frame{size}.png")
+            t0 = time.monotonic()
+            p = subprocess.run([os.path.join(self.bin, "overdraw"), "--backend", self.backend,
+                                "--scene", path, "--factor", str(factor), "--out", out],
+                               capture_output=True, text=True, timeout=300)
+            dt = time.monotonic() - t0
+            ok = p.returncode == SKIP and dt <= 1.0 and not os.path.exists(out)
+            self.record(case, exp, ok, f"exit {p.returncode} in {dt:.2f} s: "
+                                       f"{p.stderr.strip()[:120]}")
 
     def cli_facts(self):
         """What a new user reads before running anything (issue 16): --help states every

@@ -153,6 +153,17 @@ void SampleApp::require_memory(const Scene& scene, const FrameNeeds& needs) cons
                           " is available");
 }
 
+void SampleApp::require_frame(const FrameNeeds& needs) const {
+    // A context of the scene's size alone costs seconds and gigabytes for a large frame (3.5-6 s
+    // and 1.1-1.6 GB at 11600^2 on llvmpipe): ask a small one, dropped before the real one.
+    gl::ContextConfig config;
+    config.backend = backend();
+    config.width = config.height = 16;
+    config.device = opt_.device;
+    const std::unique_ptr<gl::Context> probe = gl::create_context(config);
+    require_frame(*probe, needs);
+}
+
 void SampleApp::require_frame(gl::Context& ctx, const FrameNeeds& needs) const {
     const auto& gl = ctx.gl();
     GLint viewport[2] = {0, 0};
@@ -171,12 +182,13 @@ void SampleApp::require_frame(gl::Context& ctx, const FrameNeeds& needs) const {
                               l.name + " (" + std::to_string(l.w) + "x" + std::to_string(l.h) +
                               ")");
     if (needs.float_width > 0 && needs.float_height > 0) {
-        // llvmpipe refuses a texture over 2 GiB (Mesa 22.3: 32-bit offsets), so an RGBA32F
-        // target stops at 11585^2 although its size limits say 16384: create one and drop it.
+        // llvmpipe refuses a texture over 2 GiB (Mesa 22.3: 32-bit offsets; GL_OUT_OF_MEMORY,
+        // "image too large"), so an RGBA32F target stops at 11585^2 although its size limits
+        // say 16384: create one and drop it. Any failure here is the driver's refusal.
         try {
             gl::Framebuffer probe(ctx, {needs.float_width, needs.float_height, 1,
                                         gl::ColorFormat::RGBA32F, false, true});
-        } catch (const Unavailable& e) {
+        } catch (const std::exception& e) {
             throw Unavailable("the driver has no " + std::to_string(needs.float_width) + "x" +
                               std::to_string(needs.float_height) + " float target: " + e.what());
         }

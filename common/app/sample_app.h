@@ -126,10 +126,13 @@ class SampleApp {
     // (estimated). Call it before context(): a context of the scene's size alone takes 12 bytes
     // a pixel, and 3 GiB and 15 s at 16384^2 on llvmpipe.
     void require_memory(const Scene& scene, const FrameNeeds& needs) const;
-    // Refuses (Unavailable, SKIP) a frame the driver cannot hold: larger than
-    // GL_MAX_VIEWPORT_DIMS, GL_MAX_RENDERBUFFER_SIZE or GL_MAX_TEXTURE_SIZE. Call it right after
-    // context(), before rendering.
+    // Refuses (Unavailable, SKIP) a frame the driver of `ctx` cannot hold: larger than
+    // GL_MAX_VIEWPORT_DIMS, GL_MAX_RENDERBUFFER_SIZE or GL_MAX_TEXTURE_SIZE, or an RGBA32F
+    // target (FrameNeeds::float_width) the driver will not create.
     void require_frame(gl::Context& ctx, const FrameNeeds& needs) const;
+    // The same on a 16 x 16 context of the chosen backend, created and dropped here: call it
+    // before context(), so that a frame the driver cannot hold is refused at once.
+    void require_frame(const FrameNeeds& needs) const;
     // The memory a run of `scene` is estimated to need, for require_frame and the README.
     double estimated_bytes(const Scene& scene, const FrameNeeds& needs) const;
 

@@ -85,8 +85,8 @@ int main(int argc, char** argv) {
         const FrameNeeds needs{scene.width, scene.height, legacy ? 32.0 : 124.0,
                                legacy ? 0 : scene.width, legacy ? 0 : scene.height};
         app.require_memory(scene, needs);
+        app.require_frame(needs);
         auto ctx = app.context(scene, path == gl::AccumPath::Legacy);
-        app.require_frame(*ctx, needs);
         gl::SceneRenderer renderer(*ctx, scene);
         gl::Accumulator accum(*ctx, path, scene.width, scene.height);
 

@@ -124,8 +124,8 @@ int main(int argc, char** argv) {
         const double big_pixels = double(big_w) * big_h / (double(scene.width) * scene.height);
         const FrameNeeds needs{big_w, big_h, 8.0 * big_pixels + 32.0, scene.width, scene.height};
         app.require_memory(scene, needs);
+        app.require_frame(needs);
         auto ctx = app.context(scene);
-        app.require_frame(*ctx, needs);
 
         const Scene big_scene = scaled_for_overdraw(scene, factor);
         gl::SceneRenderer renderer(*ctx, big_scene);
