@@ -9,9 +9,12 @@ import argparse
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
+import time
+import zlib
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "scripts"))
@@ -58,6 +61,44 @@ def detail_scene():
         prims.append(tri((x, y, 0), (x + d, y, 0), (x, y + d, 0), (0.3, 1, 0.6, 1)))
     prims.append(tri((10, 10, 0), (54, 12, 0), (20, 40, 0), (0.2, 0.4, 1, 1)))
     return prims
+
+
+def read_png(path):
+    """(width, height, channels, rows top first as bytes, chunk types) of an 8-bit PNG without
+    interlacing: what the suite writes. No imaging library needed."""
+    with open(path, "rb") as f:
+        data = f.read()
+    pos, idat, kinds = 8, b"", []
+    while pos < len(data):
+        n = int.from_bytes(data[pos:pos + 4], "big")
+        kind, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + n]
+        kinds.append(kind.decode("latin-1"))
+        if kind == b"IHDR":
+            w, h = int.from_bytes(body[0:4], "big"), int.from_bytes(body[4:8], "big")
+            depth, ctype, interlace = body[8], body[9], body[12]
+            assert depth == 8 and interlace == 0, "only 8-bit non-interlaced PNGs"
+            nc = {0: 1, 2: 3, 4: 2, 6: 4}[ctype]
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    raw, stride, rows, prev = zlib.decompress(idat), w * nc, [], bytearray(w * nc)
+    for y in range(h):
+        ftype, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - nc] if i >= nc else 0
+            b, c = prev[i], prev[i - nc] if i >= nc else 0
+            if ftype == 1:
+                line[i] = (line[i] + a) & 255
+            elif ftype == 2:
+                line[i] = (line[i] + b) & 255
+            elif ftype == 3:
+                line[i] = (line[i] + (a + b) // 2) & 255
+            elif ftype == 4:
+                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append(bytes(line))
+        prev = line
+    return w, h, nc, rows, kinds
 
 
 class Cases:
@@ -129,6 +170,230 @@ class Cases:
                                            f"max {p['max_abs']:.4f} (bound {bound:.4f})")
         return res
 
+    def far_and_huge(self):
+        """Primitives far outside the view (issue 16): the GL renderer once recentred every vertex
+        on the box around all of them, so one vertex at 1e10 cost every other primitive its
+        float precision (a blank image, a slanted line drawn flat). It now clips in double to a
+        guard band first (common/gl/scene_renderer.h)."""
+        base = [tri((6.3, 5.1, 0), (58.2, 9.7, 0), (22.4, 50.6, 0), (0.2, 0.5, 1, 1)),
+                tri((40.2, 30.3, 0), (60.7, 58.1, 0), (30.1, 61.2, 0), (1, 0.6, 0.2, 1)),
+                {"type": "line", "vertices": [[4.2, 40.3, 0], [60.1, 20.7, 0]], "width": 2.5,
+                 "color": [0.9, 1, 0.9, 1]}]
+        # All on one side, so the box around every vertex is centred far from the view.
+        far = [tri((1e10, 1e10, 0), (1e10 + 1, 1e10, 0), (1e10, 1e10 + 1, 0)),
+               {"type": "point", "position": [3e9, 1e10, 0], "size": 4, "color": [1, 1, 1, 1],
+                "name": "far point", "comment": ["a primitive may carry these too", 1]},
+               {"type": "line", "vertices": [[1e10, 2e10, 0], [2e10, 1e10, 0]], "width": 3,
+                "color": [1, 1, 1, 1]}]
+        # Under the scene, a triangle whose long edge (slope 1.1, through (32, 20)) crosses the
+        # window; its other edges lie 1e10 px away.
+        # A moving sliver along x + y = -100, off the window's corner, reaching 1e10 px away on
+        # one side only: no single plane of the band culls it, and the clip skips moving
+        # primitives, so it must not pull the recentring point either.
+        moving = [dict(tri((-1e3, 1e3 - 100, 0), (1e10, -1e10 - 100, 0), (1e10, -1e10 - 101, 0)),
+                       motion={"translate": [1e-3, 0, 0]})]
+
+        def huge(R):
+            return [tri((32 - R, 20 - 1.1 * R, 0), (32 + R, 20 + 1.1 * R, 0),
+                        (32 + R, 20 - 1.1 * R, 0), (0.5, 0.5, 0.5, 1))]
+        # 1e10, and 8e11 near the loader's limit (1e12 window pixels, common/scene/scene.h).
+        paths = {k: self.scene_file(f"far_{k}", ortho_scene(64, 64, prims)) for k, prims in
+                 [("base", base), ("far", base + far), ("far_first", far + base),
+                  ("far_moving", base + moving),
+                  ("huge", huge(1e10) + base), ("huge_limit", huge(8e11) + base)]}
+        runs = [("accum_jitter", ["--accum", "fbo", "--pattern", "rooks", "--samples", "8"]),
+                ("accum_jitter", ["--accum", "legacy", "--pattern", "rooks", "--samples", "8"]),
+                ("overdraw", ["--factor", "4"])]
+        for program, args in runs:
+            label = f"{program} {' '.join(args[:2])}"
+            images = {}
+            for k in ["base", "far", "far_first", "far_moving"]:
+                out = os.path.join(self.tmp, f"far_{k}_{program}_{args[1]}.png")
+                res, why = self.sample(program, paths[k], args, out)
+                images[k] = (out, res, why)
+            for k in ["far", "far_first", "far_moving"]:
+                exp = ("primitives at 1e10 outside the view change no byte of the image "
+                       + {"far": "(after the visible ones)", "far_first": "(before them)",
+                          "far_moving": "(a moving sliver, not culled)"}[k])
+                (out, res, why), (base_out, base_res, base_why) = images[k], images["base"]
+                case = f"far primitives, {k}: {label}"
+                if res is None or base_res is None:
+                    self.skip(case, exp, why or base_why)
+                    continue
+                if "error" in res or "error" in base_res:
+                    self.record(case, exp, False, res.get("error") or base_res.get("error"))
+                    continue
+                with open(out, "rb") as f, open(base_out, "rb") as g:
+                    same = f.read() == g.read()
+                _, j = self.same_images(out, base_out, 1.0)
+                self.record(case, exp, same,
+                            "identical bytes" if same else
+                            f"differs: max {j.get('all', {}).get('max_abs', 'n/a')}")
+            for k, reach in [("huge", "1e10"), ("huge_limit", "8e11")]:
+                exp = (f"a triangle with vertices at +-{reach} under the scene matches the "
+                       "emulation like any other scene: <= 2/255 on >= 99% of pixels")
+                case = f"huge triangle ({reach}) crossing the window: {label}"
+                res, why = self.sample(program, paths[k], args)
+                if res is None:
+                    self.skip(case, exp, why)
+                    continue
+                if "error" in res:
+                    self.record(case, exp, False, res["error"])
+                    continue
+                p = res["prediction"]
+                # The floor of every emulation case here (see predicted()): measured 99.98-100%.
+                self.record(case, exp, p["fraction_within"] >= 0.99,
+                            f"{100 * p['fraction_within']:.2f}% within, max {p['max_abs']:.4f}")
+
+    def files_meaning(self):
+        """What the written files hold (issue 16). PNGs hold the framebuffer's values unconverted
+        (0.1 is stored as 26) and keep their sRGB tag: a viewer shows them as a gamma-2.2 display
+        shows that framebuffer (the book's 10.4). Alpha is 1 unless --keep-alpha (a scene's
+        alpha is not blended; a display ignores it). --diff-out has one fixed scale, printed in
+        --json."""
+        prims = [tri((3.2, 2.9, 0), (29.1, 4.2, 0), (12.3, 28.7, 0), (0.1, 0.5, 0.9, 0.5))]
+        path = self.scene_file("half_alpha", ortho_scene(32, 32, prims,
+                                                         background=[0.1, 0.1, 0.1, 0.25]))
+        inside, outside = (12, 10), (1, 30)  # window pixels: fully covered, background
+        runs = [("accum_jitter", ["--accum", "fbo", "--pattern", "rooks", "--samples", "8"]),
+                ("accum_jitter", ["--accum", "legacy", "--pattern", "rooks", "--samples", "8"]),
+                ("overdraw", ["--factor", "4"])]
+        for program, args in runs:
+            label = f"{program} {' '.join(args[:2])}"
+            files = {flag: os.path.join(self.tmp, f"meaning_{program}_{args[1]}_{flag[2:]}.png")
+                     for flag in ["--out", "--ref-out", "--aliased-out", "--diff-out",
+                                  "--prediction-out"]}
+            extra = [a for flag, f in files.items() if flag != "--out" for a in (flag, f)]
+            exp = ("every image file has alpha 255; --out holds the framebuffer unconverted "
+                   "(colour 0.1 -> 26, 0.5 -> 128, 0.9 -> 230) with its sRGB tag; --json gives "
+                   "diff_scale 0.25")
+            case = f"written files: {label}"
+            res, why = self.sample(program, path, args + extra, files["--out"])
+            if res is None:
+                self.skip(case, exp, why)
+                continue
+            if "error" in res:
+                self.record(case, exp, False, res["error"])
+                continue
+            problems = []
+            for flag, f in files.items():
+                w, h, nc, rows, kinds = read_png(f)
+                alphas = {r[i] for r in rows for i in range(3, len(r), 4)} if nc == 4 else {255}
+                if alphas != {255}:
+                    problems.append(f"{flag} alpha {sorted(alphas)[:4]}")
+                if flag == "--out":
+                    def px(xy):
+                        return tuple(rows[h - 1 - xy[1]][4 * xy[0]:4 * xy[0] + 3])
+                    if px(inside) != (26, 128, 230) or px(outside) != (26, 26, 26):
+                        problems.append(f"--out pixels {px(inside)}, {px(outside)}")
+                    if "sRGB" not in kinds:
+                        problems.append(f"--out chunks {kinds}")
+            if res.get("diff_scale") != 0.25:
+                problems.append(f"diff_scale {res.get('diff_scale')}")
+            self.record(case, exp, not problems, "; ".join(problems) or "as stated")
+
+            exp = "--keep-alpha writes the framebuffer's alpha: 0.5 -> 128, 0.25 -> 64"
+            case = f"--keep-alpha: {label}"
+            kept = os.path.join(self.tmp, f"meaning_{program}_{args[1]}_kept.png")
+            res, why = self.sample(program, path, args + ["--keep-alpha"], kept)
+            if res is None or "error" in res:
+                self.record(case, exp, False, why or res["error"])
+                continue
+            w, h, nc, rows, _ = read_png(kept)
+            got = [rows[h - 1 - y][4 * x + 3] if nc == 4 else 255 for x, y in [inside, outside]]
+            self.record(case, exp, got == [128, 64], f"alpha {got[0]}, {got[1]}")
+
+    def huge_frame(self):
+        """A 16384^2 scene (inside the loader's limit) that this machine cannot hold: refused
+        before any work. It once ran 32 s and took 6.5 GB before failing. The child gets 16 GiB
+        of address space (RLIMIT_AS) so that the frame does not fit on any machine; the memory
+        estimate (common/app/sample_app.cpp) must see that before creating a context."""
+        big = self.scene_file("frame16384", ortho_scene(16384, 16384, [
+            tri((1000.2, 900.1, 0), (15000.3, 2000.7, 0), (7000.5, 15000.2, 0))]))
+
+        def limited():
+            import resource
+            resource.setrlimit(resource.RLIMIT_AS, (16 << 30, 16 << 30))
+
+        runs = [("accum_jitter", ["--accum", "fbo"]), ("accum_jitter", ["--accum", "legacy"]),
+                ("overdraw", ["--factor", "1"]), ("overdraw", ["--factor", "4"])]
+        for program, args in runs:
+            # One second is the issue's bound; a refusal measured 0.05-0.1 s here.
+            exp = "refused (exit 2, or SKIP 77 with its reason) within 1 s, no output file"
+            case = f"16384^2 frame: {program} {' '.join(args)}"
+            out = os.path.join(self.tmp, f"frame16384_{program}_{args[1]}.png")
+            cmd = [os.path.join(self.bin, program), "--backend", self.backend, "--scene", big,
+                   "--out", out] + args
+            t0 = time.monotonic()
+            p = subprocess.run(cmd, capture_output=True, text=True, timeout=300,
+                               preexec_fn=limited)
+            dt = time.monotonic() - t0
+            ok = p.returncode in (2, SKIP) and dt <= 1.0 and not os.path.exists(out)
+            self.record(case, exp, ok, f"exit {p.returncode} in {dt:.2f} s: {p.stderr.strip()}")
+
+        # Frames that fit in memory but not in the driver, checked on a small context before
+        # the real one (which alone took 3.5-6 s and 1.1-1.6 GB at 11600^2): the size limits
+        # (4 x 4100 > 16384) and llvmpipe's 2 GiB per texture (an 11600^2 RGBA32F target).
+        caps = subprocess.run([os.path.join(self.bin, "aa_caps"), "--backend", self.backend],
+                              capture_output=True, text=True, timeout=120).stdout
+        limit = re.search(r"max renderbuffer:\s*(\d+)", caps)
+        for size, factor, applies, why in [
+                (4100, 4, limit and int(limit.group(1)) < 4 * 4100, "GL_MAX_RENDERBUFFER_SIZE"),
+                (11600, 1, "llvmpipe" in caps, "llvmpipe's 2 GiB texture limit")]:
+            case = f"{size}^2 frame past {why}: overdraw --factor {factor}"
+            exp = "SKIP (77) naming the limit within 1 s, no output file"
+            if not applies:
+                self.skip(case, exp, f"this driver has no such limit at {size}^2")
+                continue
+            path = self.scene_file(f"frame{size}", ortho_scene(size, size, [
+                tri((10.2, 9.1, 0), (size - 5.3, 20.7, 0), (size / 2, size - 3.2, 0))]))
+            out = os.path.join(self.tmp, f"frame{size}.png")
+            t0 = time.monotonic()
+            p = subprocess.run([os.path.join(self.bin, "overdraw"), "--backend", self.backend,
+                                "--scene", path, "--factor", str(factor), "--out", out],
+                               capture_output=True, text=True, timeout=300)
+            dt = time.monotonic() - t0
+            ok = p.returncode == SKIP and dt <= 1.0 and not os.path.exists(out)
+            self.record(case, exp, ok, f"exit {p.returncode} in {dt:.2f} s: "
+                                       f"{p.stderr.strip()[:120]}")
+
+    def cli_facts(self):
+        """What a new user reads before running anything (issue 16): --help states every
+        default, the usage lines name the program (not its build path), and --json's `scene`
+        means the same in a sample and in refrast."""
+        helps = {
+            "accum_jitter": ["--samples INT:INT in [1, 1024]=8", "=book", "=box", "=fbo",
+                             "--repeat INT:INT in [1, 1000]=3", "book: 2, 3, 4, 5, 6, 8, 9, 12, 16",
+                             "scene 'perspective'"],
+            "overdraw": ["--factor INT:INT in [1, 64]=4", "=box", "scene 'wedges'"],
+            "pattern_study": ["Usage: pattern_study "],
+            "flicker_study": ["Usage: flicker_study "],
+        }
+        for program, words in helps.items():
+            p = subprocess.run([os.path.join(self.bin, program), "--help"], capture_output=True,
+                               text=True, timeout=60)
+            missing = [w for w in words if w not in p.stdout]
+            self.record(f"--help: {program}", "exit 0; the help states " + ", ".join(words),
+                        p.returncode == 0 and not missing,
+                        f"exit {p.returncode}" + (f", lacks {missing}" if missing else ""))
+        prims = [tri((2.5, 2.5, 0), (12.5, 3.5, 0), (6.5, 12.5, 0))]
+        for named in [False, True]:
+            extra = {"name": "a name"} if named else {}
+            path = self.scene_file("named" if named else "unnamed", ortho_scene(16, 16, prims,
+                                                                                **extra))
+            res, why = self.sample("accum_jitter", path, [])
+            exr = os.path.join(self.tmp, "named.exr")
+            p = subprocess.run([os.path.join(self.bin, "refrast"), "--scene", path, "--out", exr,
+                                "--json"], capture_output=True, text=True, timeout=60)
+            want = "a name" if named else "unnamed"
+            case = f"--json scene field, {'named' if named else 'unnamed'} scene"
+            exp = f"accum_jitter and refrast both say '{want}' (the name, else the file's stem)"
+            if res is None or "error" in res or p.returncode != 0:
+                self.record(case, exp, False, why or res.get("error") or p.stderr.strip())
+                continue
+            got = (res.get("scene"), json.loads(p.stdout.strip().splitlines()[-1]).get("scene"))
+            self.record(case, exp, got == (want, want), f"sample {got[0]!r}, refrast {got[1]!r}")
+
     def run_all(self):
         detail = self.scene_file("detail", ortho_scene(64, 64, detail_scene()))
         for pattern, n in [("rooks", 16), ("halton", 16), ("book", 9)]:
@@ -191,6 +456,11 @@ class Cases:
             ok, j = self.same_images(out, images[0.0][0], 1.5 * STEP)
             self.record(f"coordinates offset by {off:g}", exp, ok,
                         f"max {j.get('all', {}).get('max_abs', 'n/a')}")
+
+        self.far_and_huge()
+        self.files_meaning()
+        self.huge_frame()
+        self.cli_facts()
 
         # Near/far ratio 1e6 with frustum jitter, depth-tested.
         deep = {"width": 96, "height": 64, "background": [0, 0, 0, 1], "depth_test": True,

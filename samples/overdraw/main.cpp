@@ -5,6 +5,7 @@
 // K x K supersamples it covers (box) or a wider, weighted neighbourhood (tent, Gaussian).
 // The supersamples sit on a regular grid, so the remaining aliasing is regular too.
 #include "app/sample_app.h"
+#include "app/tool_main.h"
 #include "core/errors.h"
 #include "gl/framebuffer.h"
 #include "gl/fullscreen_pass.h"
@@ -155,14 +156,28 @@ int main(int argc, char** argv) {
     std::string filter_name = "box";
     app.cli()
         .add_option("--factor", factor, "supersamples per pixel per axis (K)")
-        ->check(CLI::Range(1, 64));
+        ->capture_default_str()
+        ->check(IntegerIn(1, 64));
     app.cli()
         .add_option("--filter", filter_name, "reconstruction filter")
+        ->capture_default_str()
         ->check(CLI::IsMember({"box", "tent", "gaussian"}));
 
+    app.cli().footer("Without --scene or --builtin: the built-in scene 'wedges'.");
     return app.run(argc, argv, [&](SampleApp& app) {
         const Scene scene = app.scene([] { return builtin_scene("wedges"); });
         const Filter filter = filter_from_name(filter_name);
+        // Refused before any GL work: more memory than the process may have, or a big target
+        // the driver cannot hold (SampleApp::require_memory, require_frame).
+        const int apron = filter.kind == FilterKind::Box ? 0 : int(std::ceil(filter.radius));
+        const int big_w = (scene.width + 2 * apron) * factor;
+        const int big_h = (scene.height + 2 * apron) * factor;
+        // GL memory per output pixel: the big RGBA8 target and its depth (8 bytes per
+        // supersample), the RGBA32F result and its float read-back.
+        const double big_pixels = double(big_w) * big_h / (double(scene.width) * scene.height);
+        const FrameNeeds needs{big_w, big_h, 8.0 * big_pixels + 32.0, scene.width, scene.height};
+        app.require_memory(scene, needs);
+        app.require_frame(needs);
         auto ctx = app.context(scene);
 
         Outcome out;
