@@ -11,8 +11,9 @@
             row with the same count.
 
 Runs alternate between two servers of the program (scripts/aa_serve.py; each its own process,
-so its own address-space layout), except the first run of each program, which runs alone: a
-served run must write the bytes of a run alone, and start-up is paid once per server.
+so its own address-space layout), except the first run of each sample, which runs alone: a
+served run must write the bytes of a run alone (tests/test_startup.py checks it for refrast),
+and start-up is paid once per server.
 
 A backend that cannot run is skipped (exit 77 from the sample). If nothing at all could run,
 this exits 77 (SKIP) after saying why; otherwise it prints one line per check and a closing
@@ -85,7 +86,7 @@ RAN_ALONE = set()  # programs that have had their run in a process of its own
 
 def run(cmd, cwd, k, env_add=None):
     """Run k of a check: (exit status, parsed last --json line or None, stderr)."""
-    if k == 0 and cmd[0] not in RAN_ALONE:
+    if k == 0 and cmd[0] not in RAN_ALONE and not cmd[0].endswith("refrast"):
         RAN_ALONE.add(cmd[0])
         p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S,
                            env=dict(os.environ, **(env_add or {})), stdin=subprocess.DEVNULL)

@@ -383,8 +383,8 @@ class Cases:
                                                                                 **extra))
             res, why = self.sample("accum_jitter", path, [])
             exr = os.path.join(self.tmp, "named.exr")
-            p = subprocess.run([os.path.join(self.bin, "refrast"), "--scene", path, "--out", exr,
-                                "--json"], capture_output=True, text=True, timeout=60)
+            p = aa_serve.run([os.path.join(self.bin, "refrast"), "--scene", path, "--out", exr,
+                              "--json"], timeout=60)
             want = "a name" if named else "unnamed"
             case = f"--json scene field, {'named' if named else 'unnamed'} scene"
             exp = f"accum_jitter and refrast both say '{want}' (the name, else the file's stem)"
