@@ -10,9 +10,9 @@
 // Why: every process that reads or writes an image file loads OpenImageIO (~0.45 s CPU, mostly
 // the dynamic loader binding its ~260 libraries). The server loads the on-demand modules once
 // (add_module; with AA_SERVE_LAZY=1 only once a child has needed each) and forks a child per
-// request, so runs start with them in memory. A child is a fresh copy of the server before any GL call (contexts
-// and Mesa's threads are made in the child), so a run sees the state of a new process, and
-// writes the same bytes (tests/determinism.py checks served against alone).
+// request, so runs start with them in memory. A child is a fresh copy of the server before any GL
+// call (contexts and Mesa's threads are made in the child), so a run sees the state of a new
+// process, and writes the same bytes (tests/determinism.py checks served against alone).
 // scripts/aa_serve.py is the client; the report and the test scripts use it.
 #pragma once
 
