@@ -15,12 +15,19 @@ start-up) once and forks a child per request, so a sweep of a hundred runs pays 
 A server that dies (it should not) is restarted for the next request; a request that exceeds its
 timeout is killed by the server and reported as subprocess.TimeoutExpired, like subprocess.run.
 """
+import argparse
 import atexit
 import base64
 import json
 import os
+import signal
+import socket
 import subprocess
+import sys
+import time
 from pathlib import Path
+
+POOL_ENV = "AA_SERVE_POOL"  # folder of a running pool (pool-start), used by every client
 
 
 class ServedProcess(subprocess.CompletedProcess):
@@ -32,26 +39,62 @@ class ServedProcess(subprocess.CompletedProcess):
         self.cpu_s = cpu_s
 
 
+def pool_socket(program):
+    """The socket of the pool's server of `program` ($AA_SERVE_POOL, started by pool-start for
+    the same bin folder), or None."""
+    pool = os.environ.get(POOL_ENV)
+    if not pool:
+        return None
+    try:
+        with open(os.path.join(pool, "bin"), encoding="utf-8") as f:
+            pool_bin = f.read().strip()
+    except OSError:
+        return None
+    program = os.path.realpath(program)
+    path = os.path.join(pool, os.path.basename(program) + ".sock")
+    if os.path.dirname(program) != pool_bin or not os.path.exists(path):
+        return None
+    return path
+
+
 class Server:
-    def __init__(self, program, env=None, lazy=False):
+    def __init__(self, program, env=None, lazy=False, pool=True):
         """lazy: the server loads its on-demand modules (the image codec, libOSMesa) only once
-        a run has needed them (AA_SERVE_LAZY=1): for runs that mostly fail before any work."""
+        a run has needed them (AA_SERVE_LAZY=1): for runs that mostly fail before any work.
+        pool: connect to the pool's server of the program when there is one ($AA_SERVE_POOL)
+        instead of starting one."""
         self.program = str(program)
         self.env = dict(env if env is not None else os.environ)
         if lazy:
             self.env["AA_SERVE_LAZY"] = "1"
-        self._proc = None
+        self.pool = pool
+        self._proc = self._sock = self._w = self._r = None
 
     def _start(self):
+        path = pool_socket(self.program) if self.pool else None
+        if path:
+            sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            try:
+                sock.connect(path)
+                self._sock = sock
+                self._w = sock.makefile("w", encoding="utf-8")
+                self._r = sock.makefile("r", encoding="utf-8", errors="replace")
+                return
+            except OSError:
+                sock.close()  # a pool that went away: a server of our own instead
         self._proc = subprocess.Popen([self.program, "--serve"], stdin=subprocess.PIPE,
                                       stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                                       text=True, encoding="utf-8", errors="replace",
                                       env=self.env)
+        self._w, self._r = self._proc.stdin, self._proc.stdout
+
+    def _running(self):
+        return self._sock is not None or (self._proc is not None and self._proc.poll() is None)
 
     def run(self, args, timeout=None, cwd=None, env_add=None, text=True):
         """Runs `program args...` in a fresh child of the server, in `cwd` if given, with the
         variables of `env_add` set; stdout and stderr as str, or bytes with text=False."""
-        if self._proc is None or self._proc.poll() is not None:
+        if not self._running():
             self._start()
         req = {"args": [str(a) for a in args]}
         if timeout:
@@ -62,9 +105,9 @@ class Server:
             req["env"] = {str(k): str(v) for k, v in env_add.items()}
         cmd = [self.program] + req["args"]
         try:
-            self._proc.stdin.write(json.dumps(req) + "\n")
-            self._proc.stdin.flush()
-            line = self._proc.stdout.readline()
+            self._w.write(json.dumps(req) + "\n")
+            self._w.flush()
+            line = self._r.readline()
         except (BrokenPipeError, OSError):
             line = ""
         if not line:
@@ -81,6 +124,13 @@ class Server:
                              resp.get("cpu_s", 0.0))
 
     def close(self):
+        if self._sock is not None:  # the pool's handler of this connection ends with it
+            for f in (self._w, self._r, self._sock):
+                try:
+                    f.close()
+                except OSError:
+                    pass
+            self._sock = self._w = self._r = None
         if self._proc is not None:
             try:
                 self._proc.stdin.close()
@@ -91,7 +141,7 @@ class Server:
             except subprocess.TimeoutExpired:
                 self._proc.kill()
                 self._proc.wait()
-            self._proc = None
+            self._proc = self._w = self._r = None
 
 
 class Servers:
@@ -141,8 +191,8 @@ def run(cmd, cwd=None, timeout=None, env_add=None, instance=0, text=True, lazy=F
         return subprocess.run(cmd, capture_output=True, text=text, cwd=cwd, timeout=timeout,
                               env=env, stdin=subprocess.DEVNULL)
     key = (os.path.abspath(cmd[0]), instance, lazy)
-    if key not in _SCRIPT_SERVERS:
-        _SCRIPT_SERVERS[key] = Server(key[0], lazy=lazy)
+    if key not in _SCRIPT_SERVERS:  # instance 0 may be the pool's; others are processes of ours
+        _SCRIPT_SERVERS[key] = Server(key[0], lazy=lazy, pool=instance == 0)
     return _SCRIPT_SERVERS[key].run(cmd[1:], timeout, cwd, env_add, text)
 
 
@@ -151,3 +201,92 @@ def _close_script_servers():
     for s in _SCRIPT_SERVERS.values():
         s.close()
     _SCRIPT_SERVERS.clear()
+
+
+# --- the pool: one socket server per program for a whole test run -------------------------
+
+def pool_start(bin_dir, pool, programs):
+    """Starts `PROGRAM --serve-socket POOL/PROGRAM.sock` for each program, detached, and
+    returns when every socket exists. CTest runs this as a fixture (tests/serve_pool.cmake)."""
+    pool_stop(pool)  # a pool left over by a run that was killed
+    os.makedirs(pool, exist_ok=True)
+    bin_dir = os.path.realpath(bin_dir)
+    pids = []
+    for name in programs:
+        exe = os.path.join(bin_dir, name)
+        if not os.access(exe, os.X_OK):
+            continue
+        p = subprocess.Popen([exe, "--serve-socket", os.path.join(pool, name + ".sock")],
+                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL, start_new_session=True)
+        pids.append((name, p))
+    with open(os.path.join(pool, "pids"), "w", encoding="utf-8") as f:
+        f.write("".join(f"{p.pid}\n" for _, p in pids))
+    deadline = time.monotonic() + 60
+    for name, p in pids:
+        sock = os.path.join(pool, name + ".sock")
+        while not os.path.exists(sock):
+            if p.poll() is not None:
+                print(f"pool-start: {name} --serve-socket exited {p.returncode}", file=sys.stderr)
+                return 1
+            if time.monotonic() > deadline:
+                print(f"pool-start: {name} made no socket in 60 s", file=sys.stderr)
+                return 1
+            time.sleep(0.02)
+    # Written last: clients use the pool only once it is complete.
+    with open(os.path.join(pool, "bin"), "w", encoding="utf-8") as f:
+        f.write(bin_dir + "\n")
+    print(f"pool-start: {len(pids)} servers in {pool}")
+    return 0
+
+
+def pool_stop(pool):
+    """Stops the pool's servers (SIGTERM: each writes its start-up record and removes its
+    socket) and removes the folder."""
+    try:
+        with open(os.path.join(pool, "pids"), encoding="utf-8") as f:
+            pids = [int(line) for line in f if line.strip()]
+    except (OSError, ValueError):
+        pids = []
+    for pid in pids:
+        try:
+            os.kill(pid, signal.SIGTERM)
+        except OSError:
+            pass
+    deadline = time.monotonic() + 10
+    for pid in pids:
+        while os.path.exists(f"/proc/{pid}") and time.monotonic() < deadline:
+            try:  # reap it if it is our child (pool-start and pool-stop in one process)
+                os.waitpid(pid, os.WNOHANG)
+            except ChildProcessError:
+                pass
+            time.sleep(0.02)
+        if os.path.exists(f"/proc/{pid}"):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
+    if os.path.isdir(pool):
+        for n in os.listdir(pool):
+            os.unlink(os.path.join(pool, n))
+        os.rmdir(pool)
+    return 0
+
+
+def main():
+    ap = argparse.ArgumentParser(description="a pool of socket servers for a test run")
+    sub = ap.add_subparsers(dest="verb", required=True)
+    start = sub.add_parser("pool-start")
+    start.add_argument("--bin", required=True)
+    start.add_argument("--dir", required=True)
+    start.add_argument("programs", nargs="+")
+    stop = sub.add_parser("pool-stop")
+    stop.add_argument("--dir", required=True)
+    a = ap.parse_args()
+    if a.verb == "pool-start":
+        return pool_start(a.bin, a.dir, a.programs)
+    return pool_stop(a.dir)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -10,8 +10,9 @@
             AA_THREADS=1, 2 and 3 (3: chunks then straddle the rows unevenly), and twice in a
             row with the same count.
 
-Runs alternate between two servers of the program (scripts/aa_serve.py; each its own process,
-so its own address-space layout), except the first run of each sample, which runs alone: a
+Runs alternate between two servers of the program (scripts/aa_serve.py: the test run's pool
+server, when there is one, and one of this script's; each its own process, so its own
+address-space layout), except the first run of each sample, which runs alone: a
 served run must write the bytes of a run alone (tests/test_startup.py checks it for refrast),
 and start-up is paid once per server.
 
@@ -91,7 +92,7 @@ def run(cmd, cwd, k, env_add=None):
         p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S,
                            env=dict(os.environ, **(env_add or {})), stdin=subprocess.DEVNULL)
     else:
-        p = aa_serve.run(cmd, cwd=cwd, timeout=TIMEOUT_S, env_add=env_add, instance=1 + k % 2)
+        p = aa_serve.run(cmd, cwd=cwd, timeout=TIMEOUT_S, env_add=env_add, instance=k % 2)
     j = None
     lines = p.stdout.strip().splitlines()
     if p.returncode == 0 and lines:

@@ -1,17 +1,23 @@
 // Runs a program of the suite many times through one `PROGRAM --serve` process
 // (common/core/serve.h), as the Python scripts do with scripts/aa_serve.py: the CLI tests
-// start the image module once per program instead of once per case. A served run gives what
+// start the image module once per program instead of once per case, or not at all when the
+// test run has a pool of servers ($AA_SERVE_POOL, tests/serve_pool.cmake). A served run gives what
 // the program alone gives (exit status, stdout, stderr); the determinism suite checks the bytes.
 #pragma once
 
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
@@ -53,7 +59,41 @@ class ServedProgram {
     }
 
   private:
+    // The socket of the test run's pool server of this program ($AA_SERVE_POOL, started by
+    // scripts/aa_serve.py pool-start for the same bin folder), or "".
+    std::string pool_socket() const {
+        const char* pool = std::getenv("AA_SERVE_POOL");
+        if (!pool || !*pool) return "";
+        std::ifstream bin_file(std::string(pool) + "/bin");
+        std::string pool_bin;
+        std::getline(bin_file, pool_bin);
+        std::error_code ec;
+        const auto exe = std::filesystem::canonical(path_, ec);
+        if (ec || pool_bin.empty() || exe.parent_path().string() != pool_bin) return "";
+        const std::string sock = std::string(pool) + "/" + exe.filename().string() + ".sock";
+        return std::filesystem::exists(sock, ec) ? sock : "";
+    }
+
+    bool connect_pool() {
+        const std::string sock = pool_socket();
+        sockaddr_un addr{};
+        if (sock.empty() || sock.size() >= sizeof addr.sun_path) return false;
+        addr.sun_family = AF_UNIX;
+        std::memcpy(addr.sun_path, sock.c_str(), sock.size() + 1);
+        const int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        if (fd < 0) return false;
+        if (connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+            close(fd);
+            return false;
+        }
+        std::signal(SIGPIPE, SIG_IGN);
+        to_server_ = fdopen(dup(fd), "w");
+        from_server_ = fdopen(fd, "r");
+        return true;
+    }
+
     void start() {
+        if (connect_pool()) return; // else a server of our own
         int in[2], out[2];
         if (pipe(in) != 0 || pipe(out) != 0)
             throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));

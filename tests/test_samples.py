@@ -22,14 +22,14 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "scripts"))
+import aa_serve  # noqa: E402  (a child of the run's pool server per case, when there is one)
 import sample_folders  # noqa: E402  (scripts/: the sample folders and their declarations)
 
 SKIP = 77
 
 
 def run(binary, args):
-    p = subprocess.run([binary] + args + ["--json", "--repeat", "1"], capture_output=True,
-                       text=True, timeout=300)
+    p = aa_serve.run([binary] + args + ["--json", "--repeat", "1"], timeout=300)
     if p.returncode == SKIP:
         return None, p.stderr.strip()
     if p.returncode != 0:

@@ -21,6 +21,7 @@ import os
 import subprocess
 import sys
 import tempfile
+from pathlib import Path
 
 FAILURES = []
 
@@ -66,9 +67,6 @@ def on_demand(bindir, scene, work):
           p.returncode == 1 and len(lines) == 1 and "image I/O module" in p.stderr,
           f"exit {p.returncode}: {p.stderr!r}")
     check("... and no file", not os.path.exists(os.path.join(work, "x.png")))
-    p = run([bindir / "refrast", "--scene", scene, "--out", "y.png"], cwd=work)
-    check("with the module the same run writes the image",
-          p.returncode == 0 and os.path.isfile(os.path.join(work, "y.png")), p.stderr)
 
 
 def startup_log(bindir, work):
@@ -130,12 +128,33 @@ def serve(bindir, scene, slow_scene, work):
           a["rc"] == 2 and "\\xc3\\xa9\\xc3\\xbf" in a["stderr"], json.dumps(a))
 
 
+def pool(bindir, scene, work):
+    """Under CTest the run has a pool of socket servers ($AA_SERVE_POOL): it must answer, or
+    every client silently starts servers of its own and the pool is dead weight."""
+    if not os.environ.get("AA_SERVE_POOL"):
+        print("SKIP  pool: no $AA_SERVE_POOL (run under CTest to check the pool)")
+        return
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "scripts"))
+    import aa_serve
+    sock = aa_serve.pool_socket(str(bindir / "refrast"))
+    check("the pool has a refrast server", sock is not None, os.environ["AA_SERVE_POOL"])
+    if sock is None:
+        return
+    server = aa_serve.Server(bindir / "refrast")
+    try:
+        p = server.run(["--scene", scene, "--out", "p.png"], cwd=work, timeout=60)
+        check("the pool's server (the module loaded) answers and writes the image",
+              server._sock is not None and
+              p.returncode == 0 and os.path.isfile(os.path.join(work, "p.png")), p.stderr)
+    finally:
+        server.close()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", required=True)
     ap.add_argument("--source", required=True)
     a = ap.parse_args()
-    from pathlib import Path
     bindir = Path(a.bin).resolve()
     scene = str(Path(a.source).resolve() / "scenes" / "edge.json")
     with tempfile.TemporaryDirectory(prefix="aa_startup.") as work:
@@ -143,6 +162,7 @@ def main():
         on_demand(bindir, scene, work)
         startup_log(bindir, work)
         serve(bindir, scene, scene.replace("edge.json", "perspective.json"), work)
+        pool(bindir, scene, work)
     print(f"{len(FAILURES)} failed" if FAILURES else "all passed")
     return 1 if FAILURES else 0
 

@@ -81,12 +81,14 @@ inline int tool_main(const std::string& program, const std::function<int()>& bod
 // core/serve.h), each request running run() in a fresh child.
 inline int tool_main(const std::string& program, int argc, char** argv,
                      const std::function<int(int, char**)>& run) {
-    if (serve::requested(argc, argv)) // each child maps what run() throws like a process
-        return tool_main(program, [&] {
-            return serve::run_server(argc, argv, [&](int c, char** v) {
-                return tool_main(program, [&] { return run(c, v); });
-            });
-        });
+    // Each served child maps what run() throws like a process.
+    const auto child = [&](int c, char** v) {
+        return tool_main(program, [&] { return run(c, v); });
+    };
+    if (serve::requested(argc, argv))
+        return tool_main(program, [&] { return serve::run_server(argc, argv, child); });
+    if (serve::socket_requested(argc, argv))
+        return tool_main(program, [&] { return serve::run_socket_server(argc, argv, child); });
     return tool_main(program, [&] { return run(argc, argv); });
 }
 

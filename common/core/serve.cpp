@@ -18,7 +18,9 @@
 #include <string>
 #include <sys/mman.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/syscall.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
@@ -224,7 +226,9 @@ void module_loaded(int id) {
     if (g_needed && id >= 0 && id < kMaxModules) g_needed[id] = 1;
 }
 
-int run_server(int /*argc*/, char** argv, const std::function<int(int, char**)>& run) {
+namespace {
+
+void prepare_modules() {
     void* shared = mmap(nullptr, sizeof(int) * kMaxModules, PROT_READ | PROT_WRITE,
                         MAP_SHARED | MAP_ANONYMOUS, -1, 0);
     if (shared == MAP_FAILED)
@@ -238,13 +242,16 @@ int run_server(int /*argc*/, char** argv, const std::function<int(int, char**)>&
         for (std::size_t i = 0; i < modules().size(); ++i)
             g_needed[i] = 1;
     load_needed_modules();
-    std::signal(SIGPIPE, SIG_IGN);
+}
+
+// The request loop: lines on stdin, answers on stdout.
+int serve_lines(char* argv0, const std::function<int(int, char**)>& run) {
     std::string line;
     while (std::getline(std::cin, line)) {
         if (line.empty()) continue;
         nlohmann::json resp;
         try {
-            resp = serve_one(argv[0], parse_request(line), run);
+            resp = serve_one(argv0, parse_request(line), run);
         } catch (const BadInput& e) {
             resp = {{"rc", kExitBadInput},
                     {"stdout", ""},
@@ -258,6 +265,70 @@ int run_server(int /*argc*/, char** argv, const std::function<int(int, char**)>&
                   << std::flush;
         if (!std::cout) return kExitFailure; // the client went away
     }
+    return kExitOk;
+}
+
+volatile std::sig_atomic_t g_stop = 0;
+
+} // namespace
+
+bool socket_requested(int argc, char** argv) {
+    return argc == 3 && std::string_view(argv[1]) == "--serve-socket";
+}
+
+int run_server(int /*argc*/, char** argv, const std::function<int(int, char**)>& run) {
+    prepare_modules();
+    std::signal(SIGPIPE, SIG_IGN);
+    return serve_lines(argv[0], run);
+}
+
+int run_socket_server(int /*argc*/, char** argv, const std::function<int(int, char**)>& run) {
+    const std::string path = argv[2];
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    if (path.empty() || path.size() >= sizeof addr.sun_path)
+        throw BadInput("--serve-socket: the socket path must be 1 to " +
+                       std::to_string(sizeof addr.sun_path - 1) + " characters");
+    std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
+    const int listen_fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (listen_fd < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
+    unlink(path.c_str()); // a socket left by a server that was killed
+    if (bind(listen_fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0 ||
+        listen(listen_fd, 16) != 0)
+        throw BadInput("--serve-socket: cannot listen on '" + one_line(path, 200) +
+                       "': " + std::strerror(errno));
+    prepare_modules();
+    std::signal(SIGPIPE, SIG_IGN);
+    std::signal(SIGCHLD, SIG_IGN); // connection handlers are reaped by the kernel
+    struct sigaction stop {};
+    stop.sa_handler = [](int) { g_stop = 1; };
+    sigaction(SIGTERM, &stop, nullptr); // no SA_RESTART: poll returns, the server exits cleanly
+    sigaction(SIGINT, &stop, nullptr);
+    // A server nobody stopped (its client crashed) goes away after ten idle minutes.
+    constexpr int kIdleMs = 600 * 1000;
+    while (!g_stop) {
+        pollfd p{listen_fd, POLLIN, 0};
+        const int r = poll(&p, 1, kIdleMs);
+        if (r == 0) break;
+        if (r < 0) continue; // EINTR: g_stop is checked
+        const int conn = accept4(listen_fd, nullptr, nullptr, SOCK_CLOEXEC);
+        if (conn < 0) continue;
+        const pid_t pid = fork();
+        if (pid == 0) { // one handler per connection: the request loop on the socket
+            close(listen_fd);
+            std::signal(SIGCHLD, SIG_DFL);
+            std::signal(SIGTERM, SIG_DFL);
+            dup2(conn, STDIN_FILENO);
+            dup2(conn, STDOUT_FILENO);
+            close(conn);
+            const int rc = serve_lines(argv[0], run);
+            std::cout.flush();
+            _exit(rc); // see serve_one: no exit handlers in a forked process
+        }
+        close(conn);
+    }
+    close(listen_fd);
+    unlink(path.c_str());
     return kExitOk;
 }
 

@@ -23,9 +23,15 @@ namespace aa::serve {
 // True when argv asks for the server (`--serve` as the only argument).
 bool requested(int argc, char** argv);
 
+// True for `PROGRAM --serve-socket PATH`: the same server on a Unix socket, for a pool of
+// servers shared by many clients (the test suite's, scripts/aa_serve.py): each connection gets
+// its own request loop in a forked handler. It exits on SIGTERM or after ten idle minutes.
+bool socket_requested(int argc, char** argv);
+
 // Runs the server: for each request, forks and calls run(argc, argv) in the child with argv[0]
 // kept and the request's args after it. Returns 0 at the end of input, 1 if stdout closes.
 int run_server(int argc, char** argv, const std::function<int(int, char**)>& run);
+int run_socket_server(int argc, char** argv, const std::function<int(int, char**)>& run);
 
 // Registers a module loaded on demand (the image codec, libOSMesa); `load` loads it in this
 // process. Called from static initialisers of the modules' loaders; returns the module's id.
