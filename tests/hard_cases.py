@@ -124,6 +124,18 @@ class Cases:
             return {"error": f"exit {p.returncode}: {p.stderr.strip()}"}, ""
         return json.loads(p.stdout.strip().splitlines()[-1]), ""
 
+    def judged_sample(self, case, expectation, program, scene_path, args, out=None):
+        """sample()'s result, or None after recording the case as skipped or failed (a SKIP
+        from the program, or an exit that is not 0)."""
+        res, why = self.sample(program, scene_path, args, out)
+        if res is None:
+            self.skip(case, expectation, why)
+            return None
+        if "error" in res:
+            self.record(case, expectation, False, res["error"])
+            return None
+        return res
+
     def same_images(self, a, b, tol):
         p = aa_serve.run([os.path.join(self.bin, "imgcompare"), a, b, "--fail", str(tol),
                           "--json"])
@@ -141,11 +153,9 @@ class Cases:
 
     def max_error_case(self, case, expectation, scene_path, args, bound):
         """The accumulated image is within `bound` of the exact reference everywhere."""
-        res, why = self.sample("accum_jitter", scene_path, args)
+        res = self.judged_sample(case, expectation, "accum_jitter", scene_path, args)
         if res is None:
-            return self.skip(case, expectation, why)
-        if "error" in res:
-            return self.record(case, expectation, False, res["error"])
+            return
         m = res["metrics"]["all"]["max_abs"]
         self.record(case, expectation, m <= bound, f"max {m:.5f}")
 
@@ -153,11 +163,9 @@ class Cases:
         """The accumulated GL image equals the emulation (same positions, weights, fill rule)."""
         expectation = expectation or ("GL accumulation matches the emulation: <= 2/255 on "
                                       ">= 99% of pixels, max <= 2 samples' worth + 2/255")
-        res, why = self.sample("accum_jitter", scene_path, args)
+        res = self.judged_sample(case, expectation, "accum_jitter", scene_path, args)
         if res is None:
-            return self.skip(case, expectation, why)
-        if "error" in res:
-            return self.record(case, expectation, False, res["error"])
+            return
         p = res["prediction"]
         # Where GL and the emulation disagree it is on samples that lie within float rounding
         # of an edge (GL snaps float window coordinates, the emulation doubles): each such
@@ -233,12 +241,8 @@ class Cases:
                 exp = (f"a triangle with vertices at +-{reach} under the scene matches the "
                        "emulation like any other scene: <= 2/255 on >= 99% of pixels")
                 case = f"huge triangle ({reach}) crossing the window: {label}"
-                res, why = self.sample(program, paths[k], args)
+                res = self.judged_sample(case, exp, program, paths[k], args)
                 if res is None:
-                    self.skip(case, exp, why)
-                    continue
-                if "error" in res:
-                    self.record(case, exp, False, res["error"])
                     continue
                 p = res["prediction"]
                 # The floor of every emulation case here (see predicted()): measured 99.98-100%.
@@ -268,12 +272,8 @@ class Cases:
                    "(colour 0.1 -> 26, 0.5 -> 128, 0.9 -> 230) with its sRGB tag; --json gives "
                    "diff_scale 0.25")
             case = f"written files: {label}"
-            res, why = self.sample(program, path, args + extra, files["--out"])
+            res = self.judged_sample(case, exp, program, path, args + extra, files["--out"])
             if res is None:
-                self.skip(case, exp, why)
-                continue
-            if "error" in res:
-                self.record(case, exp, False, res["error"])
                 continue
             problems = []
             for flag, f in files.items():
@@ -483,14 +483,10 @@ class Cases:
             bound = (1.5 * STEP if accum == "fbo" else passes / 32767 + 1.5 * STEP)
             exp = (f"{accum} {passes} passes: max vs emulation <= {bound:.4f} "
                    + ("(float: no drift)" if accum == "fbo" else "(truncation bound, no wrap)"))
-            res, why = self.sample("accum_jitter", wedges,
-                                   ["--accum", accum, "--pattern", "jittered",
-                                    "--samples", str(passes)])
+            res = self.judged_sample(f"{accum} {passes} passes", exp, "accum_jitter", wedges,
+                                     ["--accum", accum, "--pattern", "jittered",
+                                      "--samples", str(passes)])
             if res is None:
-                self.skip(f"{accum} {passes} passes", exp, why)
-                continue
-            if "error" in res:
-                self.record(f"{accum} {passes} passes", exp, False, res["error"])
                 continue
             m = res["prediction"]["max_abs"]
             self.record(f"{accum} {passes} passes", exp, m <= bound, f"max {m:.5f}")
