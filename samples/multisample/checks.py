@@ -1,0 +1,75 @@
+"""multisample's end-to-end checks (tests/test_samples.py calls checks(t) once per backend)."""
+import os
+
+SCENES = ["perspective", "wedges", "edge"]
+
+
+def granted(res):
+    return res["settings"]["samples_granted"]
+
+
+def prediction(t, name, args):
+    """GL against the emulation at the driver's own positions (geometry fixed, equal weights):
+    <= 2/255 on >= 99% of pixels (issue 3, as tests/test_samples.py), and no pixel off by more
+    than two samples of full contrast (2/N of the GRANTED count N) plus those two steps."""
+    res, why = t.run(args)
+    if res is None:
+        t.suite.skip(name, why)
+        return None
+    n = granted(res)
+    p = res["prediction"]
+    bound = 2.0 / n + 2.0 / 255
+    ok = p["fraction_within"] >= 0.99 and p["max_abs"] <= bound
+    t.suite.check(name, ok, f"{n} granted, {100 * p['fraction_within']:.2f}% within "
+                            f"{p['tolerance']:.4f}, max {p['max_abs']:.4f} (bound {bound:.4f})")
+    return res
+
+
+def checks(t):
+    # Asked and granted: the positions reported are the granted count's, inside the pixel.
+    res, why = t.run(["--samples", "4"])
+    if res is None:
+        t.suite.skip("positions", why)
+    else:
+        s = res["settings"]
+        pos = s["sample_positions"]
+        ok = (s["samples_asked"] == 4 and len(pos) == s["samples_granted"] >= 2 and
+              all(0 <= x < 1 and 0 <= y < 1 for x, y in pos) and
+              len({tuple(p) for p in pos}) == len(pos) and res["samples"] == len(pos))
+        t.suite.check("positions", ok, f"asked 4, granted {s['samples_granted']}: {pos}")
+
+    # Prediction: every asked count up to GL_MAX_SAMPLES (llvmpipe: 4, and it grants 4 for 2),
+    # ortho and the non-square perspective frustum; 1 = single-sampled at the pixel centres.
+    caps, why = t.run(["--caps"])
+    limit = caps["max_samples"] if caps else 1
+    for scene in SCENES:
+        for n in [c for c in [1, 2, 4, 8, 16] if c <= max(limit, 1)]:
+            prediction(t, f"{scene} samples {n} vs emulation", ["--builtin", scene,
+                                                                "--samples", str(n)])
+
+    # Against the exact reference: strictly between one sample and accum_jitter's 16 passes
+    # (the book's 16-sample pattern) on the same scene. Edge RMSE, as accum_jitter's checks.
+    accum = type(t)(t.suite, os.path.join(os.path.dirname(t.binary), "accum_jitter"), t.backend)
+    for scene in SCENES:
+        one, why1 = t.run(["--builtin", scene, "--samples", "1"])
+        msaa, why4 = t.run(["--builtin", scene, "--samples", "4"])
+        acc, why16 = accum.run(["--builtin", scene, "--pattern", "book", "--samples", "16",
+                                "--accum", "fbo"])
+        if one is None or msaa is None or acc is None:
+            t.suite.skip(f"between 1 and 16 {scene}", why1 or why4 or why16)
+            continue
+        e1, e4, e16 = (r["metrics"]["edge"]["rmse"] for r in (one, msaa, acc))
+        t.suite.check(f"between 1 and 16 {scene}", e1 > e4 > e16,
+                      f"edge rmse 1 sample {e1:.4f}, msaa {granted(msaa)} {e4:.4f}, "
+                      f"accum 16 {e16:.4f}")
+
+    # A count above GL_MAX_SAMPLES is a capability the driver lacks: SKIP (77), one line that
+    # names the flag and the limit (tests/bad_input.py holds the exit-2 cases).
+    if caps is None or limit >= 256:
+        t.suite.skip("above GL_MAX_SAMPLES", why or f"GL_MAX_SAMPLES {limit}: none to ask above")
+    else:
+        res, why = t.run(["--samples", str(limit + 1)])
+        last = why.splitlines()[-1] if why else ""  # after any driver noise (libEGL warning)
+        ok = (res is None and last.startswith("SKIP: multisample: --samples") and
+              "GL_MAX_SAMPLES" in last)
+        t.suite.check("above GL_MAX_SAMPLES", ok, f"--samples {limit + 1}: {why or 'ran'}")
