@@ -211,6 +211,15 @@ CASES = sample_cases("accum_jitter") + [
     dict(prog="overdraw", name="factor text", args=["--factor", "four"], words=["--factor"]),
     dict(prog="overdraw", name="unknown filter", args=["--filter", "mitchell"],
          words=["--filter"]),
+] + sample_cases("multisample") + [
+    dict(prog="multisample", name="samples 0", args=["--samples", "0"], words=["--samples"]),
+    dict(prog="multisample", name="samples -4", args=["--samples", "-4"], words=["--samples"]),
+    dict(prog="multisample", name="samples 257", args=["--samples", "257"], words=["--samples"]),
+    dict(prog="multisample", name="samples 2.5", args=["--samples", "2.5"], words=["--samples"]),
+    dict(prog="multisample", name="samples text", args=["--samples", "four"],
+         words=["--samples"]),
+    dict(prog="multisample", name="samples 2^32+4", args=["--samples", "4294967300"],
+         words=["--samples"]),
 ] + [dict(prog="refrast", **c) for c in [
     dict(name="no arguments", args=[], words=["--scene"]),
     dict(name="missing --out", args=["--scene", "{fx}/good.json"], words=["--out"]),
