@@ -1,5 +1,10 @@
 """multisample's end-to-end checks (tests/test_samples.py calls checks(t) once per backend)."""
 import os
+import struct
+import tempfile
+import zlib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
 
 SCENES = ["perspective", "wedges", "edge"]
 
@@ -23,6 +28,60 @@ def prediction(t, name, args):
     t.suite.check(name, ok, f"{n} granted, {100 * p['fraction_within']:.2f}% within "
                             f"{p['tolerance']:.4f}, max {p['max_abs']:.4f} (bound {bound:.4f})")
     return res
+
+
+def read_png_red(path):
+    """The red channel (0..255) of an 8-bit RGBA PNG as the suite writes it (no interlace),
+    rows in file order; the five PNG row filters undone. No imaging library needed."""
+    data = open(path, "rb").read()
+    pos, idat, w, h = 8, b"", 0, 0
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body)
+            if (depth, ctype, interlace) != (8, 6, 0):
+                raise RuntimeError(f"{path}: not 8-bit RGBA without interlace")
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    raw, bpp, stride = zlib.decompress(idat), 4, 4 * w
+    rows, prev = [], bytearray(stride)
+    for y in range(h):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
+            if f == 1:
+                line[i] = (line[i] + a) & 255
+            elif f == 2:
+                line[i] = (line[i] + b) & 255
+            elif f == 3:
+                line[i] = (line[i] + (a + b) // 2) & 255
+            elif f == 4:
+                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append(list(line[0::4]))
+        prev = line
+    return rows
+
+
+def levels_case(t, n):
+    """The slowly leaning edge of slow_edge.json passes each sample of a pixel on its own, so
+    white on black must come out in exactly N + 1 levels k/N (N granted), all of them present.
+    (True for positions with N distinct x, as the driver's 4 are; an aliased render gives 2.)"""
+    name = f"slow edge, samples {n}: N+1 levels"
+    with tempfile.TemporaryDirectory(prefix="aa-multisample-") as tmp:
+        png = os.path.join(tmp, "edge.png")
+        res, why = t.run(["--scene", os.path.join(HERE, "slow_edge.json"), "--samples", str(n),
+                          "--out", png])
+        if res is None:
+            t.suite.skip(name, why)
+            return
+        levels = sorted({v for row in read_png_red(png) for v in row})
+    g = granted(res)
+    want = [round(255 * k / g) for k in range(g + 1)]
+    t.suite.check(name, levels == want, f"{g} granted: levels {levels} (want {want})")
 
 
 def checks(t):
@@ -73,3 +132,9 @@ def checks(t):
         ok = (res is None and last.startswith("SKIP: multisample: --samples") and
               "GL_MAX_SAMPLES" in last)
         t.suite.check("above GL_MAX_SAMPLES", ok, f"--samples {limit + 1}: {why or 'ran'}")
+
+    # N+1 intensity levels on a slowly leaning edge; 1 sample: 2 (black and white).
+    for n in [c for c in [1, 4] if c <= max(limit, 1)]:
+        levels_case(t, n)
+        prediction(t, f"slow edge samples {n} vs emulation",
+                   ["--scene", os.path.join(HERE, "slow_edge.json"), "--samples", str(n)])
