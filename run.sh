@@ -20,7 +20,7 @@ LIB_PKGS="libosmesa6-dev libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-
   libopenimageio-dev openimageio-tools catch2 nlohmann-json3-dev libcli11-dev"
 REPORT_PKGS="gnuplot-nox python3"
 FIGURES_PKGS="python3-openimageio python3-numpy"
-TEST_PKGS="chromium"
+TEST_PKGS="chromium python3-openimageio"
 FUZZ_PKGS="clang libclang-rt-14-dev"
 
 install_missing() {

@@ -15,6 +15,11 @@ function(aa_add_test name)
                        ENVIRONMENT "AA_SOURCE_DIR=${PROJECT_SOURCE_DIR};AA_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
 endfunction()
 
+# The system's Python 3 first (the other parts' find_program calls reuse this one): the test
+# scripts import Debian's python3-openimageio, which a python3 earlier on PATH (pyenv, a venv)
+# does not see.
+find_program(AA_PYTHON3 NAMES python3 HINTS /usr/bin REQUIRED)
+
 file(GLOB _test_parts ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(_p IN LISTS _test_parts)
   include(${_p})

@@ -14,11 +14,11 @@ import subprocess
 import sys
 import tempfile
 import time
-import zlib
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "scripts"))
 import aa_serve  # noqa: E402  one process per program, a child per run
+import image_pixels  # noqa: E402  reads PNGs with OpenImageIO
 
 SKIP = 77
 STEP = 1.0 / 255  # one 8-bit step
@@ -61,44 +61,6 @@ def detail_scene():
         prims.append(tri((x, y, 0), (x + d, y, 0), (x, y + d, 0), (0.3, 1, 0.6, 1)))
     prims.append(tri((10, 10, 0), (54, 12, 0), (20, 40, 0), (0.2, 0.4, 1, 1)))
     return prims
-
-
-def read_png(path):
-    """(width, height, channels, rows top first as bytes, chunk types) of an 8-bit PNG without
-    interlacing: what the suite writes. No imaging library needed."""
-    with open(path, "rb") as f:
-        data = f.read()
-    pos, idat, kinds = 8, b"", []
-    while pos < len(data):
-        n = int.from_bytes(data[pos:pos + 4], "big")
-        kind, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + n]
-        kinds.append(kind.decode("latin-1"))
-        if kind == b"IHDR":
-            w, h = int.from_bytes(body[0:4], "big"), int.from_bytes(body[4:8], "big")
-            depth, ctype, interlace = body[8], body[9], body[12]
-            assert depth == 8 and interlace == 0, "only 8-bit non-interlaced PNGs"
-            nc = {0: 1, 2: 3, 4: 2, 6: 4}[ctype]
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    raw, stride, rows, prev = zlib.decompress(idat), w * nc, [], bytearray(w * nc)
-    for y in range(h):
-        ftype, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - nc] if i >= nc else 0
-            b, c = prev[i], prev[i - nc] if i >= nc else 0
-            if ftype == 1:
-                line[i] = (line[i] + a) & 255
-            elif ftype == 2:
-                line[i] = (line[i] + b) & 255
-            elif ftype == 3:
-                line[i] = (line[i] + (a + b) // 2) & 255
-            elif ftype == 4:
-                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
-                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append(bytes(line))
-        prev = line
-    return w, h, nc, rows, kinds
 
 
 class Cases:
@@ -277,17 +239,19 @@ class Cases:
                 continue
             problems = []
             for flag, f in files.items():
-                w, h, nc, rows, kinds = read_png(f)
-                alphas = {r[i] for r in rows for i in range(3, len(r), 4)} if nc == 4 else {255}
+                pixels, space = image_pixels.read_uint8(f)
+                h, nc = pixels.shape[0], pixels.shape[2]
+                alphas = {int(a) for a in set(pixels[:, :, 3].flat)} if nc == 4 else {255}
                 if alphas != {255}:
                     problems.append(f"{flag} alpha {sorted(alphas)[:4]}")
                 if flag == "--out":
-                    def px(xy):
-                        return tuple(rows[h - 1 - xy[1]][4 * xy[0]:4 * xy[0] + 3])
+                    def px(xy):  # window coordinates, y up; the file's rows are top first
+                        return tuple(int(v) for v in pixels[h - 1 - xy[1], xy[0], :3])
                     if px(inside) != (26, 128, 230) or px(outside) != (26, 26, 26):
                         problems.append(f"--out pixels {px(inside)}, {px(outside)}")
-                    if "sRGB" not in kinds:
-                        problems.append(f"--out chunks {kinds}")
+                    chunks = image_pixels.png_chunk_types(f)
+                    if space != "sRGB" or "sRGB" not in chunks:
+                        problems.append(f"--out colour space {space!r}, chunks {chunks}")
             if res.get("diff_scale") != 0.25:
                 problems.append(f"diff_scale {res.get('diff_scale')}")
             self.record(case, exp, not problems, "; ".join(problems) or "as stated")
@@ -299,8 +263,9 @@ class Cases:
             if res is None or "error" in res:
                 self.record(case, exp, False, why or res["error"])
                 continue
-            w, h, nc, rows, _ = read_png(kept)
-            got = [rows[h - 1 - y][4 * x + 3] if nc == 4 else 255 for x, y in [inside, outside]]
+            pixels, _ = image_pixels.read_uint8(kept)
+            h, nc = pixels.shape[0], pixels.shape[2]
+            got = [int(pixels[h - 1 - y, x, 3]) if nc == 4 else 255 for x, y in [inside, outside]]
             self.record(case, exp, got == [128, 64], f"alpha {got[0]}, {got[1]}")
 
     def huge_frame(self):

@@ -1,8 +1,8 @@
 """multisample's end-to-end checks (tests/test_samples.py calls checks(t) once per backend)."""
 import os
-import struct
 import tempfile
-import zlib
+
+import image_pixels  # scripts/ (tests/test_samples.py puts it on the path): reads PNGs with OIIO
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -30,42 +30,6 @@ def prediction(t, name, args):
     return res
 
 
-def read_png_red(path):
-    """The red channel (0..255) of an 8-bit RGBA PNG as the suite writes it (no interlace),
-    rows in file order; the five PNG row filters undone. No imaging library needed."""
-    data = open(path, "rb").read()
-    pos, idat, w, h = 8, b"", 0, 0
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body)
-            if (depth, ctype, interlace) != (8, 6, 0):
-                raise RuntimeError(f"{path}: not 8-bit RGBA without interlace")
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    raw, bpp, stride = zlib.decompress(idat), 4, 4 * w
-    rows, prev = [], bytearray(stride)
-    for y in range(h):
-        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for i in range(stride):
-            a = line[i - bpp] if i >= bpp else 0
-            b, c = prev[i], prev[i - bpp] if i >= bpp else 0
-            if f == 1:
-                line[i] = (line[i] + a) & 255
-            elif f == 2:
-                line[i] = (line[i] + b) & 255
-            elif f == 3:
-                line[i] = (line[i] + (a + b) // 2) & 255
-            elif f == 4:
-                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
-                line[i] = (line[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
-        rows.append(list(line[0::4]))
-        prev = line
-    return rows
-
-
 def levels_case(t, n):
     """The slowly leaning edge of slow_edge.json passes each sample of a pixel on its own, so
     white on black must come out in exactly N + 1 levels k/N (N granted), all of them present.
@@ -78,7 +42,7 @@ def levels_case(t, n):
         if res is None:
             t.suite.skip(name, why)
             return
-        levels = sorted({v for row in read_png_red(png) for v in row})
+        levels = sorted({int(v) for v in set(image_pixels.read_uint8(png)[0][:, :, 0].flat)})
     g = granted(res)
     want = [round(255 * k / g) for k in range(g + 1)]
     t.suite.check(name, levels == want, f"{g} granted: levels {levels} (want {want})")
