@@ -13,12 +13,15 @@ BUILD=${AA_BUILD_DIR:-$ROOT/build}
 JOBS=${AA_JOBS:-$(nproc 2>/dev/null || echo 2)}
 
 log() { printf '[aa-suite] %s\n' "$*" >&2; }
+# The system's Python 3, which sees Debian's python3-openimageio (a python3 earlier on PATH,
+# pyenv's or a venv's, may not); the tests' CMake makes the same choice.
+py() { if [ -x /usr/bin/python3 ]; then /usr/bin/python3 "$@"; else python3 "$@"; fi; }
 
 # Debian packages the suite needs, by purpose. Each is installed only if missing.
 BUILD_PKGS="g++ make cmake pkg-config"
 LIB_PKGS="libosmesa6-dev libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libglm-dev
   libopenimageio-dev openimageio-tools catch2 nlohmann-json3-dev libcli11-dev"
-REPORT_PKGS="gnuplot-nox python3"
+REPORT_PKGS="gnuplot-nox python3 python3-openimageio"
 FIGURES_PKGS="python3-openimageio python3-numpy"
 TEST_PKGS="chromium python3-openimageio"
 FUZZ_PKGS="clang libclang-rt-14-dev"
@@ -58,8 +61,8 @@ with_startup_log() { # with_startup_log WHAT JOBS command...
     t0=$(date +%s.%N)
     AA_STARTUP_LOG=$logf "$@" || rc=$?
     t1=$(date +%s.%N)
-    python3 "$ROOT/scripts/startup_bench.py" --summarize "$logf" --what "$what" --jobs "$jobs" \
-        --wall "$(python3 -c "print($t1 - $t0)")" >&2 || true
+    py "$ROOT/scripts/startup_bench.py" --summarize "$logf" --what "$what" --jobs "$jobs" \
+        --wall "$(py -c "print($t1 - $t0)")" >&2 || true
     return $rc
 }
 
@@ -80,13 +83,13 @@ main)
     "$BUILD/bin/aa_caps" --backend osmesa --json >/dev/null 2>&1 && backend=osmesa
     log "hard cases on $backend"
     report_all() {
-        python3 "$ROOT/tests/hard_cases.py" --bin "$BUILD/bin" --backend "$backend" \
+        py "$ROOT/tests/hard_cases.py" --bin "$BUILD/bin" --backend "$backend" \
             --report "$ROOT/out/report/hard_cases.json" | tail -n 1 || true
-        python3 "$ROOT/scripts/report.py" --bin "$BUILD/bin" --out "$ROOT/out" "$@"
+        py "$ROOT/scripts/report.py" --bin "$BUILD/bin" --out "$ROOT/out" "$@"
     }
     with_startup_log main 1 report_all "$@" ;;
 report)
-    python3 "$ROOT/scripts/report.py" --bin "$BUILD/bin" --out "$ROOT/out" "$@" ;;
+    py "$ROOT/scripts/report.py" --bin "$BUILD/bin" --out "$ROOT/out" "$@" ;;
 test)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS $TEST_PKGS
     build "$BUILD"
@@ -108,11 +111,11 @@ fuzz)
 goldens)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS
     build "$BUILD"
-    python3 "$ROOT/scripts/goldens.py" --bin "$BUILD/bin" --write "$@" ;;
+    py "$ROOT/scripts/goldens.py" --bin "$BUILD/bin" --write "$@" ;;
 figures)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS $FIGURES_PKGS
     build "$BUILD"
-    python3 "$ROOT/scripts/figures.py" --bin "$BUILD/bin" "$@" ;;
+    py "$ROOT/scripts/figures.py" --bin "$BUILD/bin" "$@" ;;
 fresh-check)
     exec bash "$ROOT/scripts/fresh_check.sh" "$@" ;;
 *)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The set-up check a new user's machine would give: a bare Debian 12 root (debootstrap
 # --variant=minbase: no compiler, cmake, git or sudo), a clean clone of this repository's
-# committed HEAD in it, and the README's two commands run there as root, each timed.
+# committed HEAD in it, and the README's two commands run there as root (main, then test), each
+# timed.
 #
 #   bash run.sh fresh-check [--keep] [--only test|main] [DIR]
 #
@@ -74,8 +75,10 @@ done
 git clone -q "$ROOT" "$dir/root/aa-suite"
 echo "[fresh-check] cloned $(git -C "$ROOT" rev-parse --short HEAD)" >&2
 
+# main first: it installs fewer packages than test, so run first it shows that main alone on a
+# bare root installs all it needs; test installs its own list (a superset) after it.
 status=0
-for cmd in test main; do
+for cmd in main test; do
     [ -z "$only" ] || [ "$only" = "$cmd" ] || continue
     echo "[fresh-check] bash run.sh $cmd (log: $logs/$cmd.log)" >&2
     t0=$(date +%s)
