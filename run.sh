@@ -21,9 +21,9 @@ py() { if [ -x /usr/bin/python3 ]; then /usr/bin/python3 "$@"; else python3 "$@"
 BUILD_PKGS="g++ make cmake pkg-config"
 LIB_PKGS="libosmesa6-dev libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libglm-dev
   libopenimageio-dev openimageio-tools catch2 nlohmann-json3-dev libcli11-dev"
-REPORT_PKGS="gnuplot-nox python3 python3-openimageio"
+REPORT_PKGS="gnuplot-nox python3 python3-openimageio python3-numpy"
 FIGURES_PKGS="python3-openimageio python3-numpy"
-TEST_PKGS="chromium python3-openimageio"
+TEST_PKGS="chromium python3-openimageio python3-numpy"
 FUZZ_PKGS="clang libclang-rt-14-dev"
 
 install_missing() {
@@ -83,8 +83,13 @@ main)
     "$BUILD/bin/aa_caps" --backend osmesa --json >/dev/null 2>&1 && backend=osmesa
     log "hard cases on $backend"
     report_all() {
+        # Failed cases do not stop the report (it shows them); a crash is said, not hidden.
+        local rc=0
         py "$ROOT/tests/hard_cases.py" --bin "$BUILD/bin" --backend "$backend" \
-            --report "$ROOT/out/report/hard_cases.json" | tail -n 1 || true
+            --report "$ROOT/out/report/hard_cases.json" >"$ROOT/out/report/hard_cases.log" 2>&1 ||
+            rc=$?
+        tail -n 1 "$ROOT/out/report/hard_cases.log"
+        [ "$rc" -eq 0 ] || log "hard cases exited $rc: see out/report/hard_cases.log"
         py "$ROOT/scripts/report.py" --bin "$BUILD/bin" --out "$ROOT/out" "$@"
     }
     with_startup_log main 1 report_all "$@" ;;
