@@ -5,12 +5,9 @@ answers each with one JSON line: what running the program alone with those argum
 given (exit status, stdout, stderr). The server loads the image module (OpenImageIO, ~0.45 s of
 start-up) once and forks a child per request, so a sweep of a hundred runs pays it once.
 
-    with Servers(bin_dir) as servers:
-        p = servers.run("accum_jitter", ["--builtin", "edge", "--json"], timeout=600)
-        p.returncode, p.stdout, p.stderr   # as subprocess.run(..., capture_output=True) gives
-
     p = aa_serve.run([bin / "refrast", "--scene", s, "--out", o], cwd=d, env_add={...})
-        # the same, through a server kept for the whole script (the test scripts use this)
+    p.returncode, p.stdout, p.stderr   # as subprocess.run(..., capture_output=True) gives
+        # through a server of refrast kept until the script ends (the pool's, if there is one)
 
 A server that dies (it should not) is restarted for the next request; a request that exceeds its
 timeout is killed by the server and reported as subprocess.TimeoutExpired, like subprocess.run.
@@ -25,7 +22,6 @@ import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 POOL_ENV = "AA_SERVE_POOL"  # folder of a running pool (pool-start), used by every client
 
@@ -142,32 +138,6 @@ class Server:
                 self._proc.kill()
                 self._proc.wait()
             self._proc = self._w = self._r = None
-
-
-class Servers:
-    """One server per program of a bin folder, started on first use."""
-
-    def __init__(self, bin_dir, env=None):
-        self.bin_dir = Path(bin_dir)
-        self.env = env
-        self._servers = {}
-
-    def run(self, program, args, timeout=None, cwd=None, env_add=None, text=True):
-        name = Path(program).name
-        if name not in self._servers:
-            self._servers[name] = Server(self.bin_dir / name, self.env)
-        return self._servers[name].run(args, timeout, cwd, env_add, text)
-
-    def close(self):
-        for s in self._servers.values():
-            s.close()
-        self._servers.clear()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
 
 def enabled():

@@ -60,7 +60,6 @@ import sys
 import time
 from pathlib import Path
 
-import aa_serve
 import report_running
 
 from report_common import BadSweep, DEFAULT_SAMPLES_DIR, DEFAULT_THRESHOLDS, write_atomically
@@ -210,16 +209,10 @@ def main(argv=None):
     print(f"report: {len(runs)} runs ({'quick' if a.quick else 'full'} sweep) on "
           f"{', '.join(backends)} -> {report_dir}", flush=True)
     records = []
-    report_running.SERVERS = aa_serve.Servers(bin_dir) if aa_serve.enabled() else None
-    try:
-        for run in runs:
-            rec = execute(run, by_name[run["sample"]], bin_dir, report_dir, a.timeout)
-            print(progress_line(rec, len(runs)), flush=True)
-            records.append(rec)
-    finally:
-        if report_running.SERVERS is not None:
-            report_running.SERVERS.close()
-        report_running.SERVERS = None
+    for run in runs:
+        rec = execute(run, by_name[run["sample"]], bin_dir, report_dir, a.timeout)
+        print(progress_line(rec, len(runs)), flush=True)
+        records.append(rec)
     perf = [] if a.no_perf else run_perf_targets(bin_dir, report_dir, backends, a.quick, 600)
     studies = [] if a.no_studies else run_studies(bin_dir, report_dir, a.quick, 300)
 

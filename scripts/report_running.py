@@ -7,11 +7,9 @@ import subprocess
 import time
 from pathlib import Path
 
+import aa_serve
 from report_common import IMAGE_FLAGS, dig, fmt_num
 
-# The sample servers of the current sweep (aa_serve.Servers), or None: each run its own process.
-# Set by report.py's main().
-SERVERS = None
 
 # ------------------------------------------------------------------------------------------------
 # Running
@@ -77,11 +75,8 @@ def execute(run, sweep, bin_dir, report_dir, timeout):
     t0 = time.monotonic()
     cpu0 = children_cpu_s()
     try:
-        if SERVERS is not None:  # one process per sample, a fresh child per run (aa_serve.py)
-            p = SERVERS.run(cmd[0], cmd[1:], timeout=timeout)
-        else:
-            p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout,
-                               stdin=subprocess.DEVNULL)
+        # A fresh child of the sample's server per run (aa_serve.py; AA_SERVE=0: a process).
+        p = aa_serve.run(cmd, timeout=timeout)
     except subprocess.TimeoutExpired:
         rec["wall_s"] = round(time.monotonic() - t0, 3)
         rec["reason"] = f"timed out after {timeout} s"
