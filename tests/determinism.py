@@ -82,13 +82,13 @@ def first_difference(a, b):
            f"difference at byte {n}"
 
 
-RAN_ALONE = set()  # programs that have had their run in a process of its own
+RAN_ALONE = set()  # the samples that have had a run in a process of its own
 
 
-def run(cmd, cwd, k, env_add=None):
-    """Run k of a check: (exit status, parsed last --json line or None, stderr)."""
-    if k == 0 and cmd[0] not in RAN_ALONE and not cmd[0].endswith("refrast"):
-        RAN_ALONE.add(cmd[0])
+def run(cmd, cwd, k, env_add=None, alone=False):
+    """Run k of a check: (exit status, parsed last --json line or None, stderr). `alone`: in a
+    process of its own; otherwise in a child of server k % 2."""
+    if alone:
         p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S,
                            env=dict(os.environ, **(env_add or {})), stdin=subprocess.DEVNULL)
     else:
@@ -137,7 +137,12 @@ def check_sample(suite, bindir, work, sample, backend):
         threads = ["--threads", "1" if k == 0 else "2"]  # the reference must not care
         cwd = os.path.join(work, f"{sample}.{backend}.{k}")
         os.mkdir(cwd)
-        status, j, err = run([binary] + base + threads, cwd, k)
+        # Each sample's first run on a backend that runs is alone: served runs must give its
+        # bytes.
+        alone = k == 0 and sample not in RAN_ALONE
+        status, j, err = run([binary] + base + threads, cwd, k, alone=alone)
+        if alone and status == 0:
+            RAN_ALONE.add(sample)
         if status == SKIP:
             suite.skip(name, err.splitlines()[-1] if err else "backend unavailable")
             return False
