@@ -80,7 +80,17 @@ Scene SampleApp::scene(const std::function<Scene()>& sample_default) const {
     return sample_default();
 }
 
-std::unique_ptr<gl::Context> SampleApp::context(const Scene& scene, bool accum_buffer) const {
+std::unique_ptr<gl::Context> SampleApp::context(const Scene& scene, const FrameNeeds& needs,
+                                                bool accum_buffer) const {
+    require_memory(scene, needs);
+    {
+        // The driver's limits on a small context, dropped before the frame's own.
+        gl::ContextConfig probe_config;
+        probe_config.backend = backend();
+        probe_config.width = probe_config.height = 16;
+        probe_config.device = opt_.device;
+        require_frame(*gl::create_context(probe_config), needs);
+    }
     gl::ContextConfig config;
     config.backend = backend();
     config.width = scene.width;
@@ -151,17 +161,6 @@ void SampleApp::require_memory(const Scene& scene, const FrameNeeds& needs) cons
         throw Unavailable("a " + std::to_string(scene.width) + "x" + std::to_string(scene.height) +
                           " scene needs about " + gib(need) + " of memory; " + gib(have) +
                           " is available");
-}
-
-void SampleApp::require_frame(const FrameNeeds& needs) const {
-    // A context of the scene's size alone costs seconds and gigabytes for a large frame (3.5-6 s
-    // and 1.1-1.6 GB at 11600^2 on llvmpipe): ask a small one, dropped before the real one.
-    gl::ContextConfig config;
-    config.backend = backend();
-    config.width = config.height = 16;
-    config.device = opt_.device;
-    const std::unique_ptr<gl::Context> probe = gl::create_context(config);
-    require_frame(*probe, needs);
 }
 
 void SampleApp::require_frame(gl::Context& ctx, const FrameNeeds& needs) const {

@@ -104,8 +104,12 @@ class SampleApp {
 
     // The scene to render: --scene FILE, else --builtin NAME, else the sample's default.
     Scene scene(const std::function<Scene()>& sample_default) const;
-    // A context of the scene's size on the chosen backend (Unavailable -> SKIP).
-    std::unique_ptr<gl::Context> context(const Scene& scene, bool accum_buffer = false) const;
+    // A context of the scene's size on the chosen backend, once the frame is known to fit: a
+    // run that needs more memory than the process may have, or a frame larger than the
+    // driver's limits (asked on a 16 x 16 context first: at 11600^2 the frame's own context
+    // alone takes seconds and gigabytes), is refused with Unavailable (SKIP) before any work.
+    std::unique_ptr<gl::Context> context(const Scene& scene, const FrameNeeds& needs,
+                                         bool accum_buffer = false) const;
     gl::Backend backend() const;
 
     // Emulation options that predict this driver's output (ref::render_emulated): its rule for
@@ -123,17 +127,6 @@ class SampleApp {
     // reference, or the filtered one for tent/Gaussian; the edge mask always from the exact one.
     void set_reference(Outcome& outcome, const Scene& scene, const Filter& filter) const;
 
-    // Refuses (Unavailable, SKIP) a run that needs more memory than the process may have
-    // (estimated). Call it before context(): a context of the scene's size alone takes 12 bytes
-    // a pixel, and 3 GiB and 15 s at 16384^2 on llvmpipe.
-    void require_memory(const Scene& scene, const FrameNeeds& needs) const;
-    // Refuses (Unavailable, SKIP) a frame the driver of `ctx` cannot hold: larger than
-    // GL_MAX_VIEWPORT_DIMS, GL_MAX_RENDERBUFFER_SIZE or GL_MAX_TEXTURE_SIZE, or an RGBA32F
-    // target (FrameNeeds::float_width) the driver will not create.
-    void require_frame(gl::Context& ctx, const FrameNeeds& needs) const;
-    // The same on a 16 x 16 context of the chosen backend, created and dropped here: call it
-    // before context(), so that a frame the driver cannot hold is refused at once.
-    void require_frame(const FrameNeeds& needs) const;
     // The memory a run of `scene` is estimated to need, for require_frame and the README.
     double estimated_bytes(const Scene& scene, const FrameNeeds& needs) const;
 
@@ -158,6 +151,13 @@ class SampleApp {
     int finish(const Outcome& outcome, const Scene& scene, gl::Context& ctx) const;
 
   private:
+    // context()'s checks. require_memory: the estimated memory against what the process may
+    // have (a context of the scene's size alone takes 12 bytes a pixel). require_frame: the
+    // frame against GL_MAX_VIEWPORT_DIMS, GL_MAX_RENDERBUFFER_SIZE, GL_MAX_TEXTURE_SIZE and an
+    // RGBA32F target (FrameNeeds::float_width) the driver will really create, on `ctx`.
+    void require_memory(const Scene& scene, const FrameNeeds& needs) const;
+    void require_frame(gl::Context& ctx, const FrameNeeds& needs) const;
+
     std::string name_;
     CLI::App cli_;
     CommonOptions opt_;

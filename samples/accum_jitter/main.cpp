@@ -88,9 +88,7 @@ int main(int argc, char** argv) {
         const bool legacy = path == gl::AccumPath::Legacy;
         const FrameNeeds needs{scene.width, scene.height, legacy ? 32.0 : 124.0,
                                legacy ? 0 : scene.width, legacy ? 0 : scene.height};
-        app.require_memory(scene, needs);
-        app.require_frame(needs);
-        auto ctx = app.context(scene, path == gl::AccumPath::Legacy);
+        auto ctx = app.context(scene, needs, legacy);
         gl::SceneRenderer renderer(*ctx, scene);
         gl::Accumulator accum(*ctx, path, scene.width, scene.height);
 

@@ -53,9 +53,7 @@ int main(int argc, char** argv) {
         // GL memory per pixel (estimated from the formats, not measured): N samples of RGBA8
         // colour and depth24/stencil8 (8 B each), the single-sampled resolve target (4 B).
         const FrameNeeds needs{scene.width, scene.height, 8.0 * samples + 4.0, 0, 0};
-        app.require_memory(scene, needs);
-        app.require_frame(needs);
-        auto ctx = app.context(scene);
+        auto ctx = app.context(scene, needs);
         const int max_samples = gl::max_samples(*ctx);
         if (samples > 1 && samples > max_samples)
             throw Unavailable("--samples " + std::to_string(samples) +

@@ -64,6 +64,11 @@ Scene scaled_for_overdraw(Scene scene, int factor) {
     return scene;
 }
 
+// A: the extra output pixels rendered on every side, so the filter's reach stays inside.
+int apron_pixels(const Filter& filter) {
+    return filter.kind == FilterKind::Box ? 0 : int(std::ceil(filter.radius));
+}
+
 // The same supersamples as point samples of the reference's emulation: positions relative to
 // the pixel, filter weights normalised per pixel (they are the same for every pixel).
 std::vector<ref::Sample> supersample_grid(int factor, const Filter& filter) {
@@ -88,11 +93,10 @@ std::vector<ref::Sample> supersample_grid(int factor, const Filter& filter) {
 class Overdraw {
   public:
     Overdraw(gl::Context& ctx, const Scene& scene, const Filter& filter, int factor)
-        : ctx_(ctx), factor_(factor),
-          apron_(filter.kind == FilterKind::Box ? 0 : int(std::ceil(filter.radius))),
+        : ctx_(ctx), factor_(factor), apron_(apron_pixels(filter)),
           big_scene_(scaled_for_overdraw(scene, factor)),
           widened_(widened_projection(scene.projection, apron_, scene.width, scene.height)),
-          renderer_(ctx, big_scene_), big_(ctx, big_target(ctx, scene)),
+          renderer_(ctx, big_scene_), big_(ctx, big_target(scene)),
           result_(ctx, {.width = scene.width,
                         .height = scene.height,
                         .color = gl::ColorFormat::RGBA32F,
@@ -120,18 +124,11 @@ class Overdraw {
     // ------------------------------------------------------------------------
 
   private:
-    // (W + 2A) K x (H + 2A) K with depth, its colour a texture the filter pass reads; larger
-    // than the driver's renderbuffers allow is Unavailable, naming the size.
-    gl::FramebufferConfig big_target(gl::Context& ctx, const Scene& scene) const {
-        const int w = (scene.width + 2 * apron_) * factor_;
-        const int h = (scene.height + 2 * apron_) * factor_;
-        const int max_size = gl::max_renderbuffer_size(ctx);
-        if (w > max_size || h > max_size)
-            throw Unavailable("--factor " + std::to_string(factor_) + " needs a " +
-                              std::to_string(w) + "x" + std::to_string(h) +
-                              " buffer; GL_MAX_RENDERBUFFER_SIZE is " + std::to_string(max_size));
-        return {.width = w,
-                .height = h,
+    // (W + 2A) K x (H + 2A) K with depth, its colour a texture the filter pass reads (its size
+    // already checked against the driver's limits by SampleApp::context).
+    gl::FramebufferConfig big_target(const Scene& scene) const {
+        return {.width = (scene.width + 2 * apron_) * factor_,
+                .height = (scene.height + 2 * apron_) * factor_,
                 .color = gl::ColorFormat::RGBA8,
                 .depth = true,
                 .color_texture = true};
@@ -167,18 +164,16 @@ int main(int argc, char** argv) {
     return app.run(argc, argv, [&](SampleApp& app) {
         const Scene scene = app.scene([] { return builtin_scene("wedges"); });
         const Filter filter = filter_from_name(filter_name);
-        // Refused before any GL work: more memory than the process may have, or a big target
-        // the driver cannot hold (SampleApp::require_memory, require_frame).
-        const int apron = filter.kind == FilterKind::Box ? 0 : int(std::ceil(filter.radius));
+        // Refused before any GL work (SampleApp::context): more memory than the process may
+        // have, or a big target the driver cannot hold.
+        const int apron = apron_pixels(filter);
         const int big_w = (scene.width + 2 * apron) * factor;
         const int big_h = (scene.height + 2 * apron) * factor;
         // GL memory per output pixel: the big RGBA8 target and its depth (8 bytes per
         // supersample), the RGBA32F result and its float read-back.
         const double big_pixels = double(big_w) * big_h / (double(scene.width) * scene.height);
         const FrameNeeds needs{big_w, big_h, 8.0 * big_pixels + 32.0, scene.width, scene.height};
-        app.require_memory(scene, needs);
-        app.require_frame(needs);
-        auto ctx = app.context(scene);
+        auto ctx = app.context(scene, needs);
 
         Outcome out;
         out.technique = "overdraw";
