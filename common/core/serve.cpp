@@ -147,7 +147,10 @@ nlohmann::json serve_one(char* argv0, const Request& req,
         dup2(out_fd, STDOUT_FILENO);
         dup2(err_fd, STDERR_FILENO);
         const int null_fd = open("/dev/null", O_RDONLY);
-        if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
+        if (null_fd >= 0) {
+            dup2(null_fd, STDIN_FILENO);
+            close(null_fd);
+        }
         for (const auto& [name, value] : req.env)
             setenv(name.c_str(), value.c_str(), 1);
         if (!req.cwd.empty() && chdir(req.cwd.c_str()) != 0) {
@@ -178,6 +181,13 @@ nlohmann::json serve_one(char* argv0, const Request& req,
     }
     // Wait with a deadline: a pidfd becomes readable when the child ends.
     const int pidfd = int(syscall(SYS_pidfd_open, pid, 0));
+    if (pidfd < 0 && req.timeout_s > 0) { // no deadline to keep (Linux < 5.3): say so
+        const int e = errno;
+        kill(pid, SIGKILL);
+        waitpid(pid, nullptr, 0);
+        throw std::runtime_error(std::string("--serve: timeout_s needs pidfd_open: ") +
+                                 std::strerror(e));
+    }
     bool timed_out = false;
     if (pidfd >= 0) {
         pollfd p{pidfd, POLLIN, 0};
