@@ -59,8 +59,11 @@ def on_demand(bindir, scene, work):
             missing, cwd=work)
     check("bad input is refused before the module", p.returncode == 2, p.stderr)
     p = run([bindir / "accum_jitter", "--builtin", "edge", "--json", "--repeat", "1"], missing)
-    check("a --json run without --out needs no image module", p.returncode in (0, 77),
-          f"exit {p.returncode}: {p.stderr}")
+    if p.returncode == 77:  # no GL backend here: said, not counted as a pass
+        print(f"SKIP  a --json run without --out needs no image module: {p.stderr.strip()}")
+    else:
+        check("a --json run without --out needs no image module", p.returncode == 0,
+              f"exit {p.returncode}: {p.stderr}")
     p = run([bindir / "refrast", "--scene", scene, "--out", "x.png"], missing, cwd=work)
     lines = p.stderr.strip().splitlines()
     check("writing an image without the module: exit 1, one line naming it",
