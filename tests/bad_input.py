@@ -220,6 +220,11 @@ CASES = sample_cases("accum_jitter") + [
          words=["--samples"]),
     dict(prog="multisample", name="samples 2^32+4", args=["--samples", "4294967300"],
          words=["--samples"]),
+    dict(prog="multisample", name="unknown resolve", args=["--resolve", "lanczos"],
+         words=["--resolve"]),
+    # A shader resolve reads the samples of a multisampled target: one sample asks for none.
+    dict(prog="multisample", name="shader resolve of 1 sample",
+         args=["--resolve", "tent", "--samples", "1"], words=["--resolve", "--samples"]),
 ] + [dict(prog="refrast", **c) for c in [
     dict(name="no arguments", args=[], words=["--scene"]),
     dict(name="missing --out", args=["--scene", "{fx}/good.json"], words=["--out"]),

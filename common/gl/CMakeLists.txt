@@ -10,6 +10,7 @@ add_library(aa_gl STATIC
   scene_renderer.cpp
   accumulator.cpp
   fullscreen_pass.cpp
+  msaa_resolve.cpp
   proc_address.cpp
   caps.cpp)
 target_link_libraries(aa_gl PUBLIC aa_scene aa_image aa_core glm::glm nlohmann_json::nlohmann_json

@@ -117,13 +117,22 @@ Framebuffer::Framebuffer(Context& ctx, const FramebufferConfig& config)
     if (requested > max_n)
         throw Unavailable("framebuffer: " + std::to_string(requested) +
                           " samples requested, GL_MAX_SAMPLES is " + std::to_string(max_n));
-    if (requested > 0 && config.color_texture)
-        throw Unavailable("framebuffer: a colour texture is single-sampled only");
 
     const Functions& gl = ctx.gl();
     gl.GenFramebuffers(1, &fbo_);
     gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
-    if (config.color_texture) {
+    if (config.color_texture && requested > 0) {
+        gl.GenTextures(1, &color_tex_);
+        gl.BindTexture(GL_TEXTURE_2D_MULTISAMPLE, color_tex_);
+        // Fixed sample locations: required when a texture and a renderbuffer (the depth
+        // attachment) share a framebuffer, and what a shader resolve needs in every pixel.
+        gl.TexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, requested, to_gl(config.color),
+                                 config.width, config.height, GL_TRUE);
+        gl.GetTexLevelParameteriv(GL_TEXTURE_2D_MULTISAMPLE, 0, GL_TEXTURE_SAMPLES, &samples_);
+        gl.BindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
+        gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE,
+                                color_tex_, 0);
+    } else if (config.color_texture) {
         const bool is8 = config.color == ColorFormat::RGBA8;
         gl.GenTextures(1, &color_tex_);
         gl.BindTexture(GL_TEXTURE_2D, color_tex_);

@@ -23,8 +23,9 @@ struct FramebufferConfig {
     int samples = 1; // requested; <= 1 = single-sampled. The driver may round it (llvmpipe: 4)
     ColorFormat color = ColorFormat::RGBA8;
     bool depth = true; // a depth24/stencil8 attachment with the same sample count
-    // Single-sampled only: make the colour attachment a texture (for sampling it in a shader)
-    // instead of a renderbuffer.
+    // Make the colour attachment a texture (for reading it in a shader) instead of a
+    // renderbuffer: GL_TEXTURE_2D, or with samples > 1 GL_TEXTURE_2D_MULTISAMPLE with fixed
+    // sample locations (texelFetch on a sampler2DMS reads sample by sample: a shader resolve).
     bool color_texture = false;
 };
 
@@ -53,7 +54,8 @@ class Framebuffer {
     bool multisampled() const { return samples_ > 0; }
     ColorFormat color_format() const { return config_.color; }
     unsigned id() const { return fbo_; }
-    unsigned color_texture() const { return color_tex_; } // 0 unless config.color_texture
+    // 0 unless config.color_texture; GL_TEXTURE_2D_MULTISAMPLE when multisampled()
+    unsigned color_texture() const { return color_tex_; }
     Context& context() const { return ctx_; }
 
   private:

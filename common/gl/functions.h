@@ -95,6 +95,8 @@ using PFNGLCLEARACCUMPROC_AA = void(APIENTRYP)(GLfloat r, GLfloat g, GLfloat b, 
     X(PFNGLBINDTEXTUREPROC, BindTexture)                                                           \
     X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                                                       \
     X(PFNGLTEXIMAGE2DPROC, TexImage2D)                                                             \
+    X(PFNGLTEXIMAGE2DMULTISAMPLEPROC, TexImage2DMultisample)                                       \
+    X(PFNGLGETTEXLEVELPARAMETERIVPROC, GetTexLevelParameteriv)                                     \
     X(PFNGLTEXSUBIMAGE2DPROC, TexSubImage2D)                                                       \
     X(PFNGLTEXPARAMETERIPROC, TexParameteri)                                                       \
     X(PFNGLGENBUFFERSPROC, GenBuffers)                                                             \

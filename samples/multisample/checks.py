@@ -102,3 +102,40 @@ def checks(t):
         levels_case(t, n)
         prediction(t, f"slow edge samples {n} vs emulation",
                    ["--scene", os.path.join(HERE, "slow_edge.json"), "--samples", str(n)])
+
+    # The shader resolve (--resolve box|tent|gaussian): every sample of the pixel and its
+    # neighbours weighted by the filter. Against the emulation with the same positions and
+    # weights, as the blit; the wide filters are judged against the filtered reference.
+    n = min(4, limit)
+    if n < 2:
+        t.suite.skip("shader resolve", f"GL_MAX_SAMPLES {limit}: no multisampled target")
+        return
+    for resolve in ["box", "tent", "gaussian"]:
+        for scene in SCENES:
+            res = prediction(t, f"{scene} resolve {resolve} vs emulation",
+                             ["--builtin", scene, "--samples", str(n), "--resolve", resolve])
+            if res is not None and resolve != "box":
+                want = f"filtered-{resolve}"
+                t.suite.check(f"{scene} resolve {resolve} reference", res["reference"] == want,
+                              f"judged against {res['reference']} (want {want})")
+    box_equals_blit(t, n)
+
+
+def box_equals_blit(t, n):
+    """The box shader resolve averages the pixel's own samples, as glBlitFramebuffer does: the
+    same image to one 8-bit step (the blit rounds once into RGBA8, the shader writes floats that
+    the PNG rounds; both round the same mean, so a step is the most they may differ)."""
+    name = f"resolve box = blit ({n} samples)"
+    with tempfile.TemporaryDirectory(prefix="aa-multisample-") as tmp:
+        pngs = {}
+        for resolve in ["blit", "box"]:
+            pngs[resolve] = os.path.join(tmp, resolve + ".png")
+            res, why = t.run(["--builtin", "wedges", "--samples", str(n), "--resolve", resolve,
+                              "--out", pngs[resolve]])
+            if res is None:
+                t.suite.skip(name, why)
+                return
+        a = image_pixels.read_uint8(pngs["blit"])[0].astype(int)
+        b = image_pixels.read_uint8(pngs["box"])[0].astype(int)
+    worst = int(abs(a - b).max())
+    t.suite.check(name, worst <= 1, f"largest difference {worst}/255")
