@@ -225,6 +225,11 @@ CASES = sample_cases("accum_jitter") + [
     # A shader resolve reads the samples of a multisampled target: one sample asks for none.
     dict(prog="multisample", name="shader resolve of 1 sample",
          args=["--resolve", "tent", "--samples", "1"], words=["--resolve", "--samples"]),
+    dict(prog="multisample", name="passes 0", args=["--passes", "0"], words=["--passes"]),
+    dict(prog="multisample", name="passes 17", args=["--passes", "17"], words=["--passes"]),
+    # Accumulated passes are resolved by blit: a shader resolve with them is refused.
+    dict(prog="multisample", name="passes with shader resolve",
+         args=["--passes", "2", "--resolve", "box"], words=["--passes", "--resolve"]),
 ] + [dict(prog="refrast", **c) for c in [
     dict(name="no arguments", args=[], words=["--scene"]),
     dict(name="missing --out", args=["--scene", "{fx}/good.json"], words=["--out"]),

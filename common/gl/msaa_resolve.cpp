@@ -44,7 +44,8 @@ ShaderResolve::ShaderResolve(Context& ctx, const Filter& filter,
     : ctx_(ctx), apron_(msaa_resolve_apron(filter)),
       program_(ctx, {FullscreenPass::vertex_shader(), "",
                      fragment_shader(filter, std::max<int>(1, int(positions.size())))}),
-      result_(ctx, {.width = width, .height = height, .color = ColorFormat::RGBA32F, .depth = false}),
+      result_(ctx,
+              {.width = width, .height = height, .color = ColorFormat::RGBA32F, .depth = false}),
       pass_(ctx) {
     if (positions.empty())
         throw BadInput("shader resolve: the target has no sample positions (single-sampled)");

@@ -119,6 +119,7 @@ def checks(t):
                 t.suite.check(f"{scene} resolve {resolve} reference", res["reference"] == want,
                               f"judged against {res['reference']} (want {want})")
     box_equals_blit(t, n)
+    accumulated_passes(t, n)
 
 
 def box_equals_blit(t, n):
@@ -139,3 +140,36 @@ def box_equals_blit(t, n):
         b = image_pixels.read_uint8(pngs["box"])[0].astype(int)
     worst = int(abs(a - b).max())
     t.suite.check(name, worst <= 1, f"largest difference {worst}/255")
+
+
+def accumulated_passes(t, n):
+    """--passes K: K jittered passes of the N-sample target, accumulated. The prediction is the
+    emulation at the K x N effective positions (the offsets are on the 1/256 vertex grid, so it
+    is exact up to the samples' RGBA8 storage: the suite's rule again). The positions are K N
+    distinct points inside the pixel, their edge-coverage error falls with K, and 4 passes of 4
+    samples beat one pass of 4 on every scene's edge RMSE against the exact box."""
+    one = {}
+    for scene in SCENES:
+        one[scene], _ = t.run(["--builtin", scene, "--samples", str(n)])
+    rms = {}
+    for k in [2, 4]:
+        for scene in SCENES:
+            res = prediction(t, f"{scene} {k} passes x {n} samples vs emulation",
+                             ["--builtin", scene, "--samples", str(n), "--passes", str(k)])
+            if res is None:
+                continue
+            s = res["settings"]
+            pos = s["effective_positions"]
+            g = granted(res)
+            ok = (len(pos) == k * g and len({tuple(p) for p in pos}) == k * g and
+                  all(0 <= x < 1 and 0 <= y < 1 for x, y in pos) and res["samples"] == k * g)
+            t.suite.check(f"{scene} {k} passes: positions", ok,
+                          f"{len(pos)} positions for {k} x {g}, samples {res['samples']}")
+            rms[k] = s["pattern_edge_rms"]
+            if k == 4 and one[scene] is not None:
+                e1, ek = one[scene]["metrics"]["edge"]["rmse"], res["metrics"]["edge"]["rmse"]
+                t.suite.check(f"{scene} 4 passes beat 1", ek < e1,
+                              f"edge rmse {g} samples {e1:.4f}, 4 x {g} {ek:.4f}")
+    if len(rms) == 2:
+        t.suite.check("pattern edge error falls with passes", rms[4] < rms[2],
+                      f"2 passes {rms[2]:.4f}, 4 passes {rms[4]:.4f}")

@@ -6,6 +6,10 @@
 // single-sampled target) averages each pixel's samples: a box filter over the pixel. Unlike
 // accumulation the geometry is not moved: the samples are.
 //
+// `--passes K` combines multisampling with accumulation (10.2.2): K passes of the N-sample target,
+// each with the image moved by its own sub-pixel offset, resolved and accumulated with weight
+// 1/K, so the pixel sees K x N positions: the only way past the driver's sample count.
+//
 // `--resolve` picks the resolve: `blit` (glBlitFramebuffer, the driver's box) or a shader that
 // reads every sample of the pixel and of its neighbours (texelFetch on a multisample texture)
 // and weights each by the reconstruction filter at its distance from the pixel centre: `box`
@@ -15,14 +19,17 @@
 #include "app/sample_app.h"
 #include "app/tool_main.h"
 #include "core/errors.h"
+#include "gl/accumulator.h"
 #include "gl/framebuffer.h"
 #include "gl/functions.h"
 #include "gl/msaa_resolve.h"
 #include "gl/scene_renderer.h"
+#include "patterns/edge_measure.h"
 #include "reference/reference.h"
 #include "scene/builtin.h"
 #include "scene/jitter.h"
 
+#include <numeric>
 #include <optional>
 
 #include <string>
@@ -34,6 +41,8 @@ namespace {
 
 // The largest --samples the flag accepts; what the driver grants is checked at run time.
 constexpr int kMaxAskedSamples = 256;
+// The largest --passes: 16 passes of 4 samples make 64 positions.
+constexpr int kMaxPasses = 16;
 
 // The resolve's filter: blit and box are the pixel's own box; tent and Gaussian are the
 // suite's filters (patterns/filter.h).
@@ -65,12 +74,89 @@ std::vector<ref::Sample> resolve_samples(const std::vector<glm::vec2>& positions
     return samples;
 }
 
+// The K pass offsets of MSAA with accumulation: pass k moves the image by o_k, so its samples
+// see the scene at p_s - o_k, and the pixel sees the union of K copies of the driver's pattern.
+// Every p_s - o_k must stay inside the pixel, or the pixel would average scene points of its
+// neighbours (a wider filter than the box it is judged against); with the driver's positions
+// spread over [1/8, 7/8] (llvmpipe) that leaves offsets in a box 1/N wide, so the K N
+// positions form N clusters whatever the choice (the page measures what that costs). Within
+// it the offsets start as an N-rooks set of step 1/(K N) centred on zero (x in pass order, y in
+// the order k -> (g k) mod K, g coprime to K, the best g), then kRefineSweeps sweeps re-choose
+// each offset on the lattice of step 1/(K N) given the others, keeping only improvements of
+// the edge-coverage error (patterns/edge_measure.h) of the K N positions. Deterministic (ties
+// keep the earlier candidate). The steps are multiples of
+// 1/256 px while K N divides 256, so moving the geometry by o_k commutes with GL's 1/256 vertex
+// snapping and the emulation with fixed geometry at p_s - o_k predicts the passes exactly.
+struct PassOffsets {
+    std::vector<glm::dvec2> offsets;   // per pass, in pixels
+    std::vector<glm::dvec2> positions; // p_s - o_k, pass-major
+    EdgeError edge;                    // of `positions`, on the full edge set
+};
+constexpr int kRefineSweeps = 2;
+
+std::vector<glm::dvec2> union_of(const std::vector<glm::vec2>& driver,
+                                 const std::vector<glm::dvec2>& offsets) {
+    std::vector<glm::dvec2> positions;
+    for (const glm::dvec2& o : offsets) {
+        for (const glm::vec2& p : driver)
+            positions.push_back(glm::dvec2(p) - o);
+        if (driver.empty()) positions.push_back(glm::dvec2(0.5) - o);
+    }
+    return positions;
+}
+
+PassOffsets pass_offsets(const std::vector<glm::vec2>& driver, int passes) {
+    const int n = std::max<int>(1, int(driver.size()));
+    const int cells = n * passes; // candidates per axis
+    const double step = 1.0 / cells;
+    // A coarse edge set (every 4 degrees, 16 offsets) ranks the candidates; the result is
+    // measured on the full one.
+    const EdgeSet coarse = make_edge_set(45, 16);
+    std::vector<glm::dvec2> chosen;
+    double chosen_e = 0.0;
+    for (int g = 1; g <= passes; ++g) { // the rooks start
+        if (std::gcd(g, passes) != 1) continue;
+        std::vector<glm::dvec2> rooks;
+        const double centre = (passes - 1) / 2.0;
+        for (int k = 0; k < passes; ++k)
+            rooks.push_back({(k - centre) * step, ((g * k) % passes - centre) * step});
+        const double e = edge_error(union_of(driver, rooks), coarse).rms;
+        if (chosen.empty() || e < chosen_e) chosen = rooks, chosen_e = e;
+    }
+    auto inside = [&](glm::dvec2 o) {
+        for (const glm::dvec2& q : union_of(driver, {o}))
+            if (q.x < 0.0 || q.x >= 1.0 || q.y < 0.0 || q.y >= 1.0) return false;
+        return true;
+    };
+    auto best_for = [&](std::size_t slot) {
+        glm::dvec2 best_o = chosen[slot];
+        double best_e = edge_error(union_of(driver, chosen), coarse).rms;
+        for (int j = 0; j < cells; ++j)
+            for (int i = 0; i < cells; ++i) {
+                const glm::dvec2 o{(i - cells / 2) * step, (j - cells / 2) * step};
+                if (!inside(o)) continue;
+                chosen[slot] = o;
+                const double e = edge_error(union_of(driver, chosen), coarse).rms;
+                if (e < best_e) best_e = e, best_o = chosen[slot];
+            }
+        chosen[slot] = best_o;
+    };
+    for (int sweep = 0; sweep < kRefineSweeps && passes > 1; ++sweep)
+        for (std::size_t k = 0; k < chosen.size(); ++k)
+            best_for(k);
+    PassOffsets result{chosen, union_of(driver, chosen), {}};
+    result.edge = edge_error(result.positions, make_edge_set());
+    return result;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
-    SampleApp app("multisample", "Multisample antialiasing, resolved by blit or shader (book 10.2.3)");
+    SampleApp app("multisample",
+                  "Multisample antialiasing, resolved by blit or shader (book 10.2.3)");
     int samples = 4;
     std::string resolve = "blit";
+    int passes = 1;
     app.cli()
         .add_option("--samples", samples,
                     "samples per pixel asked of the driver (it may grant another count; "
@@ -83,6 +169,12 @@ int main(int argc, char** argv) {
                     "box, tent or gaussian filter")
         ->capture_default_str()
         ->check(CLI::IsMember({"blit", "box", "tent", "gaussian"}));
+    app.cli()
+        .add_option("--passes", passes,
+                    "K > 1: K jittered passes of the multisampled target, resolved by blit and "
+                    "accumulated (float FBO), K x N positions per pixel")
+        ->capture_default_str()
+        ->check(IntegerIn(1, kMaxPasses));
 
     app.cli().footer("Without --scene or --builtin: the built-in scene 'perspective'.");
     return app.run(argc, argv, [&](SampleApp& app) {
@@ -93,6 +185,9 @@ int main(int argc, char** argv) {
             throw BadInput("--resolve " + resolve +
                            ": a shader resolve reads the samples of a multisampled target, and "
                            "--samples 1 asks for none (ask 2 or more, or use --resolve blit)");
+        if (shader_resolve && passes > 1)
+            throw BadInput("--passes " + std::to_string(passes) + " with --resolve " + resolve +
+                           ": accumulated passes are resolved by blit (use --resolve blit)");
         const int apron = gl::msaa_resolve_apron(filter);
         const int target_w = scene.width + 2 * apron, target_h = scene.height + 2 * apron;
 
@@ -101,17 +196,20 @@ int main(int argc, char** argv) {
         // resolve's target: RGBA8 for the blit, RGBA32F for the shader (16 B).
         const double apron_share =
             double(target_w) * target_h / (double(scene.width) * scene.height);
+        // With --passes, the accumulator's float FBO path besides (accum_jitter's 124 B).
+        const bool floats = shader_resolve || passes > 1;
         const FrameNeeds needs{target_w, target_h,
-                               8.0 * samples * apron_share + (shader_resolve ? 16.0 : 4.0),
-                               shader_resolve ? scene.width : 0, shader_resolve ? scene.height : 0};
+                               8.0 * samples * apron_share + (shader_resolve ? 16.0 : 4.0) +
+                                   (passes > 1 ? 124.0 : 0.0),
+                               floats ? scene.width : 0, floats ? scene.height : 0};
         auto ctx = app.context(scene, needs);
         const int max_samples = gl::max_samples(*ctx);
         if (samples > 1 && samples > max_samples)
             throw Unavailable("--samples " + std::to_string(samples) +
                               ": the driver's GL_MAX_SAMPLES is " + std::to_string(max_samples));
         gl::SceneRenderer renderer(*ctx, scene);
-        const Projection view = widened_projection(scene.projection, apron, scene.width,
-                                                   scene.height);
+        const Projection view =
+            widened_projection(scene.projection, apron, scene.width, scene.height);
         gl::Framebuffer msaa(*ctx, {.width = target_w,
                                     .height = target_h,
                                     .samples = samples,
@@ -130,9 +228,32 @@ int main(int argc, char** argv) {
                                                          .color = gl::ColorFormat::RGBA8,
                                                          .depth = false});
         const gl::Functions& gl = ctx->gl();
+        const PassOffsets jitter = pass_offsets(positions, passes);
+        std::optional<gl::Accumulator> accum;
+        if (passes > 1) accum.emplace(*ctx, gl::AccumPath::FloatFbo, scene.width, scene.height);
 
+        // --- With --passes K: K jittered multisampled passes, each resolved and accumulated. ---
+        auto render_accumulated = [&] {
+            accum->reset();
+            for (const glm::dvec2& offset : jitter.offsets) {
+                const Projection moved =
+                    jittered_projection(scene.projection, offset, scene.width, scene.height);
+                msaa.bind();
+                gl.Enable(GL_MULTISAMPLE);
+                renderer.clear(scene);
+                renderer.draw(moved.matrix());
+                accum->begin_pass(); // binds the pass's 8-bit target: the blit resolves into it
+                gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa.id());
+                gl.BlitFramebuffer(0, 0, scene.width, scene.height, 0, 0, scene.width, scene.height,
+                                   GL_COLOR_BUFFER_BIT, GL_NEAREST);
+                accum->add(1.0 / passes);
+            }
+            ctx->check();
+            return accum->result();
+        };
         // --- The technique: one pass into the multisampled target, then the resolve. ---
         auto render_frame = [&] {
+            if (accum) return render_accumulated(); // --passes K: K of these, accumulated
             msaa.bind();
             gl.Enable(GL_MULTISAMPLE);
             renderer.clear(scene);
@@ -151,7 +272,12 @@ int main(int argc, char** argv) {
         };
         // ------------------------------------------------------------------------------------
 
-        const std::vector<ref::Sample> emulated = resolve_samples(positions, filter);
+        std::vector<ref::Sample> emulated = resolve_samples(positions, filter);
+        if (passes > 1) {
+            emulated.clear();
+            for (const glm::dvec2& q : jitter.positions)
+                emulated.push_back({q, 1.0 / double(jitter.positions.size()), 0.0});
+        }
         nlohmann::json where = nlohmann::json::array();
         for (const glm::vec2& p : positions)
             where.push_back({p.x, p.y});
@@ -159,13 +285,24 @@ int main(int argc, char** argv) {
 
         Outcome out;
         out.technique = "multisample";
-        out.settings = {{"samples_asked", samples},
-                        {"samples_granted", granted},
-                        {"sample_positions", positions.empty() ? nlohmann::json::array({{0.5, 0.5}})
-                                                               : where},
-                        {"resolve", resolve},
-                        {"filter", filter.name()}};
-        out.samples_per_pixel = granted;
+        out.settings = {
+            {"samples_asked", samples},
+            {"samples_granted", granted},
+            {"sample_positions", positions.empty() ? nlohmann::json::array({{0.5, 0.5}}) : where},
+            {"resolve", resolve},
+            {"filter", filter.name()}};
+        if (passes > 1) {
+            nlohmann::json offsets = nlohmann::json::array(), all = nlohmann::json::array();
+            for (const glm::dvec2& o : jitter.offsets)
+                offsets.push_back({o.x, o.y});
+            for (const glm::dvec2& q : jitter.positions)
+                all.push_back({q.x, q.y});
+            out.settings["passes"] = passes;
+            out.settings["pass_offsets"] = offsets;
+            out.settings["effective_positions"] = all;
+            out.settings["pattern_edge_rms"] = jitter.edge.rms;
+        }
+        out.samples_per_pixel = granted * passes;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
 
         // The ideal image (exact box, or filtered for tent and Gaussian), and what a correct GL
