@@ -228,6 +228,15 @@ CASES = sample_cases("accum_jitter") + [
     dict(prog="multisample", name="passes 0", args=["--passes", "0"], words=["--passes"]),
     dict(prog="multisample", name="passes 17", args=["--passes", "17"], words=["--passes"]),
     # Accumulated passes are resolved by blit: a shader resolve with them is refused.
+    dict(prog="multisample", name="sample mask 0", args=["--sample-mask", "0"],
+         words=["--sample-mask"]),
+    dict(prog="multisample", name="sample coverage 1.5", args=["--sample-coverage", "1.5"],
+         words=["--sample-coverage"]),
+    # Nothing predicts which samples a coverage value covers: --check with it is refused.
+    dict(prog="multisample", name="check with sample coverage",
+         args=["--sample-coverage", "0.5", "--check"], words=["--check", "--sample-coverage"]),
+    dict(prog="multisample", name="sample mask of 1 sample",
+         args=["--sample-mask", "1", "--samples", "1"], words=["--sample-mask", "--samples"]),
     dict(prog="multisample", name="passes with shader resolve",
          args=["--passes", "2", "--resolve", "box"], words=["--passes", "--resolve"]),
 ] + [dict(prog="refrast", **c) for c in [

@@ -90,6 +90,8 @@ using PFNGLCLEARACCUMPROC_AA = void(APIENTRYP)(GLfloat r, GLfloat g, GLfloat b, 
     X(PFNGLGETRENDERBUFFERPARAMETERIVPROC, GetRenderbufferParameteriv)                             \
     X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)                                                   \
     X(PFNGLGETMULTISAMPLEFVPROC, GetMultisamplefv)                                                 \
+    X(PFNGLSAMPLEMASKIPROC, SampleMaski)                                                           \
+    X(PFNGLSAMPLECOVERAGEPROC, SampleCoverage)                                                     \
     X(PFNGLGENTEXTURESPROC, GenTextures)                                                           \
     X(PFNGLDELETETEXTURESPROC, DeleteTextures)                                                     \
     X(PFNGLBINDTEXTUREPROC, BindTexture)                                                           \

@@ -120,6 +120,7 @@ def checks(t):
                               f"judged against {res['reference']} (want {want})")
     box_equals_blit(t, n)
     accumulated_passes(t, n)
+    coverage_controls(t, n)
 
 
 def box_equals_blit(t, n):
@@ -173,3 +174,52 @@ def accumulated_passes(t, n):
     if len(rms) == 2:
         t.suite.check("pattern edge error falls with passes", rms[4] < rms[2],
                       f"2 passes {rms[2]:.4f}, 4 passes {rms[4]:.4f}")
+
+
+def bar_levels(t, args, name):
+    """The nine bars of alpha_ramp.json (alpha k/8, 8 px wide): each bar's mean 8-bit level
+    over its inner 4 x 12 pixels, or None (skipped)."""
+    with tempfile.TemporaryDirectory(prefix="aa-multisample-") as tmp:
+        png = os.path.join(tmp, "bars.png")
+        res, why = t.run(["--scene", os.path.join(HERE, "alpha_ramp.json"), "--out", png] + args)
+        if res is None:
+            t.suite.skip(name, why)
+            return None, None
+        red = image_pixels.read_uint8(png)[0][:, :, 0].astype(float)
+    return [float(red[2:14, 8 * k + 2:8 * k + 6].mean()) for k in range(9)], res
+
+
+def coverage_controls(t, n):
+    """glSampleMaski: predicted exactly (a sample whose bit is clear keeps the clear colour).
+    glSampleCoverage(V) and alpha-to-coverage leave the choice of samples to the driver, so they
+    are checked by their levels: a whole number k of the N samples per pixel, |k - V N| <= 1
+    (the spec's "proportional"), monotonic in V, 0 and N at the ends; coverage ignores alpha."""
+    for mask in [1, 3, 5, (1 << n) - 1]:
+        prediction(t, f"wedges sample mask {mask:#x} vs emulation",
+                   ["--builtin", "wedges", "--samples", str(n), "--sample-mask", str(mask)])
+    step = 255.0 / n
+    for label, runs in [("sample coverage", [(v, ["--sample-coverage", str(v)])
+                                             for v in [0, 0.25, 0.4, 0.5, 0.75, 0.9, 1]]),
+                        ("alpha to coverage", [(None, ["--alpha-to-coverage"])])]:
+        counts = []
+        for v, args in runs:
+            levels, res = bar_levels(t, ["--samples", str(n)] + args, label)
+            if levels is None:
+                return
+            k = [lv / step for lv in levels]
+            whole = all(abs(x - round(x)) < 0.02 for x in k)  # one 8-bit step in 255/N
+            if v is None:  # alpha to coverage: bar j has alpha j/8
+                want = [j / 8 * n for j in range(9)]
+                ok = (whole and all(abs(a - b) <= 1 for a, b in zip(k, want)) and
+                      k[0] == 0 and round(k[-1]) == n and k == sorted(k))
+                t.suite.check(f"{label} levels", ok,
+                              f"samples per bar {[round(x, 2) for x in k]} for alpha j/8 "
+                              f"(j = 0..8, {n} samples)")
+            else:
+                counts.append(round(k[0]))
+                ok = whole and max(k) - min(k) < 0.02 and abs(k[0] - v * n) <= 1
+                t.suite.check(f"{label} {v}", ok,
+                              f"samples per bar {[round(x, 2) for x in k]} (V N = {v * n:g})")
+        if counts:
+            t.suite.check(f"{label} monotonic", counts == sorted(counts) and counts[0] == 0 and
+                          counts[-1] == n, f"samples for V = 0..1: {counts}")

@@ -149,6 +149,63 @@ PassOffsets pass_offsets(const std::vector<glm::vec2>& driver, int passes) {
     return result;
 }
 
+// The coverage controls of 10.2.3, applied around the scene's draw (clears are not masked):
+//   --sample-mask M        glSampleMaski(0, M): only the samples whose bit is set are written
+//   --sample-coverage V    glSampleCoverage(V): the driver covers about V N of the N samples,
+//                          which ones being its choice (implementation-defined)
+//   --alpha-to-coverage    GL_SAMPLE_ALPHA_TO_COVERAGE: the fragment's alpha picks the count
+struct CoverageControls {
+    std::optional<unsigned> sample_mask;
+    std::optional<double> sample_coverage;
+    bool alpha_to_coverage = false;
+
+    bool any() const { return sample_mask || sample_coverage || alpha_to_coverage; }
+    // Only the mask is predictable: the others leave the choice of samples to the driver.
+    bool predictable() const { return !sample_coverage && !alpha_to_coverage; }
+
+    void enable(const gl::Functions& gl) const {
+        if (sample_mask) {
+            gl.Enable(GL_SAMPLE_MASK);
+            gl.SampleMaski(0, GLbitfield(*sample_mask));
+        }
+        if (sample_coverage) {
+            gl.Enable(GL_SAMPLE_COVERAGE);
+            gl.SampleCoverage(GLfloat(*sample_coverage), GL_FALSE);
+        }
+        if (alpha_to_coverage) gl.Enable(GL_SAMPLE_ALPHA_TO_COVERAGE);
+    }
+    void disable(const gl::Functions& gl) const {
+        gl.Disable(GL_SAMPLE_MASK);
+        gl.Disable(GL_SAMPLE_COVERAGE);
+        gl.Disable(GL_SAMPLE_ALPHA_TO_COVERAGE);
+    }
+};
+
+// What the sample mask does to the prediction: sample s of every pass (index s of the driver's
+// positions; the blit's samples are pass-major, N to a pass) is written only when bit s is set,
+// and a sample not written keeps the clear colour.
+Image masked_prediction(const Scene& scene, std::vector<ref::Sample> samples, int n, unsigned mask,
+                        const ref::EmulateOptions& options) {
+    double kept_background = 0.0;
+    std::vector<ref::Sample> written;
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+        if (mask >> (k % n) & 1u)
+            written.push_back(samples[k]);
+        else
+            kept_background += samples[k].weight;
+    }
+    Image image = written.empty() ? Image(scene.width, scene.height)
+                                  : ref::render_emulated(scene, written, options);
+    // The clear colour as the RGBA8 samples store it.
+    glm::dvec4 bg = scene.background;
+    if (options.pass_quantization_bits == 8)
+        for (int c = 0; c < 4; ++c)
+            bg[c] = quantize8(float(bg[c]));
+    for (std::size_t i = 0; i < image.rgba.size(); ++i)
+        image.rgba[i] += float(kept_background * bg[int(i % 4)]);
+    return image;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -157,6 +214,7 @@ int main(int argc, char** argv) {
     int samples = 4;
     std::string resolve = "blit";
     int passes = 1;
+    CoverageControls controls;
     app.cli()
         .add_option("--samples", samples,
                     "samples per pixel asked of the driver (it may grant another count; "
@@ -175,6 +233,17 @@ int main(int argc, char** argv) {
                     "accumulated (float FBO), K x N positions per pixel")
         ->capture_default_str()
         ->check(IntegerIn(1, kMaxPasses));
+    app.cli()
+        .add_option("--sample-mask", controls.sample_mask,
+                    "glSampleMaski(0, MASK) during the draw: bit s lets sample s be written")
+        ->check(CLI::Range(1u, 0xffffffffu));
+    app.cli()
+        .add_option("--sample-coverage", controls.sample_coverage,
+                    "glSampleCoverage(V) during the draw (no prediction: the driver picks the "
+                    "samples)")
+        ->check(CLI::Range(0.0, 1.0));
+    app.cli().add_flag("--alpha-to-coverage", controls.alpha_to_coverage,
+                       "GL_SAMPLE_ALPHA_TO_COVERAGE during the draw (no prediction)");
 
     app.cli().footer("Without --scene or --builtin: the built-in scene 'perspective'.");
     return app.run(argc, argv, [&](SampleApp& app) {
@@ -188,6 +257,15 @@ int main(int argc, char** argv) {
         if (shader_resolve && passes > 1)
             throw BadInput("--passes " + std::to_string(passes) + " with --resolve " + resolve +
                            ": accumulated passes are resolved by blit (use --resolve blit)");
+        if (controls.any() && samples < 2)
+            throw BadInput("--sample-mask, --sample-coverage and --alpha-to-coverage act on the "
+                           "samples of a multisampled target: --samples 1 asks for none");
+        if (controls.sample_mask && shader_resolve)
+            throw BadInput("--sample-mask with --resolve " + resolve +
+                           ": the masked prediction is made for the blit (use --resolve blit)");
+        if (!controls.predictable() && app.options().check)
+            throw BadInput("--check with --sample-coverage or --alpha-to-coverage: which "
+                           "samples the driver covers is its own choice, so nothing predicts it");
         const int apron = gl::msaa_resolve_apron(filter);
         const int target_w = scene.width + 2 * apron, target_h = scene.height + 2 * apron;
 
@@ -241,7 +319,9 @@ int main(int argc, char** argv) {
                 msaa.bind();
                 gl.Enable(GL_MULTISAMPLE);
                 renderer.clear(scene);
+                controls.enable(gl);
                 renderer.draw(moved.matrix());
+                controls.disable(gl);
                 accum->begin_pass(); // binds the pass's 8-bit target: the blit resolves into it
                 gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa.id());
                 gl.BlitFramebuffer(0, 0, scene.width, scene.height, 0, 0, scene.width, scene.height,
@@ -257,7 +337,9 @@ int main(int argc, char** argv) {
             msaa.bind();
             gl.Enable(GL_MULTISAMPLE);
             renderer.clear(scene);
+            controls.enable(gl);
             renderer.draw(view.matrix());
+            controls.disable(gl);
             if (shader) { // the filter-weighted sum over the samples of the pixel's neighbourhood
                 shader->resolve(msaa);
                 return shader->read();
@@ -302,6 +384,9 @@ int main(int argc, char** argv) {
             out.settings["effective_positions"] = all;
             out.settings["pattern_edge_rms"] = jitter.edge.rms;
         }
+        if (controls.sample_mask) out.settings["sample_mask"] = *controls.sample_mask;
+        if (controls.sample_coverage) out.settings["sample_coverage"] = *controls.sample_coverage;
+        if (controls.alpha_to_coverage) out.settings["alpha_to_coverage"] = true;
         out.samples_per_pixel = granted * passes;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
 
@@ -310,7 +395,11 @@ int main(int argc, char** argv) {
         // neighbours, the geometry fixed, the fill rule measured in an FBO, each sample stored
         // as RGBA8, then weighted as the resolve weights them.
         app.set_reference(out, scene, filter);
-        if (auto eo = app.emulation(*ctx, gl::DrawTarget::Fbo, ref::Geometry::Fixed))
+        auto eo = app.emulation(*ctx, gl::DrawTarget::Fbo, ref::Geometry::Fixed);
+        if (eo && controls.sample_mask)
+            out.prediction =
+                masked_prediction(scene, emulated, granted, *controls.sample_mask, *eo);
+        else if (eo && controls.predictable())
             out.prediction = ref::render_emulated(scene, emulated, *eo);
         // Tolerance and fraction: the suite's defaults (Outcome, issue 3: 2/255 on 99% of the
         // pixels), one 8-bit step for the samples' storage and one for the resolve's rounding.
