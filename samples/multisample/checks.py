@@ -121,6 +121,8 @@ def checks(t):
     box_equals_blit(t, n)
     accumulated_passes(t, n)
     coverage_controls(t, n)
+    smooth_flags(t, n)
+    interpenetrating(t, n, accum)
 
 
 def box_equals_blit(t, n):
@@ -223,3 +225,47 @@ def coverage_controls(t, n):
         if counts:
             t.suite.check(f"{label} monotonic", counts == sorted(counts) and counts[0] == 0 and
                           counts[-1] == n, f"samples for V = 0..1: {counts}")
+
+
+def same_bytes(t, name, base_args, variants):
+    """Each variant's --out PNG must have the very bytes of base_args' run."""
+    with tempfile.TemporaryDirectory(prefix="aa-multisample-") as tmp:
+        def render(tag, args):
+            png = os.path.join(tmp, tag + ".png")
+            res, why = t.run(base_args + args + ["--out", png])
+            return (open(png, "rb").read() if res is not None else None), why
+        base, why = render("base", [])
+        for tag, args in variants:
+            other, why2 = render(tag, args)
+            if base is None or other is None:
+                t.suite.skip(f"{name} {tag}", why or why2)
+                continue
+            t.suite.check(f"{name} {tag}", other == base,
+                          f"{' '.join(args)}: {'same bytes' if other == base else 'DIFFERENT'}")
+
+
+def smooth_flags(t, n):
+    """GL_LINE/POLYGON/POINT_SMOOTH have no effect while multisampling (spec), and turning them on
+    and off again before the draw leaves nothing behind: the very bytes of a run without them,
+    on a scene of triangles, lines and points (wedges has all three: the flags act on each)."""
+    same_bytes(t, "smooth flags", ["--builtin", "wedges", "--samples", str(n)],
+               [("during", ["--smooth-flags", "during"]), ("before", ["--smooth-flags", "before"])])
+
+
+def interpenetrating(t, n, accum):
+    """Two triangles passing through each other, depth-tested: the visible boundary is where their
+    depths are equal, and multisampling decides it per sample. Against the emulation (per-sample
+    depth on each triangle's plane) and between 1 sample and 16 accumulated passes on the exact
+    depth-tested reference."""
+    scene = ["--scene", os.path.join(HERE, "interpenetrating.json")]
+    for k in [1, n]:
+        prediction(t, f"interpenetrating samples {k} vs emulation", scene + ["--samples", str(k)])
+    one, why1 = t.run(scene + ["--samples", "1"])
+    msaa, why4 = t.run(scene + ["--samples", str(n)])
+    acc, why16 = accum.run(scene + ["--pattern", "book", "--samples", "16", "--accum", "fbo"])
+    if one is None or msaa is None or acc is None:
+        t.suite.skip("between 1 and 16 interpenetrating", why1 or why4 or why16)
+        return
+    e1, e4, e16 = (r["metrics"]["edge"]["rmse"] for r in (one, msaa, acc))
+    t.suite.check("between 1 and 16 interpenetrating", e1 > e4 > e16,
+                  f"edge rmse 1 sample {e1:.4f}, msaa {granted(msaa)} {e4:.4f}, accum 16 {e16:.4f}")

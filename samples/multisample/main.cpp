@@ -181,6 +181,18 @@ struct CoverageControls {
     }
 };
 
+// The smooth flags while multisampling (--smooth-flags): the spec makes GL_LINE_SMOOTH,
+// GL_POLYGON_SMOOTH and GL_POINT_SMOOTH have no effect while GL_MULTISAMPLE is on and the
+// target has samples, and flags enabled and disabled again must leave nothing behind (Mesa
+// clears them in its rasterizer state while multisampling: st_atom_rasterizer.c). `during`
+// keeps them on through the draw, `before` turns them on and off again before it: both must
+// give the very bytes of a run without them (checks.py), or the driver leaks smooth state into
+// multisampling.
+void smooth_flags(const gl::Functions& gl, bool on) {
+    for (GLenum flag : {GL_LINE_SMOOTH, GL_POLYGON_SMOOTH, GL_POINT_SMOOTH})
+        (on ? gl.Enable : gl.Disable)(flag);
+}
+
 // What the sample mask does to the prediction: sample s of every pass (index s of the driver's
 // positions; the blit's samples are pass-major, N to a pass) is written only when bit s is set,
 // and a sample not written keeps the clear colour.
@@ -215,6 +227,7 @@ int main(int argc, char** argv) {
     std::string resolve = "blit";
     int passes = 1;
     CoverageControls controls;
+    std::string smooth = "off";
     app.cli()
         .add_option("--samples", samples,
                     "samples per pixel asked of the driver (it may grant another count; "
@@ -242,6 +255,12 @@ int main(int argc, char** argv) {
                     "glSampleCoverage(V) during the draw (no prediction: the driver picks the "
                     "samples)")
         ->check(CLI::Range(0.0, 1.0));
+    app.cli()
+        .add_option("--smooth-flags", smooth,
+                    "off, during (GL_*_SMOOTH on through the draw) or before (on and off again "
+                    "before it): neither may change the image")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"off", "during", "before"}));
     app.cli().add_flag("--alpha-to-coverage", controls.alpha_to_coverage,
                        "GL_SAMPLE_ALPHA_TO_COVERAGE during the draw (no prediction)");
 
@@ -310,18 +329,28 @@ int main(int argc, char** argv) {
         std::optional<gl::Accumulator> accum;
         if (passes > 1) accum.emplace(*ctx, gl::AccumPath::FloatFbo, scene.width, scene.height);
 
-        // --- With --passes K: K jittered multisampled passes, each resolved and accumulated. ---
+        // --- The technique: the scene drawn into the multisampled target, then resolved. ---
+        // One pass into the multisampled target, with the coverage controls and smooth flags
+        // the flags ask for around the draw.
+        auto draw_multisampled = [&](const Projection& projection) {
+            msaa.bind();
+            gl.Enable(GL_MULTISAMPLE);
+            renderer.clear(scene);
+            if (smooth != "off") smooth_flags(gl, true);
+            if (smooth == "before") smooth_flags(gl, false);
+            controls.enable(gl);
+            renderer.draw(projection.matrix());
+            controls.disable(gl);
+            smooth_flags(gl, false);
+        };
+
+        // With --passes K: K jittered multisampled passes, each resolved and accumulated.
         auto render_accumulated = [&] {
             accum->reset();
             for (const glm::dvec2& offset : jitter.offsets) {
                 const Projection moved =
                     jittered_projection(scene.projection, offset, scene.width, scene.height);
-                msaa.bind();
-                gl.Enable(GL_MULTISAMPLE);
-                renderer.clear(scene);
-                controls.enable(gl);
-                renderer.draw(moved.matrix());
-                controls.disable(gl);
+                draw_multisampled(moved);
                 accum->begin_pass(); // binds the pass's 8-bit target: the blit resolves into it
                 gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa.id());
                 gl.BlitFramebuffer(0, 0, scene.width, scene.height, 0, 0, scene.width, scene.height,
@@ -331,15 +360,10 @@ int main(int argc, char** argv) {
             ctx->check();
             return accum->result();
         };
-        // --- The technique: one pass into the multisampled target, then the resolve. ---
+        // One pass resolved by the shader or the blit.
         auto render_frame = [&] {
             if (accum) return render_accumulated(); // --passes K: K of these, accumulated
-            msaa.bind();
-            gl.Enable(GL_MULTISAMPLE);
-            renderer.clear(scene);
-            controls.enable(gl);
-            renderer.draw(view.matrix());
-            controls.disable(gl);
+            draw_multisampled(view);
             if (shader) { // the filter-weighted sum over the samples of the pixel's neighbourhood
                 shader->resolve(msaa);
                 return shader->read();
@@ -387,6 +411,7 @@ int main(int argc, char** argv) {
         if (controls.sample_mask) out.settings["sample_mask"] = *controls.sample_mask;
         if (controls.sample_coverage) out.settings["sample_coverage"] = *controls.sample_coverage;
         if (controls.alpha_to_coverage) out.settings["alpha_to_coverage"] = true;
+        if (smooth != "off") out.settings["smooth_flags"] = smooth;
         out.samples_per_pixel = granted * passes;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
 
