@@ -33,6 +33,11 @@
 //       and the reference's speed-up from 1 to 2 threads                  target >= 1.8
 //   (d) peak memory (VmHWM, reset before each frame) of an N = 256-pass frame minus that of
 //       an N = 16-pass frame, after one warm-up frame of each size         must not grow
+//   (e) multisampling (samples/multisample), paired ratios of adjacent frames, wall time:
+//       one 4x MSAA frame (draw + glBlitFramebuffer resolve) / one aliased frame (the same
+//       draw into a single-sampled RGBA8 FBO)                               target <= 2.5
+//       the same MSAA frame resolved by the box shader (gl::ShaderResolve) / by the blit
+//                                                                          target <= 1.2
 // and prints a table and writes JSON {targets: [{id, name, measured, target, compare, unit,
 // pass, detail}], measurements: {...}}. These are report numbers: the exit status says whether
 // the MEASUREMENT worked (0), not whether a target was met.
@@ -44,7 +49,9 @@
 #include "core/timing.h"
 #include "gl/accumulator.h"
 #include "gl/context.h"
+#include "gl/framebuffer.h"
 #include "gl/functions.h"
+#include "gl/msaa_resolve.h"
 #include "gl/scene_renderer.h"
 #include "patterns/patterns.h"
 #include "reference/reference.h"
@@ -705,6 +712,78 @@ void write_json(const Options& o, const Scene& scene, GlBench& bench,
     write_text_atomically(o.json_out, j.dump(2) + "\n");
 }
 
+// (e) multisampling: three frames of the benchmark scene, each ended by glFinish, timed in an
+// order rotated per repeat; the ratios are taken within each repeat (paired).
+void measure_multisample(const Options& o, const Scene& scene, GlBench& bench, nlohmann::json& meas,
+                         std::vector<Target>& targets) {
+    gl::Context& ctx = bench.context();
+    const gl::Functions& gl = ctx.gl();
+    const int n = std::min(4, gl::max_samples(ctx));
+    if (n < 2) {
+        meas["multisample_unavailable"] = fmt("GL_MAX_SAMPLES is %d", gl::max_samples(ctx));
+        return;
+    }
+    const int W = scene.width, H = scene.height;
+    gl::SceneRenderer renderer(ctx, scene);
+    gl::Framebuffer single(ctx, {.width = W, .height = H, .samples = 1});
+    gl::Framebuffer msaa(ctx, {.width = W, .height = H, .samples = n});
+    gl::Framebuffer msaa_texture(ctx,
+                                 {.width = W, .height = H, .samples = n, .color_texture = true});
+    gl::Framebuffer resolved(ctx, {.width = W, .height = H, .samples = 1, .depth = false});
+    gl::ShaderResolve shader(ctx, Filter::box(), gl::sample_positions(msaa_texture), W, H);
+    auto draw_into = [&](gl::Framebuffer& target) {
+        target.bind();
+        gl.Enable(GL_MULTISAMPLE);
+        renderer.clear(scene);
+        renderer.draw();
+    };
+    const std::vector<std::function<void()>> frames = {
+        [&] { // aliased
+            draw_into(single);
+            gl.Finish();
+        },
+        [&] { // MSAA, blit resolve
+            draw_into(msaa);
+            gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa.id());
+            gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, resolved.id());
+            gl.BlitFramebuffer(0, 0, W, H, 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+            gl.Finish();
+        },
+        [&] { // MSAA, shader resolve
+            draw_into(msaa_texture);
+            shader.resolve(msaa_texture);
+            gl.Finish();
+        }};
+    for (const auto& f : frames) // warm-up: first touch of each target, shader compiles
+        f();
+    ctx.check();
+    std::vector<Series> ms(frames.size());
+    std::vector<double> msaa_ratio, resolve_ratio;
+    for (int r = 0; r < o.repeat; ++r) {
+        std::vector<Timing> t(frames.size());
+        for (std::size_t i = 0; i < frames.size(); ++i) {
+            const std::size_t k = (i + std::size_t(r)) % frames.size();
+            t[k] = timed(frames[k]);
+            ms[k].push(t[k]);
+        }
+        msaa_ratio.push_back(t[1].wall_ms / t[0].wall_ms);
+        resolve_ratio.push_back(t[2].wall_ms / t[1].wall_ms);
+    }
+    ctx.check();
+    const char* names[] = {"aliased", "msaa_blit", "msaa_shader_box"};
+    for (std::size_t k = 0; k < frames.size(); ++k)
+        meas["multisample_ms_median"][names[k]] = median(ms[k].wall);
+    meas["multisample_samples"] = n;
+    targets.push_back({"e.msaa", fmt("%dx MSAA frame with blit resolve / one aliased frame", n),
+                       median(msaa_ratio), 2.5, "<=", "x",
+                       fmt("median of %d paired ratios; medians %.2f vs %.2f ms wall", o.repeat,
+                           median(ms[1].wall), median(ms[0].wall))});
+    targets.push_back({"e.resolve", fmt("%dx MSAA frame, box shader resolve / blit resolve", n),
+                       median(resolve_ratio), 1.2, "<=", "x",
+                       fmt("median of %d paired ratios; medians %.2f vs %.2f ms wall", o.repeat,
+                           median(ms[2].wall), median(ms[1].wall))});
+}
+
 int run(const Options& o) {
     retain_freed_memory(); // else the plain frames' cost depends on what ran first (memory.h)
     if (!o.json_out.empty()) check_writable(o.json_out);
@@ -727,6 +806,7 @@ int run(const Options& o) {
     const auto fastest = measure_overhead(o, bench, variants, meas, targets); // (a)
     measure_bandwidth(o, scene, bench, variants, meas, targets);              // (b)
     add_reference_targets(o, rt, fastest, targets);                           // (c)
+    measure_multisample(o, scene, bench, meas, targets);                      // (e)
     meas["load_average_end"] = load_average();
     print_report(targets, unavailable, meas);
     if (!o.json_out.empty()) write_json(o, scene, bench, unavailable, meas, targets);
