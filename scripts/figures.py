@@ -496,6 +496,49 @@ def flicker(runs):
     return "\n".join(out)
 
 
+def write_rgb(pixels, dst):
+    """Writes a uint8 (height, width, 3) array as an 8-bit PNG, through a temporary."""
+    spec = oiio.ImageSpec(pixels.shape[1], pixels.shape[0], 3, oiio.UINT8)
+    buf = oiio.ImageBuf(spec)
+    buf.set_pixels(oiio.ROI(0, pixels.shape[1], 0, pixels.shape[0], 0, 1, 0, 3),
+                   np.ascontiguousarray(pixels))
+    tmp = Path(dst).with_name("." + Path(dst).name + ".tmp.png")
+    if buf.has_error or not buf.write(str(tmp), oiio.UINT8):
+        raise RuntimeError(f"{dst}: cannot write: {buf.geterror()}")
+    tmp.replace(dst)
+
+
+@block("multisample-drawbacks")
+def multisample_drawbacks(runs):
+    """10.2.4: pixel-aligned text and a 1-px box moving in 1/8 px steps, with and without
+    full-scene AA (samples/multisample/drawbacks.py): a table of the measures and a strip of
+    the eight frames per method (img/drawbacks.png, 3x)."""
+    sys.path.insert(0, str(ROOT / "samples" / "multisample"))
+    import drawbacks
+    results = drawbacks.study(lambda prog, args: runs.get(prog, args), str(runs.tmp))
+    rows = ["| method | text crispness over the 8 steps | box crispness | text intensity | "
+            "text position error (px) |", "|---|---|---|---|---|"]
+    strips = []
+    gap = np.full((2, drawbacks.WIDTH, 3), 96, np.uint8)
+    for label, d in results.items():
+        c0, c1 = drawbacks.spread(d["steps"], "text", 0)
+        b0, b1 = drawbacks.spread(d["steps"], "box", 0)
+        i0, i1 = drawbacks.spread(d["steps"], "text", 1)
+        pos = drawbacks.position_errors(d["steps"])
+        rows.append(f"| {label} | {c0:.2f}–{c1:.2f} | {b0:.2f}–{b1:.2f} | {i0:.3f}–{i1:.3f} | "
+                    f"{min(pos):+.3f} to {max(pos):+.3f} |")
+        frames = [read_pixels(p)[:, :, :3] for p in d["pngs"]]
+        strips.append(np.concatenate([x for f in frames for x in (f, gap)][:-1], axis=0))
+    sep = np.full((strips[0].shape[0], 4, 3), 96, np.uint8)
+    strip = np.concatenate([x for s in strips for x in (s, sep)][:-1], axis=1)
+    strip = np.repeat(np.repeat(strip, SCALE, axis=0), SCALE, axis=1)
+    img = ROOT / "samples" / "multisample" / "img"
+    img.mkdir(exist_ok=True)
+    write_rgb(strip, img / "drawbacks.png")
+    return "\n".join(rows + ["", "![The eight steps (top to bottom, 1/8 px each) for each "
+                               "method (left to right, in the table's order)](img/drawbacks.png)"])
+
+
 # ------------------------------------------------------------------------------------------------
 # Pages
 

@@ -1,10 +1,13 @@
 """multisample's end-to-end checks (tests/test_samples.py calls checks(t) once per backend)."""
 import os
+import sys
 import tempfile
 
 import image_pixels  # scripts/ (tests/test_samples.py puts it on the path): reads PNGs with OIIO
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import drawbacks  # noqa: E402  (this folder: the 10.2.4 study, shared with scripts/figures.py)
 
 SCENES = ["perspective", "wedges", "edge"]
 
@@ -123,6 +126,7 @@ def checks(t):
     coverage_controls(t, n)
     smooth_flags(t, n)
     interpenetrating(t, n, accum)
+    pixel_aligned_content(t, accum)
 
 
 def box_equals_blit(t, n):
@@ -269,3 +273,35 @@ def interpenetrating(t, n, accum):
     e1, e4, e16 = (r["metrics"]["edge"]["rmse"] for r in (one, msaa, acc))
     t.suite.check("between 1 and 16 interpenetrating", e1 > e4 > e16,
                   f"edge rmse 1 sample {e1:.4f}, msaa {granted(msaa)} {e4:.4f}, accum 16 {e16:.4f}")
+
+
+def pixel_aligned_content(t, accum):
+    """The page's claims about 10.2.4 (drawbacks.py): drawn aliased (the fix), the text and the
+    frame are crisp (1.00) at every 1/8 px step but lag by up to half a pixel; with 4x MSAA and
+    8 accumulated passes they lose no light (intensity within 1% of 1: the box reference's
+    area is conserved, rounding aside) and accumulation keeps the position within 0.01 px, but
+    the crispness falls below 0.5 at some step (measured 0.28 at half a pixel)."""
+    progs = {"multisample": t, "accum_jitter": accum}
+
+    def run(program, args):
+        res, why = progs[program].run(args)
+        if res is None:
+            t.suite.skip(f"pixel-aligned content {program}", why)
+        return res
+    with tempfile.TemporaryDirectory(prefix="aa-drawbacks-") as tmp:
+        results = drawbacks.study(run, tmp)
+    for label, d in results.items():
+        crisp = drawbacks.spread(d["steps"], "text", 0)
+        box = drawbacks.spread(d["steps"], "box", 0)
+        light = drawbacks.spread(d["steps"], "text", 1)
+        pos = [abs(e) for e in drawbacks.position_errors(d["steps"])]
+        if label.startswith("aliased"):
+            ok = crisp[0] == 1.0 and box[0] == 1.0 and max(pos) >= 0.375
+        else:
+            ok = (crisp[0] < 0.5 and crisp[1] == 1.0 and abs(light[0] - 1) < 0.01 and
+                  abs(light[1] - 1) < 0.01 and (max(pos) <= 0.01 if "accumulation" in label
+                                                else True))
+        t.suite.check(f"pixel-aligned content, {label}", ok,
+                      f"crispness {crisp[0]:.2f}-{crisp[1]:.2f}, box {box[0]:.2f}-{box[1]:.2f}, "
+                      f"intensity {light[0]:.3f}-{light[1]:.3f}, position error up to "
+                      f"{max(pos):.3f} px")
