@@ -237,6 +237,9 @@ CASES = sample_cases("accum_jitter") + [
          args=["--sample-coverage", "0.5", "--check"], words=["--check", "--sample-coverage"]),
     dict(prog="multisample", name="sample mask of 1 sample",
          args=["--sample-mask", "1", "--samples", "1"], words=["--sample-mask", "--samples"]),
+    dict(prog="multisample", name="grating with passes", args=["--grating", "1.3", "--passes", "2"],
+         words=["--grating"]),
+    dict(prog="multisample", name="grating period 0", args=["--grating", "0"], words=["--grating"]),
     dict(prog="multisample", name="passes with shader resolve",
          args=["--passes", "2", "--resolve", "box"], words=["--passes", "--resolve"]),
 ] + [dict(prog="refrast", **c) for c in [

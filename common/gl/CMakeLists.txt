@@ -11,6 +11,7 @@ add_library(aa_gl STATIC
   accumulator.cpp
   fullscreen_pass.cpp
   msaa_resolve.cpp
+  grating_surface.cpp
   proc_address.cpp
   caps.cpp)
 target_link_libraries(aa_gl PUBLIC aa_scene aa_image aa_core glm::glm nlohmann_json::nlohmann_json

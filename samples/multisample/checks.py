@@ -127,6 +127,7 @@ def checks(t):
     smooth_flags(t, n)
     interpenetrating(t, n, accum)
     pixel_aligned_content(t, accum)
+    interior_aliasing(t, n)
 
 
 def box_equals_blit(t, n):
@@ -305,3 +306,26 @@ def pixel_aligned_content(t, accum):
                       f"crispness {crisp[0]:.2f}-{crisp[1]:.2f}, box {box[0]:.2f}-{box[1]:.2f}, "
                       f"intensity {light[0]:.3f}-{light[1]:.3f}, position error up to "
                       f"{max(pos):.3f} px")
+
+
+def interior_aliasing(t, n):
+    """A cosine grating finer than the pixels (--grating P) over the whole window: no geometric
+    edge, only shading. Without sample shading a multisampled pixel is shaded once, at its
+    centre, so N samples change nothing (interior RMSE equal to one sample's within 1e-4: the
+    blit rounds the same values); with --sample-shading each sample is shaded at its position
+    and the error must fall below a quarter (measured: 0.2081 -> 0.0308 at 1.3 px, 0.0731 ->
+    0.0014 at 2.5 px). Every run against its prediction (the grating sampled where GL shades)."""
+    for period in ["1.3", "2.5"]:
+        rms = {}
+        for k, shading in [(1, []), (n, []), (n, ["--sample-shading"])]:
+            tag = f"{k} samples{' sample shading' if shading else ''}"
+            res = prediction(t, f"grating {period} px, {tag} vs emulation",
+                             ["--grating", period, "--samples", str(k)] + shading)
+            if res is None:
+                return
+            rms[tag] = res["metrics"]["interior"]["rmse"]
+        one, plain, shaded = rms.values()
+        t.suite.check(f"grating {period} px: samples alone do not help", abs(plain - one) < 1e-4,
+                      f"interior rmse 1 sample {one:.4f}, {n} samples {plain:.4f}")
+        t.suite.check(f"grating {period} px: sample shading does", shaded < plain / 4,
+                      f"interior rmse {n} samples {plain:.4f}, with sample shading {shaded:.4f}")

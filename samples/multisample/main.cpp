@@ -22,9 +22,11 @@
 #include "gl/accumulator.h"
 #include "gl/framebuffer.h"
 #include "gl/functions.h"
+#include "gl/grating_surface.h"
 #include "gl/msaa_resolve.h"
 #include "gl/scene_renderer.h"
 #include "patterns/edge_measure.h"
+#include "reference/procedural.h"
 #include "reference/reference.h"
 #include "scene/builtin.h"
 #include "scene/jitter.h"
@@ -228,6 +230,8 @@ int main(int argc, char** argv) {
     int passes = 1;
     CoverageControls controls;
     std::string smooth = "off";
+    std::optional<double> grating_period;
+    bool sample_shading = false;
     app.cli()
         .add_option("--samples", samples,
                     "samples per pixel asked of the driver (it may grant another count; "
@@ -261,6 +265,13 @@ int main(int argc, char** argv) {
                     "before it): neither may change the image")
         ->capture_default_str()
         ->check(CLI::IsMember({"off", "during", "before"}));
+    app.cli()
+        .add_option("--grating", grating_period,
+                    "interior aliasing: draw a cosine grating of this period (px, 30 degrees) "
+                    "over the window instead of the scene, judged against its exact average")
+        ->check(CLI::Range(0.5, 1e6));
+    app.cli().add_flag("--sample-shading", sample_shading,
+                       "GL_SAMPLE_SHADING with glMinSampleShading(1): shade once per sample");
     app.cli().add_flag("--alpha-to-coverage", controls.alpha_to_coverage,
                        "GL_SAMPLE_ALPHA_TO_COVERAGE during the draw (no prediction)");
 
@@ -285,6 +296,9 @@ int main(int argc, char** argv) {
         if (!controls.predictable() && app.options().check)
             throw BadInput("--check with --sample-coverage or --alpha-to-coverage: which "
                            "samples the driver covers is its own choice, so nothing predicts it");
+        if (grating_period && (shader_resolve || passes > 1 || controls.any()))
+            throw BadInput("--grating: the interior-aliasing study is drawn once and resolved by "
+                           "blit (no --resolve filter, --passes or coverage controls)");
         const int apron = gl::msaa_resolve_apron(filter);
         const int target_w = scene.width + 2 * apron, target_h = scene.height + 2 * apron;
 
@@ -325,6 +339,12 @@ int main(int argc, char** argv) {
                                                          .color = gl::ColorFormat::RGBA8,
                                                          .depth = false});
         const gl::Functions& gl = ctx->gl();
+        if (sample_shading && !gl.MinSampleShading)
+            throw Unavailable("--sample-shading: glMinSampleShading (GL 4.0) is missing");
+        // The interior-aliasing surface, 30 degrees so that neither axis lines up with it.
+        const ref::Grating grating = ref::Grating::stripes(grating_period.value_or(1.0), 30.0);
+        std::optional<gl::GratingSurface> surface;
+        if (grating_period) surface.emplace(*ctx, grating);
         const PassOffsets jitter = pass_offsets(positions, passes);
         std::optional<gl::Accumulator> accum;
         if (passes > 1) accum.emplace(*ctx, gl::AccumPath::FloatFbo, scene.width, scene.height);
@@ -339,7 +359,15 @@ int main(int argc, char** argv) {
             if (smooth != "off") smooth_flags(gl, true);
             if (smooth == "before") smooth_flags(gl, false);
             controls.enable(gl);
-            renderer.draw(projection.matrix());
+            if (sample_shading) {
+                gl.Enable(GL_SAMPLE_SHADING);
+                gl.MinSampleShading(1.0f); // every sample shaded at its own position
+            }
+            if (surface)
+                surface->draw(msaa.width(), msaa.height());
+            else
+                renderer.draw(projection.matrix());
+            gl.Disable(GL_SAMPLE_SHADING);
             controls.disable(gl);
             smooth_flags(gl, false);
         };
@@ -412,6 +440,8 @@ int main(int argc, char** argv) {
         if (controls.sample_coverage) out.settings["sample_coverage"] = *controls.sample_coverage;
         if (controls.alpha_to_coverage) out.settings["alpha_to_coverage"] = true;
         if (smooth != "off") out.settings["smooth_flags"] = smooth;
+        if (sample_shading) out.settings["sample_shading"] = true;
+        if (grating_period) out.settings["grating_period"] = *grating_period;
         out.samples_per_pixel = granted * passes;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
 
@@ -419,6 +449,17 @@ int main(int argc, char** argv) {
         // must output: the scene point sampled at the driver's positions in this pixel and its
         // neighbours, the geometry fixed, the fill rule measured in an FBO, each sample stored
         // as RGBA8, then weighted as the resolve weights them.
+        if (grating_period) { // the grating's exact average, and shading at centre or samples
+            out.reference = ref::render_grating(grating, scene.width, scene.height);
+            out.reference_kind = "exact-grating";
+            out.edge_mask.assign(std::size_t(scene.width) * scene.height, 0); // no edges
+            std::vector<glm::dvec2> shaded_at{{0.5, 0.5}};
+            if (sample_shading && !positions.empty())
+                shaded_at.assign(positions.begin(), positions.end());
+            out.prediction =
+                ref::render_grating_sampled(grating, scene.width, scene.height, shaded_at, true);
+            return app.finish(out, scene, *ctx);
+        }
         app.set_reference(out, scene, filter);
         auto eo = app.emulation(*ctx, gl::DrawTarget::Fbo, ref::Geometry::Fixed);
         if (eo && controls.sample_mask)
