@@ -101,6 +101,7 @@ using PFNGLCLEARACCUMPROC_AA = void(APIENTRYP)(GLfloat r, GLfloat g, GLfloat b, 
     X(PFNGLDELETEBUFFERSPROC, DeleteBuffers)                                                       \
     X(PFNGLBINDBUFFERPROC, BindBuffer)                                                             \
     X(PFNGLBUFFERDATAPROC, BufferData)                                                             \
+    X(PFNGLBUFFERSUBDATAPROC, BufferSubData)                                                       \
     X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                                                   \
     X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                                             \
     X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                                                   \

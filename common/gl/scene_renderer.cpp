@@ -207,14 +207,16 @@ std::vector<ClipVertex> clip_to_band(std::vector<ClipVertex> poly, const GuardBa
 // A primitive as the pieces to upload: triangles (3 vertices each), one segment or one point;
 // nothing when it lies outside the band. A moving primitive is only culled, when all its
 // positions over the shutter lie beyond one plane of the band: it is drawn unclipped otherwise.
+// A turning one sweeps arcs, not segments, and is never culled.
 std::vector<glm::dvec3> visible_part(const Primitive& p, const glm::dmat4& mvp,
                                      const GuardBand& g) {
     auto to_clip = [&](const glm::dvec3& v) { return mvp * glm::dvec4(v, 1.0); };
+    if (p.rotates()) return p.vertices;
     if (p.moves() || p.type == PrimitiveType::Point) {
         std::array<bool, 6> all_out;
         all_out.fill(true);
         for (const auto& v : p.vertices)
-            for (const glm::dvec3& at : {v, v + p.motion_translate}) {
+            for (const glm::dvec3& at : {v, p.at_time(v, 1.0)}) {
                 const auto d = band_distances(to_clip(at), g);
                 for (int k = 0; k < 6; ++k)
                     all_out[k] = all_out[k] && d[k] < 0;
@@ -256,13 +258,32 @@ box_centre(const std::vector<std::pair<const Primitive*, std::vector<glm::dvec3>
         for (const auto& [p, vertices] : kept) {
             if (p->moves() && !with_moving) continue;
             for (const auto& v : vertices) {
-                lo = glm::min(lo, glm::min(v, v + p->motion_translate));
-                hi = glm::max(hi, glm::max(v, v + p->motion_translate));
+                lo = glm::min(lo, glm::min(v, p->at_time(v, 1.0)));
+                hi = glm::max(hi, glm::max(v, p->at_time(v, 1.0)));
             }
         }
         if (lo.x <= hi.x) return 0.5 * (lo + hi);
     }
     return glm::dvec3(0.0);
+}
+
+// The vertex records of primitive p (its `vertices`) at time t, relative to centre. A turning
+// primitive's positions are computed here in double (Primitive::at_time, as the reference
+// does) with no motion left for the shader; any other keeps v and its translation for the
+// shader's v + t * motion.
+void append_vertices(std::vector<float>& data, const Primitive& p,
+                     const std::vector<glm::dvec3>& vertices, double t, const glm::dvec3& centre) {
+    const float param = float(p.type == PrimitiveType::Line ? p.width : p.size);
+    const glm::dvec3 motion = p.rotates() ? glm::dvec3(0.0) : p.motion_translate;
+    for (const auto& v : vertices) {
+        // In double: the big offsets cancel exactly here.
+        const glm::dvec3 rel = (p.rotates() ? p.at_time(v, t) : v) - centre;
+        const float vertex[kFloatsPerVertex] = {
+            float(rel.x),     float(rel.y),     float(rel.z),     float(motion.x),
+            float(motion.y),  float(motion.z),  float(p.color.r), float(p.color.g),
+            float(p.color.b), float(p.color.a), param};
+        data.insert(data.end(), vertex, vertex + kFloatsPerVertex);
+    }
 }
 
 Context& current_or_throw() {
@@ -298,22 +319,9 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene) : ctx_(ctx) {
         const int first = int(data.size() / kFloatsPerVertex);
         if (runs_.empty() || runs_.back().type != p->type) runs_.push_back({p->type, first, 0});
         runs_.back().count += int(vertices.size());
-        const float param = float(p->type == PrimitiveType::Line ? p->width : p->size);
-        for (const auto& v : vertices) {
-            const glm::dvec3 rel = v - centre_; // in double: the big offsets cancel exactly here
-            const float vertex[kFloatsPerVertex] = {float(rel.x),
-                                                    float(rel.y),
-                                                    float(rel.z),
-                                                    float(p->motion_translate.x),
-                                                    float(p->motion_translate.y),
-                                                    float(p->motion_translate.z),
-                                                    float(p->color.r),
-                                                    float(p->color.g),
-                                                    float(p->color.b),
-                                                    float(p->color.a),
-                                                    param};
-            data.insert(data.end(), vertex, vertex + kFloatsPerVertex);
-        }
+        // A turning primitive is uploaded at time 0 and re-uploaded by draw() at its time.
+        if (p->rotates()) turning_.push_back({first, *p});
+        append_vertices(data, *p, vertices, 0.0, centre_);
     }
 
     ctx.make_current();
@@ -389,6 +397,7 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
     }
     gl.Disable(GL_BLEND);
     gl.BindVertexArray(vao_);
+    upload_turning(time);
 
     for (Program* p : {triangles_.get(), lines_.get(), points_.get()}) {
         p->use();
@@ -411,6 +420,21 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
     (had_depth ? gl.Enable : gl.Disable)(GL_DEPTH_TEST);
     (had_blend ? gl.Enable : gl.Disable)(GL_BLEND);
     ctx_.check();
+}
+
+void SceneRenderer::upload_turning(double time) {
+    if (turning_.empty() || time == uploaded_time_) return; // scenes that do not turn: nothing
+    const Functions& gl = ctx_.gl();
+    gl.BindBuffer(GL_ARRAY_BUFFER, vbo_);
+    std::vector<float> data;
+    for (const Turning& q : turning_) {
+        data.clear();
+        append_vertices(data, q.primitive, q.primitive.vertices, time, centre_);
+        gl.BufferSubData(GL_ARRAY_BUFFER, GLintptr(q.first) * kFloatsPerVertex * sizeof(float),
+                         GLsizeiptr(data.size() * sizeof(float)), data.data());
+    }
+    gl.BindBuffer(GL_ARRAY_BUFFER, 0);
+    uploaded_time_ = time;
 }
 
 void SceneRenderer::clear(const Scene& scene) {

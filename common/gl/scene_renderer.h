@@ -39,7 +39,9 @@ class SceneRenderer {
     SceneRenderer& operator=(const SceneRenderer&) = delete;
 
     // Draws every primitive into the bound framebuffer with clip = projection * modelview *
-    // vertex, each vertex moved to v + time * motion_translate. Line widths and disc sizes are
+    // vertex, each vertex moved to Primitive::at_time(v, time) (translation alone in the
+    // vertex shader; a turning primitive's vertices are recomputed in double and re-uploaded
+    // when the time changes). Line widths and disc sizes are
     // in pixels of the current viewport. In a multisampled target discs are evaluated per
     // sample. The depth test, depth function, blending, program and vertex array binding are
     // saved and restored; blending is off while it draws. Smooth flags are the caller's.
@@ -57,6 +59,11 @@ class SceneRenderer {
         PrimitiveType type;
         int first, count; // in vertices
     };
+    struct Turning {
+        int first; // its first vertex in the buffer
+        Primitive primitive;
+    };
+    void upload_turning(double time);
     Context& ctx_;
     Scene scene_; // a copy without the primitives' vertex lists (kept for clear() and depth)
     glm::dvec3 centre_{0.0};
@@ -64,6 +71,8 @@ class SceneRenderer {
     unsigned vao_ = 0, vbo_ = 0;
     std::unique_ptr<Program> triangles_, lines_, points_;
     bool per_sample_ = false;
+    std::vector<Turning> turning_; // primitives with a rotation (usually none)
+    double uploaded_time_ = 0.0;   // the time turning_ holds in the buffer
 };
 
 } // namespace aa::gl

@@ -57,8 +57,8 @@ struct WindowScene {
 // Model-view, projection (glOrtho/glFrustum meaning), clipping against the near and far planes
 // in homogeneous clip space, perspective division and the viewport transform to
 // [0, width] x [0, height] (y up), window z in [0, 1]. `offset_px` is added to every window
-// position afterwards (a jittered projection); `time` in [0, 1] moves each vertex by
-// time * motion_translate in object space.
+// position afterwards (a jittered projection); `time` in [0, 1] moves each vertex to
+// Primitive::at_time(v, time) in object space (its rotation, then its translation).
 //   triangles -> the clipped convex polygon (counter-clockwise; zero-area ones kept)
 //   lines     -> the clipped segment's width-wide rectangle (no caps); zero length -> dropped
 //   points    -> the size-wide disc; dropped when the centre lies outside near..far

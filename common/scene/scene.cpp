@@ -20,6 +20,16 @@ glm::dmat4 Projection::matrix() const {
                                : glm::frustum(left, right, bottom, top, near, far);
 }
 
+glm::dvec3 Primitive::rotated(const glm::dvec3& v, double t) const {
+    const double angle = glm::radians(t * motion_rotate.degrees);
+    if (angle == 0.0) return v; // t = 0 leaves every vertex exactly where the file put it
+    // Rodrigues' formula about the unit axis k through the centre.
+    const glm::dvec3 k = glm::normalize(motion_rotate.axis);
+    const glm::dvec3 r = v - motion_rotate.center;
+    const double c = std::cos(angle), s = std::sin(angle);
+    return motion_rotate.center + r * c + glm::cross(k, r) * s + k * (glm::dot(k, r) * (1.0 - c));
+}
+
 bool Scene::has_motion() const {
     for (const auto& p : primitives)
         if (p.moves()) return true;
@@ -168,6 +178,33 @@ Projection read_projection(const Reader& r, const json& v, const std::string& wh
     return p;
 }
 
+// "motion": {"translate": [dx, dy, dz], "rotate": {"center": [..], "axis": [..], "degrees": a}}
+// with at least one of the two; axis defaults to [0, 0, 1] (a turn in the xy plane).
+void read_motion(const Reader& r, const json& m, const std::string& where, Primitive& p) {
+    r.expect_object(m, where);
+    r.only_keys(m, where, {"translate", "rotate"});
+    if (!m.contains("translate") && !m.contains("rotate"))
+        r.fail(where, "missing field 'translate' or 'rotate' (one of them at least)");
+    if (m.contains("translate")) p.motion_translate = r.vec3(m["translate"], where + ".translate");
+    if (!m.contains("rotate")) return;
+    const json& rot = m["rotate"];
+    const std::string w = where + ".rotate";
+    r.expect_object(rot, w);
+    r.only_keys(rot, w, {"center", "axis", "degrees"});
+    p.motion_rotate.center = r.vec3(r.field(rot, w, "center"), w + ".center");
+    if (rot.contains("axis")) {
+        p.motion_rotate.axis = r.vec3(rot["axis"], w + ".axis");
+        const double len = glm::length(p.motion_rotate.axis);
+        // A tiny axis is only a direction; its length must survive squaring (1e-200 would not).
+        if (!(len > 1e-100 && len < 1e100))
+            r.fail(w + ".axis", "expected a non-zero direction (length in 1e-100..1e100), got " +
+                                    Reader::shown(rot["axis"]));
+    }
+    p.motion_rotate.degrees = r.number(r.field(rot, w, "degrees"), w + ".degrees");
+    // No turn at all: the rest is forgotten, so that the scene's text form says the same.
+    if (p.motion_rotate.degrees == 0.0) p.motion_rotate = {};
+}
+
 Primitive read_primitive(const Reader& r, const json& v, const std::string& where) {
     r.expect_object(v, where);
     const json& type = r.field(v, where, "type");
@@ -200,13 +237,7 @@ Primitive read_primitive(const Reader& r, const json& v, const std::string& wher
     // A label for the user, as at scene level; `comment` may hold anything and is ignored.
     if (v.contains("name") && !v["name"].is_string())
         r.fail(where + ".name", "expected a string, got " + Reader::shown(v["name"]));
-    if (v.contains("motion")) {
-        const json& m = v["motion"];
-        r.expect_object(m, where + ".motion");
-        r.only_keys(m, where + ".motion", {"translate"});
-        p.motion_translate =
-            r.vec3(r.field(m, where + ".motion", "translate"), where + ".motion.translate");
-    }
+    if (v.contains("motion")) read_motion(r, v["motion"], where + ".motion", p);
     return p;
 }
 
@@ -422,12 +453,28 @@ void check_scene_range(const Scene& s, const std::string& origin) {
     const glm::dmat4 mvp = s.projection.matrix() * s.modelview;
     const glm::dvec4 px_per_unit(0.5 * s.width, 0.5 * s.height, 0.5 * std::max(s.width, s.height),
                                  0.5 * std::max(s.width, s.height));
+    // How far the vertex v of p reaches over the shutter, at its start or end (`at`): for a
+    // turning one, anywhere on the ball of radius |v - centre| about the centre, moved along the
+    // translation: |row . (centre, 1)| + radius |row.xyz| bounds each clip coordinate there.
+    const glm::dmat4 rows = glm::transpose(mvp);
+    auto reach_of = [&](const Primitive& p, const glm::dvec3& v, const glm::dvec3& at) {
+        glm::dvec4 c = glm::abs(mvp * glm::dvec4(at, 1.0));
+        if (p.rotates()) {
+            const double radius = glm::length(v - p.motion_rotate.center);
+            const glm::dvec3 centre = p.motion_rotate.center + (at == v ? glm::dvec3(0.0)
+                                                                        : p.motion_translate);
+            for (int k = 0; k < 4; ++k)
+                c[k] = std::abs(glm::dot(rows[k], glm::dvec4(centre, 1.0))) +
+                       radius * glm::length(glm::dvec3(rows[k]));
+        }
+        c *= px_per_unit;
+        return std::max(std::max(c.x, c.y), std::max(c.z, c.w));
+    };
     for (std::size_t k = 0; k < s.primitives.size(); ++k) {
         const Primitive& p = s.primitives[k];
         for (std::size_t i = 0; i < p.vertices.size(); ++i)
             for (const glm::dvec3& at : {p.vertices[i], p.vertices[i] + p.motion_translate}) {
-                const glm::dvec4 c = glm::abs(mvp * glm::dvec4(at, 1.0)) * px_per_unit;
-                const double reach = std::max(std::max(c.x, c.y), std::max(c.z, c.w));
+                const double reach = reach_of(p, p.vertices[i], at);
                 if (reach <= kMaxCoordinatePx) continue; // (false for NaN: refused too)
                 std::string where = "primitives[" + std::to_string(k) + "]";
                 where += p.type == PrimitiveType::Point ? std::string(".position")
@@ -510,7 +557,11 @@ json scene_to_json(const Scene& s) {
             break;
         }
         o["color"] = v4(q.color);
-        if (q.moves()) o["motion"]["translate"] = v3(q.motion_translate);
+        if (q.motion_translate != glm::dvec3(0.0)) o["motion"]["translate"] = v3(q.motion_translate);
+        if (q.rotates())
+            o["motion"]["rotate"] = {{"center", v3(q.motion_rotate.center)},
+                                     {"axis", v3(q.motion_rotate.axis)},
+                                     {"degrees", q.motion_rotate.degrees}};
         prims.push_back(o);
     }
     j["primitives"] = prims;

@@ -24,10 +24,25 @@ struct Primitive {
                         // between the two projected endpoints (no end caps)
     double size = 1.0;  // point diameter in pixels: the ideal point is that disc
     glm::dvec4 color{1.0};
-    // Motion over the shutter interval: at time t in [0, 1] each vertex is at v + t * translate.
+    // Motion over the shutter interval: at time t in [0, 1] each vertex is first turned by
+    // t * degrees about the line through rotate.center along rotate.axis (right-handed, as
+    // glRotate), then moved by t * translate. degrees == 0: no rotation (and no cost).
     glm::dvec3 motion_translate{0.0};
+    struct Rotation {
+        glm::dvec3 center{0.0};
+        glm::dvec3 axis{0.0, 0.0, 1.0}; // any non-zero length, as the file gave it
+        double degrees = 0.0;
+    } motion_rotate;
 
-    bool moves() const { return motion_translate != glm::dvec3(0.0); }
+    bool rotates() const { return motion_rotate.degrees != 0.0; }
+    bool moves() const { return motion_translate != glm::dvec3(0.0) || rotates(); }
+    // Where object-space vertex v of this primitive is at time t: v + t * translate when it
+    // does not rotate (bit for bit what it always was); the one definition both the GL side and
+    // the reference use.
+    glm::dvec3 at_time(const glm::dvec3& v, double t) const {
+        return rotates() ? rotated(v, t) + t * motion_translate : v + t * motion_translate;
+    }
+    glm::dvec3 rotated(const glm::dvec3& v, double t) const; // the rotation part alone
 };
 
 struct Projection {

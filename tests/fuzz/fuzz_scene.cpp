@@ -53,6 +53,9 @@ void check_scene(const aa::Scene& s) {
         for (const auto& v : p.vertices)
             if (!finite(v)) bug("accepted a non-finite vertex");
         if (!finite(p.motion_translate)) bug("accepted a non-finite motion");
+        if (!finite(p.motion_rotate.center) || !finite(p.motion_rotate.axis) ||
+            !std::isfinite(p.motion_rotate.degrees) || p.motion_rotate.axis == glm::dvec3(0.0))
+            bug("accepted a bad rotation");
         if (!unit(p.color)) bug("accepted a colour outside [0,1]");
         if (!(p.width > 0 && p.width <= 1024 && p.size > 0 && p.size <= 1024))
             bug("accepted a bad width or size");
@@ -68,7 +71,10 @@ bool same(const aa::Scene& a, const aa::Scene& b) {
     for (std::size_t k = 0; k < a.primitives.size(); ++k) {
         const aa::Primitive &p = a.primitives[k], &q = b.primitives[k];
         if (p.type != q.type || p.vertices != q.vertices || p.color != q.color ||
-            p.motion_translate != q.motion_translate || p.width != q.width || p.size != q.size)
+            p.motion_translate != q.motion_translate || p.width != q.width || p.size != q.size ||
+            p.motion_rotate.center != q.motion_rotate.center ||
+            p.motion_rotate.axis != q.motion_rotate.axis ||
+            p.motion_rotate.degrees != q.motion_rotate.degrees)
             return false;
     }
     return true;

@@ -1,0 +1,72 @@
+// Motion blur in the reference (book 10.7): weights over the shutter, the time samples a
+// technique takes of them, and the exact image integrated over the shutter.
+//
+// The shutter is t in [0, 1]; a primitive is where Primitive::at_time puts it. A weighting is a
+// density w(t), normalised so that its integral over [0, 1] is 1:
+//   box         w = 1                the plain average (the book's 1/n)
+//   accelerate  w = 2 (1 - t)        weights decreasing over the samples: the object seems to
+//                                    travel further in the later samples (the book)
+//   decelerate  w = 2 t              increasing weights: it seems to slow down
+//   a list      w piecewise constant, list[k] on [k/n, (k+1)/n], divided by the list's mean
+#pragma once
+
+#include "reference/reference.h"
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace aa::ref {
+
+class ShutterWeights {
+  public:
+    static ShutterWeights box();
+    static ShutterWeights accelerate();
+    static ShutterWeights decelerate();
+    // BadInput naming `what` (a flag, a field) when the list is empty, holds a non-finite
+    // number, or sums to zero (no normalisation possible): "--time-weights: ...".
+    static ShutterWeights steps(const std::vector<double>& weights, const std::string& what);
+    // "box", "accelerate", "decelerate", or a comma-separated list of numbers.
+    static ShutterWeights parse(const std::string& text, const std::string& what);
+
+    // The integral of the normalised density over [a, b] (0 <= a <= b <= 1), in closed form.
+    double integral(double a, double b) const;
+    // "box", "accelerate", "decelerate" or "steps".
+    std::string name() const;
+    const std::vector<double>& steps() const { return steps_; } // normalised (mean 1)
+
+  private:
+    enum class Kind { Box, Accelerate, Decelerate, Steps };
+    explicit ShutterWeights(Kind kind) : kind_(kind) {}
+    Kind kind_;
+    std::vector<double> steps_;
+};
+
+// The technique's N time samples: sample k at t_k = (k + 0.5) / N with the weight of its slab,
+// the integral of w over [k/N, (k+1)/N] (for box 1/N; for the linear densities exactly
+// w(t_k) / N). Positions: the pixel centre (0.5, 0.5), or positions[k] (size N) when given
+// (one spatial offset per time sample). BadInput when n < 1 or the sizes differ.
+std::vector<Sample> shutter_samples(int n, const ShutterWeights& weights,
+                                    std::span<const glm::dvec2> positions = {});
+
+struct ShutterOptions {
+    int threads = 0; // as ExactOptions
+    // Equal slabs of the shutter in the quadrature. Midpoint rule: the image at each slab's
+    // centre, weighted by the slab's integral of w. Second order in the slab width: a
+    // pixel's value is piecewise quadratic in t between the instants a vertex or edge crosses
+    // a pixel boundary, C0 at those instants. Measured error (tests/test_reference_motion.cpp,
+    // against 1024 slabs): 64 slabs leave under 2e-3 per pixel, halving the slab width divides
+    // the largest error by about 4.
+    int slabs = 64;
+    glm::dvec2 offset_px{0.0, 0.0};
+};
+
+// The exact area-sampled image integrated over the shutter with weights w:
+//   image(i, j) = integral over [0, 1] of w(t) render_exact(scene at t)(i, j) dt
+// by the midpoint rule over options.slabs slabs. A scene without motion costs one
+// render_exact. edge_mask marks the pixels that are edges at some slab's time or whose value
+// changes over the shutter (the blurred ones). BadInput when slabs < 1.
+ExactResult render_exact_over_shutter(const Scene& scene, const ShutterWeights& weights,
+                                      const ShutterOptions& options = {});
+
+} // namespace aa::ref
