@@ -211,9 +211,9 @@ TEST_CASE("time-integrated exact image: a moving edge against its closed form") 
 }
 
 TEST_CASE("time-integrated exact image: the quadrature's error against a finer one") {
-    // The statement in motion.h: 64 slabs leave under 2e-3 per pixel against 1024; the error
-    // is second order (halving the slab width divides it by about 4; at least 2.5 demanded,
-    // first order would give 2).
+    // The statement in motion.h: measured 1.6e-4 (square) and 2.9e-4 (wheel) at 64 slabs
+    // against 1024, so 5e-4 is demanded; the error is second order (halving the slab width
+    // divides it by 4.0 measured; at least 2.5 demanded, first order would give 2).
     for (const Scene& s : {translating(), turning()}) {
         const auto w = ShutterWeights::box();
         const Image fine = render_exact_over_shutter(s, w, {0, 1024}).image;
@@ -221,7 +221,7 @@ TEST_CASE("time-integrated exact image: the quadrature's error against a finer o
         const double e32 = max_abs(render_exact_over_shutter(s, w, {0, 32}).image, fine);
         const double e64 = max_abs(render_exact_over_shutter(s, w, {0, 64}).image, fine);
         INFO("max error 16, 32, 64 slabs: " << e16 << ", " << e32 << ", " << e64);
-        CHECK(e64 < 2e-3);
+        CHECK(e64 < 5e-4);
         CHECK(e16 / e32 > 2.5);
         CHECK(e32 / e64 > 2.5);
     }
@@ -257,7 +257,7 @@ TEST_CASE("time-integrated exact image: a still scene is render_exact, the blur 
 TEST_CASE("emulated time samples converge to the time-integrated image as N grows") {
     // The technique's N time samples at pixel centres, against the integral: the trail is
     // N copies, so the error falls with N. Measured RMSE (translating, turning) at N = 1, 4,
-    // 16: about 0.23 / 0.08 / 0.03 and 0.2 / 0.08 / 0.04; demanded only that each is smaller.
+    // 16: 0.17 / 0.030 / 0.0064 and 0.25 / 0.046 / 0.020; demanded only that each is smaller.
     EmulateOptions o;
     o.threads = 0;
     for (const Scene& s : {translating(), turning()}) {

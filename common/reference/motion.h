@@ -53,10 +53,11 @@ struct ShutterOptions {
     int threads = 0; // as ExactOptions
     // Equal slabs of the shutter in the quadrature. Midpoint rule: the image at each slab's
     // centre, weighted by the slab's integral of w. Second order in the slab width: a
-    // pixel's value is piecewise quadratic in t between the instants a vertex or edge crosses
-    // a pixel boundary, C0 at those instants. Measured error (tests/test_reference_motion.cpp,
-    // against 1024 slabs): 64 slabs leave under 2e-3 per pixel, halving the slab width divides
-    // the largest error by about 4.
+    // pixel's value is piecewise smooth in t, with kinks where a vertex or edge crosses a
+    // pixel boundary. Measured (tests/test_reference_motion.cpp, a square moving 12 px and a
+    // wheel turning 60 degrees, against 1024 slabs): largest pixel error 2.6e-3 / 4.7e-3 at
+    // 16 slabs, 6.5e-4 / 1.2e-3 at 32, 1.6e-4 / 2.9e-4 at 64: halving the slab width divides
+    // it by 4. It grows with the motion per slab (pixels swept / slabs).
     int slabs = 64;
     glm::dvec2 offset_px{0.0, 0.0};
 };
