@@ -1,0 +1,88 @@
+// SceneRenderer under motion: a turning primitive (re-uploaded in double at each new time),
+// together with translating and still ones, lands where the reference puts it
+// (Primitive::at_time in ref::to_window), seen through one sample per pixel centre.
+#include <catch2/catch.hpp>
+
+#include "gl/context.h"
+#include "gl/framebuffer.h"
+#include "gl/scene_renderer.h"
+#include "reference/reference.h"
+#include "test_gl_common.h"
+
+#include <cmath>
+
+using namespace aa;
+using namespace aa::gl;
+using aa::gl::test::make_context;
+
+namespace {
+
+Primitive tri(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec4 colour) {
+    Primitive p;
+    p.vertices = {{a, 0}, {b, 0}, {c, 0}};
+    p.color = colour;
+    return p;
+}
+
+// A wheel of 5 thin spokes turning 100 degrees and moving 6 px right, over a still bar and
+// beside a translating triangle.
+Scene wheel_scene() {
+    Scene s;
+    s.width = 48, s.height = 40;
+    s.projection = {Projection::Kind::Ortho, 0, 48, 0, 40, -1, 1};
+    s.background = {0, 0, 0, 1};
+    s.primitives.push_back(tri({0, 2}, {48, 2}, {0, 6}, {0, 0, 1, 1})); // still
+    for (int k = 0; k < 5; ++k) {
+        const double a = k * 2 * M_PI / 5, b = a + 0.2;
+        Primitive spoke = tri({18, 20}, {18 + 15 * std::cos(a), 20 + 15 * std::sin(a)},
+                              {18 + 15 * std::cos(b), 20 + 15 * std::sin(b)}, {1, 1, 1, 1});
+        spoke.motion_rotate = {{18, 20, 0}, {0, 0, 1}, 100};
+        spoke.motion_translate = {6, 0, 0};
+        s.primitives.push_back(spoke);
+    }
+    Primitive slide = tri({38, 30}, {46, 30}, {38, 38}, {1, 0, 0, 1});
+    slide.motion_translate = {-4, -3, 0};
+    s.primitives.push_back(slide);
+    return s;
+}
+
+int pixels_differing(const Image& a, const Image& b) {
+    int n = 0;
+    for (std::size_t i = 0; i < a.rgba.size(); i += 4)
+        n += a.rgba[i] != b.rgba[i] || a.rgba[i + 1] != b.rgba[i + 1] ||
+             a.rgba[i + 2] != b.rgba[i + 2];
+    return n;
+}
+
+} // namespace
+
+TEST_CASE("motion: turning primitives land where the reference puts them", "[gl]") {
+    const Scene s = wheel_scene();
+    auto ctx = make_context(s.width, s.height);
+    SceneRenderer r(*ctx, s);
+    ctx->bind_default_framebuffer();
+    auto at = [&](double t) {
+        r.clear();
+        r.draw(s.projection.matrix(), t);
+        return read_rgba(*ctx, 0, 0, s.width, s.height, ColorFormat::RGBA8);
+    };
+    ref::EmulateOptions o;
+    o.geometry = ref::Geometry::Fixed;
+    o.threads = 1;
+    const Image first = at(0.3);
+    for (double t : {0.0, 0.3, 0.55, 1.0}) {
+        const ref::Sample centre[] = {{{0.5, 0.5}, 1.0, t}};
+        const Image want = ref::render_emulated(s, centre, o);
+        const Image got = at(t);
+        INFO("t = " << t);
+        // The vertices are the same doubles rounded to float after recentring (<= 1e-6 px
+        // apart): a pixel may differ only where its centre lies within that of a snapped edge,
+        // or on an edge the fill rule decides (the emulation's default here is top-left).
+        // Measured: 0 pixels of 1920 on both backends; 3 allowed for such ties.
+        CHECK(pixels_differing(got, want) <= 3);
+    }
+    // Drawing other times in between changes nothing at t = 0.3 (the upload follows the time).
+    CHECK(pixels_differing(at(0.3), first) == 0);
+    // And the wheel really turns: t = 0 and t = 1 differ in many pixels.
+    CHECK(pixels_differing(at(0.0), at(1.0)) > 100);
+}
