@@ -9,6 +9,7 @@
 #include "gl/shader.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <cctype>
 #include <map>
 #include <tuple>
@@ -450,6 +451,23 @@ void Accumulator::add(double weight) {
     ctx_.make_current();
     ctx_.bind_default_framebuffer();
     ctx_.gl().Accum(GL_ACCUM, float(weight));
+    ctx_.check();
+}
+
+void Accumulator::load(double weight) {
+    if (layers_) {
+        // The pass lies in the layer after the waiting ones; dropping them would leave it
+        // unread. Loading a frame's first pass (nothing waiting) is what the book does.
+        if (!layers_->weights.empty())
+            throw std::logic_error("Accumulator::load: passes are waiting (load the first pass)");
+        reset();
+        add(weight);
+        return;
+    }
+    passes_ = 1;
+    ctx_.make_current();
+    ctx_.bind_default_framebuffer();
+    ctx_.gl().Accum(GL_LOAD, float(weight));
     ctx_.check();
 }
 

@@ -65,6 +65,10 @@ class Accumulator {
     Image result();
     // Sets the sum to zero (done by the constructor).
     void reset();
+    // Replaces the sum by weight * (the pass just rendered): glAccum(GL_LOAD, weight) on the
+    // legacy path, reset() and add(weight) on the float one (the same arithmetic; there only
+    // for a pass begun with no other pass waiting, e.g. the frame's first: else logic_error).
+    void load(double weight);
 
     AccumPath path() const { return path_; }
     int width() const { return width_; }

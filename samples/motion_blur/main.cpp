@@ -1,0 +1,300 @@
+// motion_blur — motion blur with the accumulation buffer (book section 10.7.1).
+//
+// The scene is drawn once per time sample t_k of the shutter, each frame added into the
+// accumulation buffer with its time weight w_k: the buffer holds a weighted average of N point
+// samples in time, a box filter for equal weights. --static-opt picks how much is redrawn:
+//   none     the whole scene every time sample (the plain method)
+//   accum    the book's three steps: glAccum(GL_LOAD, 1) of the static scene, the moving
+//            objects drawn on black and accumulated with w_k, GL_RETURN. Right only where the
+//            moving objects pass over black: elsewhere their colour is added to the static one
+//            (and under the depth test static parts in front of them are ignored).
+//   restore  the static colour and depth drawn once into an FBO and copied back (a blit)
+//            before the moving objects of each time sample are drawn with the depth test.
+#include "app/sample_app.h"
+#include "app/tool_main.h"
+#include "core/errors.h"
+#include "gl/accumulator.h"
+#include "gl/framebuffer.h"
+#include "gl/functions.h"
+#include "gl/scene_renderer.h"
+#include "patterns/patterns.h"
+#include "reference/motion.h"
+#include "reference/reference.h"
+#include "scene/jitter.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+
+using namespace aa;
+
+namespace {
+
+enum class StaticOpt { None, Accum, Restore };
+
+Primitive triangle(glm::dvec3 a, glm::dvec3 b, glm::dvec3 c, glm::dvec4 colour) {
+    Primitive p;
+    p.vertices = {a, b, c};
+    p.color = colour;
+    return p;
+}
+
+// The default scene, 160 x 96: a still ground strip and a still blue pennant; a wheel of
+// eight spokes rolling right above the ground (turning clockwise by 45 degrees while its hub
+// moves the arc length, 15.7 px) and a white square sliding 40 px right above it. Every moving part
+// passes over black only: the case where the book's `accum` optimisation is exact.
+Scene default_scene() {
+    Scene s;
+    s.name = "rolling";
+    s.width = 160, s.height = 96;
+    s.projection = {Projection::Kind::Ortho, 0, 160, 0, 96, -1, 1};
+    const glm::dvec4 grey{0.45, 0.45, 0.45, 1}, blue{0.2, 0.35, 0.9, 1};
+    s.primitives.push_back(triangle({0, 0, 0}, {160, 0, 0}, {160, 10, 0}, grey));
+    s.primitives.push_back(triangle({0, 0, 0}, {160, 10, 0}, {0, 10, 0}, grey));
+    s.primitives.push_back(triangle({120, 60, 0}, {156, 70, 0}, {120, 90, 0}, blue));
+    const double radius = 22, turn_deg = -45;
+    const glm::dvec3 hub{40, 38, 0};
+    const double roll = -radius * glm::radians(turn_deg); // arc length: rolling without slip
+    for (int k = 0; k < 8; ++k) {
+        const double a = k * std::numbers::pi / 4, half = 0.09;
+        Primitive spoke = triangle(
+            hub, hub + radius * glm::dvec3(std::cos(a - half), std::sin(a - half), 0),
+            hub + radius * glm::dvec3(std::cos(a + half), std::sin(a + half), 0),
+            k == 0 ? glm::dvec4(1, 0.3, 0.2, 1) : glm::dvec4(1, 0.85, 0.3, 1));
+        spoke.motion_rotate = {hub, {0, 0, 1}, turn_deg};
+        spoke.motion_translate = {roll, 0, 0};
+        s.primitives.push_back(spoke);
+    }
+    const glm::dvec3 corner{16, 66, 0}, x{12, 0, 0}, y{0, 12, 0};
+    for (const auto& [a, b, c] : {std::array{corner, corner + x, corner + x + y},
+                                  std::array{corner, corner + x + y, corner + y}}) {
+        Primitive half = triangle(a, b, c, {1, 1, 1, 1});
+        half.motion_translate = {40, 0, 0};
+        s.primitives.push_back(half);
+    }
+    return s;
+}
+
+// The scene split for the optimisations: the primitives that do not move (in their order),
+// and those that do.
+Scene part_of(const Scene& scene, bool moving) {
+    Scene part = scene;
+    part.primitives.clear();
+    for (const Primitive& p : scene.primitives)
+        if (p.moves() == moving) part.primitives.push_back(p);
+    return part;
+}
+
+// The moving objects "drawn against a black background" (the book's step 2): background and
+// the objects' alpha 0, so that only the static pass (step 1) gives the frame its alpha.
+Scene on_black(Scene moving) {
+    moving.background = {0, 0, 0, 0};
+    for (Primitive& p : moving.primitives)
+        p.color.a = 0;
+    return moving;
+}
+
+// What `restore` draws: the static primitives first (saved once), then the moving ones.
+Scene static_first(const Scene& scene) {
+    Scene s = part_of(scene, false);
+    for (const Primitive& p : part_of(scene, true).primitives)
+        s.primitives.push_back(p);
+    return s;
+}
+
+void check_pattern_count(const std::string& pattern, int samples) {
+    const std::vector<int> counts = pattern_counts(pattern);
+    if (counts.empty() || std::find(counts.begin(), counts.end(), samples) != counts.end()) return;
+    throw BadInput("--samples " + std::to_string(samples) + ": pattern '" + pattern +
+                   "' has sets of " + pattern_count_list(pattern) + " samples");
+}
+
+Image sum(const Image& a, const Image& b) {
+    Image out = a;
+    for (std::size_t i = 0; i < out.rgba.size(); ++i)
+        out.rgba[i] += b.rgba[i];
+    return out;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    SampleApp app("motion_blur", "Motion blur with the accumulation buffer (book 10.7.1)");
+    int samples = 8, slabs = 64;
+    std::uint64_t seed = 1;
+    std::string weights_text = "box", pattern_name, static_name = "none", accum_name = "fbo";
+    app.cli()
+        .add_option("--samples", samples, "time samples t_k = (k + 0.5) / N over the shutter")
+        ->capture_default_str()
+        ->check(IntegerIn(1, kMaxPatternCount));
+    app.cli()
+        .add_option("--time-weights", weights_text,
+                    "box (1/N each), accelerate (decreasing, density 2(1-t)), decelerate "
+                    "(increasing, 2t), or a list w1,w2,... of slab weights (normalised)")
+        ->capture_default_str();
+    app.cli()
+        .add_option("--pattern", pattern_name,
+                    "a sample pattern giving each time sample one spatial offset (default: every "
+                    "time sample at the pixel centre)")
+        ->check(CLI::IsMember(pattern_names()));
+    app.cli()
+        .add_option("--seed", seed, "seed of the seeded patterns (jittered, rooks)")
+        ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 53));
+    app.cli()
+        .add_option("--static-opt", static_name,
+                    "none (redraw everything), accum (the book's LOAD/ACCUM/RETURN steps) or "
+                    "restore (static colour and depth saved once, restored per time sample)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"none", "accum", "restore"}));
+    app.cli()
+        .add_option("--accum", accum_name,
+                    "legacy (glAccum; OSMesa only) or fbo (float FBO, on every backend)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"legacy", "fbo"}));
+    app.cli()
+        .add_option("--shutter-slabs", slabs,
+                    "slabs of the reference's time integral (midpoint rule; README)")
+        ->capture_default_str()
+        ->check(IntegerIn(1, 4096));
+
+    app.cli().footer("Without --scene or --builtin: a rolling wheel and a sliding square.");
+    return app.run(argc, argv, [&](SampleApp& app) {
+        const ref::ShutterWeights weights = ref::ShutterWeights::parse(weights_text, "--time-weights");
+        const StaticOpt opt = static_name == "accum"     ? StaticOpt::Accum
+                              : static_name == "restore" ? StaticOpt::Restore
+                                                         : StaticOpt::None;
+        std::vector<glm::dvec2> positions;
+        if (!pattern_name.empty()) {
+            // The optimisations draw the static scene once, at the pixel centres: a pattern
+            // would jitter only the moving part, and the two halves would not match.
+            if (opt != StaticOpt::None)
+                throw BadInput("--pattern: needs --static-opt none (the static scene is drawn "
+                               "once, at the pixel centres)");
+            check_pattern_count(pattern_name, samples);
+            positions = make_pattern(pattern_name, samples, seed).positions;
+        }
+        const std::vector<ref::Sample> passes = ref::shutter_samples(samples, weights, positions);
+        const Scene scene = app.scene(default_scene);
+        const Scene still = part_of(scene, false), moving = part_of(scene, true);
+        const Scene moving_on_black = on_black(moving);
+        const gl::AccumPath path = gl::parse_accum_path(accum_name);
+
+        // GL memory per pixel as accum_jitter's (README there, "Limits"), plus for restore the
+        // saved RGBA8 colour and depth/stencil (8 B).
+        const bool legacy = path == gl::AccumPath::Legacy;
+        const double restore_bytes = opt == StaticOpt::Restore ? 8.0 : 0.0;
+        const FrameNeeds needs{scene.width, scene.height, (legacy ? 32.0 : 124.0) + restore_bytes,
+                               legacy ? 0 : scene.width, legacy ? 0 : scene.height};
+        auto ctx = app.context(scene, needs, legacy);
+        gl::SceneRenderer full(*ctx, scene), static_part(*ctx, still),
+            moving_part(*ctx, opt == StaticOpt::Accum ? moving_on_black : moving);
+        gl::Accumulator accum(*ctx, path, scene.width, scene.height);
+        std::unique_ptr<gl::Framebuffer> saved;
+        if (opt == StaticOpt::Restore)
+            saved = std::make_unique<gl::Framebuffer>(
+                *ctx, gl::FramebufferConfig{scene.width, scene.height, 1, gl::ColorFormat::RGBA8,
+                                            true, false});
+        const glm::dmat4 centre_projection = scene.projection.matrix();
+        auto projection_for = [&](const ref::Sample& s) {
+            return jittered_projection(scene.projection, shift_for_sample_position(s.position),
+                                       scene.width, scene.height)
+                .matrix();
+        };
+        // Colour and depth of the saved static scene into the pass's target (bound by
+        // begin_pass for drawing).
+        auto restore_static = [&] {
+            const gl::Functions& gl = ctx->gl();
+            GLint draw = 0;
+            gl.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw);
+            gl.BindFramebuffer(GL_READ_FRAMEBUFFER, saved->id());
+            gl.BlitFramebuffer(0, 0, scene.width, scene.height, 0, 0, scene.width, scene.height,
+                               GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+            gl.BindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(draw));
+            ctx->check();
+        };
+
+        // --- The technique: one frame per time sample, weighted into the accumulator. ---
+        auto render_frame = [&] {
+            accum.reset();
+            switch (opt) {
+            case StaticOpt::None:
+                for (const ref::Sample& s : passes) {
+                    accum.begin_pass();
+                    full.clear(scene);
+                    full.draw(projection_for(s), s.time);
+                    accum.add(s.weight);
+                }
+                break;
+            case StaticOpt::Accum: // the book's three steps
+                accum.begin_pass();
+                static_part.clear(scene);
+                static_part.draw(centre_projection);
+                accum.load(1.0); // 1. glAccum(GL_LOAD, 1.0): the static scene
+                for (const ref::Sample& s : passes) {
+                    accum.begin_pass();
+                    moving_part.clear(moving_on_black);
+                    moving_part.draw(centre_projection, s.time);
+                    accum.add(s.weight); // 2. glAccum(GL_ACCUM, w_k): the moving objects on black
+                }
+                break; // 3. glAccum(GL_RETURN, 1.0): result() below
+            case StaticOpt::Restore:
+                saved->bind();
+                static_part.clear(scene);
+                static_part.draw(centre_projection);
+                for (const ref::Sample& s : passes) {
+                    accum.begin_pass();
+                    restore_static();
+                    moving_part.draw(centre_projection, s.time);
+                    accum.add(s.weight);
+                }
+                break;
+            }
+            return accum.result();
+        };
+        // ------------------------------------------------------------------------------------
+
+        Outcome out;
+        out.technique = "motion_blur";
+        out.settings = {{"time_weights", weights.name() == "steps" ? weights_text : weights.name()},
+                        {"static_opt", static_name},
+                        {"accum", accum_name},
+                        {"pattern", pattern_name.empty() ? "centre" : pattern_name}};
+        if (seed != 1) out.settings["seed"] = seed;
+        if (slabs != 64) out.settings["shutter_slabs"] = slabs;
+        out.samples_per_pixel = samples;
+        out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
+
+        // The ideal image: the exact one integrated over the shutter with the same weights.
+        ref::ExactResult exact = ref::render_exact_over_shutter(
+            scene, weights, {.threads = app.options().threads, .slabs = slabs});
+        out.reference = std::move(exact.image);
+        out.edge_mask = std::move(exact.edge_mask);
+        out.reference_kind = "exact-shutter-" + weights.name();
+
+        // What a correct GL must give for this very technique, optimisation included.
+        const gl::DrawTarget target = legacy ? gl::DrawTarget::DefaultFramebuffer
+                                             : gl::DrawTarget::Fbo;
+        if (auto eo = app.emulation(*ctx, target, ref::Geometry::Jittered)) {
+            switch (opt) {
+            case StaticOpt::None:
+                out.prediction = ref::render_emulated(scene, passes, *eo);
+                break;
+            case StaticOpt::Accum: {
+                const ref::Sample load[] = {{{0.5, 0.5}, 1.0, 0.0}};
+                out.prediction = sum(ref::render_emulated(still, load, *eo),
+                                     ref::render_emulated(moving_on_black, passes, *eo));
+                break;
+            }
+            case StaticOpt::Restore:
+                out.prediction = ref::render_emulated(static_first(scene), passes, *eo);
+                break;
+            }
+        }
+        if (legacy)
+            out.prediction_tolerance +=
+                gl::legacy_truncation_bound(int(passes.size()) + (opt == StaticOpt::Accum));
+
+        return app.finish(out, scene, *ctx);
+    });
+}
