@@ -67,6 +67,10 @@ def scene(**over):
     return json.dumps(s)
 
 
+MOVING = {"type": "triangle", "vertices": [[1, 1, 0], [15, 3, 0], [6, 14, 0]],
+          "color": [1, 1, 1, 1]}
+
+
 def big_scene(n):
     p = '{"type":"point","position":[1,1,0],"color":[1,1,1,1]}'
     return ('{"width":16,"height":16,"projection":{"ortho":[0,16,0,16,-1,1]},"primitives":[' +
@@ -93,6 +97,16 @@ def write_fixtures(fx):
         "deep.json": scene(comment=json.loads("[" * 100 + "]" * 100)),
         # 10^6 + 1: one more than kMaxPrimitives (common/scene/scene.h).
         "too_many.json": big_scene(1000001),
+        # Motion fields (samples/motion_blur): wrong types, a non-finite angle, a zero axis.
+        "motion_rotate_text.json": scene(primitives=[dict(MOVING, motion={"rotate": {
+            "center": [8, 8, 0], "degrees": "ninety"}})]),
+        "motion_rotate_inf.json": scene(primitives=[dict(MOVING, motion={"rotate": {
+            "center": [8, 8, 0], "degrees": 90}})]).replace('"degrees": 90', '"degrees": 1e999'),
+        "motion_axis_zero.json": scene(primitives=[dict(MOVING, motion={"rotate": {
+            "center": [8, 8, 0], "axis": [0, 0, 0], "degrees": 90}})]),
+        "motion_translate_text.json": scene(primitives=[dict(MOVING, motion={
+            "translate": "right"})]),
+        "motion_empty.json": scene(primitives=[dict(MOVING, motion={})]),
         "pattern_malformed.json": "[[0.5, 0.5], [0.2",
         "pattern_inf.json": "[[0.5, 0.5], [0.25, 1e999]]",
         # Deep enough to overflow the stack of any recursive reader or printer.
@@ -220,6 +234,37 @@ CASES = sample_cases("accum_jitter") + [
          words=["--samples"]),
     dict(prog="multisample", name="samples 2^32+4", args=["--samples", "4294967300"],
          words=["--samples"]),
+] + sample_cases("motion_blur") + [
+    dict(prog="motion_blur", name="samples 0", args=["--samples", "0"], words=["--samples"]),
+    dict(prog="motion_blur", name="samples -8", args=["--samples", "-8"], words=["--samples"]),
+    dict(prog="motion_blur", name="samples text", args=["--samples", "many"],
+         words=["--samples"]),
+    dict(prog="motion_blur", name="weights sum to zero", args=["--time-weights", "1,-1"],
+         words=["--time-weights", "zero"]),
+    dict(prog="motion_blur", name="weights all zero", args=["--time-weights", "0,0,0"],
+         words=["--time-weights", "zero"]),
+    dict(prog="motion_blur", name="weights not finite", args=["--time-weights", "1,inf"],
+         words=["--time-weights", "finite"]),
+    dict(prog="motion_blur", name="weights unknown", args=["--time-weights", "faster"],
+         words=["--time-weights", "faster"]),
+    dict(prog="motion_blur", name="unknown static-opt", args=["--static-opt", "cache"],
+         words=["--static-opt"]),
+    dict(prog="motion_blur", name="pattern with static-opt",
+         args=["--pattern", "rooks", "--static-opt", "accum"], words=["--pattern", "--static-opt"]),
+    dict(prog="motion_blur", name="samples 7, pattern book",
+         args=["--samples", "7", "--pattern", "book"], words=["--samples", "book"]),
+    dict(prog="motion_blur", name="shutter slabs 0", args=["--shutter-slabs", "0"],
+         words=["--shutter-slabs"]),
+    dict(prog="motion_blur", name="rotate degrees text",
+         args=["--scene", "{fx}/motion_rotate_text.json"], words=["motion.rotate.degrees"]),
+    dict(prog="motion_blur", name="rotate degrees 1e999",
+         args=["--scene", "{fx}/motion_rotate_inf.json"], words=["motion.rotate.degrees"]),
+    dict(prog="motion_blur", name="rotate axis zero",
+         args=["--scene", "{fx}/motion_axis_zero.json"], words=["motion.rotate.axis", "zero"]),
+    dict(prog="motion_blur", name="translate text",
+         args=["--scene", "{fx}/motion_translate_text.json"], words=["motion.translate"]),
+    dict(prog="motion_blur", name="motion empty", args=["--scene", "{fx}/motion_empty.json"],
+         words=["motion", "translate", "rotate"]),
 ] + [dict(prog="refrast", **c) for c in [
     dict(name="no arguments", args=[], words=["--scene"]),
     dict(name="missing --out", args=["--scene", "{fx}/good.json"], words=["--out"]),

@@ -110,6 +110,17 @@ void check_pattern_count(const std::string& pattern, int samples) {
                    "' has sets of " + pattern_count_list(pattern) + " samples");
 }
 
+// What GL_RETURN gives on Mesa's legacy path: the 16-bit accumulation buffer does not saturate
+// (gl/accumulator.md), so a sum above 1 (the book's `accum` adds moving colour to static
+// colour) wraps around by 65536/32767 before GL_RETURN clamps it to [0, 1].
+Image legacy_return(Image im) {
+    for (float& v : im.rgba) {
+        if (v > 1.0f) v -= float(65536.0 / 32767.0);
+        v = std::clamp(v, 0.0f, 1.0f);
+    }
+    return im;
+}
+
 Image sum(const Image& a, const Image& b) {
     Image out = a;
     for (std::size_t i = 0; i < out.rgba.size(); ++i)
@@ -291,6 +302,7 @@ int main(int argc, char** argv) {
                 break;
             }
         }
+        if (legacy && out.prediction) out.prediction = legacy_return(std::move(*out.prediction));
         if (legacy)
             out.prediction_tolerance +=
                 gl::legacy_truncation_bound(int(passes.size()) + (opt == StaticOpt::Accum));
