@@ -272,3 +272,25 @@ TEST_CASE("emulated time samples converge to the time-integrated image as N grow
         CHECK(err[1] > err[2]);
     }
 }
+
+TEST_CASE("shutter_scene: a later, shorter shutter continues the same motion") {
+    Scene s = turning();
+    for (auto& p : s.primitives)
+        p.motion_translate = {3, -1, 0};
+    s.primitives.push_back(triangle({1, 1}, {4, 1}, {1, 4}, kWhite)); // still: left alone
+    const Scene later = shutter_scene(s, 2.0, 0.25);                    // [2, 2.25] of s
+    for (std::size_t k = 0; k < s.primitives.size(); ++k) {
+        const Primitive &p = s.primitives[k], &q = later.primitives[k];
+        for (std::size_t i = 0; i < p.vertices.size(); ++i)
+            for (double u : {0.0, 0.4, 1.0}) {
+                const glm::dvec3 a = p.at_time(p.vertices[i], 2.0 + 0.25 * u);
+                const glm::dvec3 b = q.at_time(q.vertices[i], u);
+                INFO("primitive " << k << " vertex " << i << " u " << u);
+                CHECK(glm::length(a - b) < 1e-12);
+            }
+    }
+    CHECK(later.primitives.back().vertices == s.primitives.back().vertices);
+    CHECK_FALSE(later.primitives.back().moves());
+    CHECK_THROWS_AS(shutter_scene(s, 0.0, 0.0), BadInput);
+    CHECK_THROWS_AS(shutter_scene(s, NAN, 1.0), BadInput);
+}

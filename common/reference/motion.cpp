@@ -112,6 +112,24 @@ std::vector<Sample> shutter_samples(int n, const ShutterWeights& weights,
     return out;
 }
 
+Scene shutter_scene(const Scene& scene, double start, double length) {
+    if (!std::isfinite(start) || !std::isfinite(length) || !(length > 0))
+        throw BadInput("shutter: expected a finite start and a positive length");
+    Scene out = scene;
+    for (Primitive& p : out.primitives) {
+        if (!p.moves()) continue;
+        for (glm::dvec3& v : p.vertices)
+            v = p.at_time(v, start);
+        // R(theta (s + L u)) (v - c) + c + (s + L u) T = R(L u theta)(v' - c') + c' + L u T with
+        // v' = at_time(v, s) and c' = c + s T: the same kind of motion, started at v'.
+        p.motion_rotate.center += start * p.motion_translate;
+        p.motion_rotate.degrees *= length;
+        p.motion_translate *= length;
+        if (!p.rotates()) p.motion_rotate = {};
+    }
+    return out;
+}
+
 ExactResult render_exact_over_shutter(const Scene& scene, const ShutterWeights& weights,
                                       const ShutterOptions& options) {
     if (options.slabs < 1)

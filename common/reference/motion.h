@@ -49,6 +49,14 @@ class ShutterWeights {
 std::vector<Sample> shutter_samples(int n, const ShutterWeights& weights,
                                     std::span<const glm::dvec2> positions = {});
 
+// The scene whose shutter [0, 1] is the interval [start, start + length] of `scene`'s time
+// (times beyond 1 continue the motion linearly: frame F of an animation whose motion per frame
+// the scene gives is start = F): each moving vertex placed at Primitive::at_time(v, start),
+// its rotation centre moved along with the translation, angle and translation scaled by
+// `length`. at_time of the result at u equals at_time of the original at start + length u up
+// to rounding. BadInput unless start and length are finite and length > 0.
+Scene shutter_scene(const Scene& scene, double start, double length);
+
 struct ShutterOptions {
     int threads = 0; // as ExactOptions
     // Equal slabs of the shutter in the quadrature. Midpoint rule: the image at each slab's

@@ -143,3 +143,59 @@ def checks(t):
     t.suite.check("weights move the centre of light", ok,
                   f"accelerate {shift_acc:+.3f} px (want {want_acc:+.3f}), decelerate "
                   f"{shift_dec:+.3f} px (want {want_dec:+.3f}) from box")
+
+    aliasing_checks(t)
+
+
+def aliasing_checks(t):
+    """The spoked wheel (wheel.py) at three speeds that alias at one frame per interval: its
+    apparent rotation per frame measured from consecutive frames against the aliasing formula,
+    and what motion blur leaves of the false motion."""
+    try:
+        import numpy as np  # noqa: F401
+        import OpenImageIO as oiio
+    except ImportError:
+        t.suite.skip("wheel aliasing", "python3-openimageio missing")
+        return
+    import sys
+    sys.path.insert(0, HERE)
+    import wheel
+    frames = 4
+    with tempfile.TemporaryDirectory() as tmp:
+        for speed in [55, 60, 65]:
+            path = os.path.join(tmp, f"wheel{speed}.json")
+            wheel.write_scene(path, speed)
+            profiles = {}
+            for n in [1, 32]:
+                profiles[n] = []
+                for f in range(frames):
+                    out = os.path.join(tmp, f"{speed}_{n}_{f}.exr")
+                    res, why = t.run(["--scene", path, "--samples", str(n), "--frame", str(f),
+                                      "--out", out])
+                    if res is None:
+                        t.suite.skip(f"wheel {speed} deg/frame", why)
+                        return
+                    profiles[n].append(wheel.profile(oiio.ImageBuf(out).get_pixels(oiio.FLOAT)))
+            sharp = profiles[1]
+            rots = [wheel.phase_rotation(sharp[i], sharp[i + 1]) for i in range(frames - 1)]
+            want = wheel.aliased(speed)
+            # One sample per pixel moves each spoke edge by whole pixels: at the ring's radii
+            # (10 to 25 px) a pixel is 2 to 6 degrees, averaged over both edges of six spokes
+            # and 11 radii: measured within 0.19 degrees per pair, 0.1 on the mean; 0.4 / 0.25
+            # demanded.
+            mean = sum(rots) / len(rots)
+            ok = all(abs(r - want) <= 0.4 for r in rots) and abs(mean - want) <= 0.25
+            t.suite.check(f"wheel {speed} deg/frame appears to turn {want:+g} deg/frame", ok,
+                          "measured " + ", ".join(f"{r:+.2f}" for r in rots) +
+                          f" (mean {mean:+.3f})")
+            # Blur over the whole frame interval: the spoke pattern's fundamental keeps
+            # |sin(N x) / (N sin x)| of its amplitude (wheel.blur_gain: 0.090, 0, 0.076 at 55,
+            # 60, 65 deg/frame with 32 samples), so the false motion is that faint; measured
+            # within 0.009 of it, 0.02 demanded.
+            amp = {n: sum(abs(wheel.fundamental(p)) for p in profiles[n]) / frames
+                   for n in profiles}
+            gain = amp[32] / amp[1]
+            g = wheel.blur_gain(speed, 32)
+            t.suite.check(f"wheel {speed} deg/frame: blur leaves {g:.3f} of the spokes' pattern",
+                          abs(gain - g) <= 0.02 and gain <= 0.1,
+                          f"measured {gain:.4f} of the sharp frames' fundamental")

@@ -132,7 +132,8 @@ Image sum(const Image& a, const Image& b) {
 
 int main(int argc, char** argv) {
     SampleApp app("motion_blur", "Motion blur with the accumulation buffer (book 10.7.1)");
-    int samples = 8, slabs = 64;
+    int samples = 8, slabs = 64, frame = 0;
+    double shutter = 1.0;
     std::uint64_t seed = 1;
     std::string weights_text = "box", pattern_name, static_name = "none", accum_name = "fbo";
     app.cli()
@@ -169,6 +170,17 @@ int main(int argc, char** argv) {
         ->capture_default_str()
         ->check(IntegerIn(1, 4096));
 
+    app.cli()
+        .add_option("--frame", frame,
+                    "frame F of an animation: the scene's motion is the motion per frame "
+                    "interval, and this frame's shutter opens at time F")
+        ->capture_default_str()
+        ->check(IntegerIn(0, 1000000));
+    app.cli()
+        .add_option("--shutter", shutter,
+                    "the part of the frame interval the shutter is open, in (0, 1]")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1.0));
     app.cli().footer("Without --scene or --builtin: a rolling wheel and a sliding square.");
     return app.run(argc, argv, [&](SampleApp& app) {
         const ref::ShutterWeights weights = ref::ShutterWeights::parse(weights_text, "--time-weights");
@@ -186,7 +198,10 @@ int main(int argc, char** argv) {
             positions = make_pattern(pattern_name, samples, seed).positions;
         }
         const std::vector<ref::Sample> passes = ref::shutter_samples(samples, weights, positions);
-        const Scene scene = app.scene(default_scene);
+        if (!(shutter > 0)) throw BadInput("--shutter: expected a fraction in (0, 1], got 0");
+        const Scene scene = frame == 0 && shutter == 1.0
+                                ? app.scene(default_scene)
+                                : ref::shutter_scene(app.scene(default_scene), frame, shutter);
         const Scene still = part_of(scene, false), moving = part_of(scene, true);
         const Scene moving_on_black = on_black(moving);
         const gl::AccumPath path = gl::parse_accum_path(accum_name);
@@ -273,6 +288,8 @@ int main(int argc, char** argv) {
                         {"pattern", pattern_name.empty() ? "centre" : pattern_name}};
         if (seed != 1) out.settings["seed"] = seed;
         if (slabs != 64) out.settings["shutter_slabs"] = slabs;
+        if (frame != 0) out.settings["frame"] = frame;
+        if (shutter != 1.0) out.settings["shutter"] = shutter;
         out.samples_per_pixel = samples;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
 
