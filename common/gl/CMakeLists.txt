@@ -9,6 +9,7 @@ add_library(aa_gl STATIC
   shader.cpp
   scene_renderer.cpp
   accumulator.cpp
+  motion_blur.cpp
   fullscreen_pass.cpp
   proc_address.cpp
   caps.cpp)

@@ -14,13 +14,11 @@
 #include "app/tool_main.h"
 #include "core/errors.h"
 #include "gl/accumulator.h"
-#include "gl/framebuffer.h"
-#include "gl/functions.h"
-#include "gl/scene_renderer.h"
+#include "gl/motion_blur.h"
 #include "patterns/patterns.h"
 #include "reference/motion.h"
 #include "reference/reference.h"
-#include "scene/jitter.h"
+#include "scene/motion_parts.h"
 
 #include <algorithm>
 #include <array>
@@ -30,8 +28,6 @@
 using namespace aa;
 
 namespace {
-
-enum class StaticOpt { None, Accum, Restore };
 
 Primitive triangle(glm::dvec3 a, glm::dvec3 b, glm::dvec3 c, glm::dvec4 colour) {
     Primitive p;
@@ -73,33 +69,6 @@ Scene default_scene() {
         half.motion_translate = {40, 0, 0};
         s.primitives.push_back(half);
     }
-    return s;
-}
-
-// The scene split for the optimisations: the primitives that do not move (in their order),
-// and those that do.
-Scene part_of(const Scene& scene, bool moving) {
-    Scene part = scene;
-    part.primitives.clear();
-    for (const Primitive& p : scene.primitives)
-        if (p.moves() == moving) part.primitives.push_back(p);
-    return part;
-}
-
-// The moving objects "drawn against a black background" (the book's step 2): background and
-// the objects' alpha 0, so that only the static pass (step 1) gives the frame its alpha.
-Scene on_black(Scene moving) {
-    moving.background = {0, 0, 0, 0};
-    for (Primitive& p : moving.primitives)
-        p.color.a = 0;
-    return moving;
-}
-
-// What `restore` draws: the static primitives first (saved once), then the moving ones.
-Scene static_first(const Scene& scene) {
-    Scene s = part_of(scene, false);
-    for (const Primitive& p : part_of(scene, true).primitives)
-        s.primitives.push_back(p);
     return s;
 }
 
@@ -184,14 +153,12 @@ int main(int argc, char** argv) {
     app.cli().footer("Without --scene or --builtin: a rolling wheel and a sliding square.");
     return app.run(argc, argv, [&](SampleApp& app) {
         const ref::ShutterWeights weights = ref::ShutterWeights::parse(weights_text, "--time-weights");
-        const StaticOpt opt = static_name == "accum"     ? StaticOpt::Accum
-                              : static_name == "restore" ? StaticOpt::Restore
-                                                         : StaticOpt::None;
+        const gl::StaticOpt opt = gl::parse_static_opt(static_name);
         std::vector<glm::dvec2> positions;
         if (!pattern_name.empty()) {
             // The optimisations draw the static scene once, at the pixel centres: a pattern
             // would jitter only the moving part, and the two halves would not match.
-            if (opt != StaticOpt::None)
+            if (opt != gl::StaticOpt::None)
                 throw BadInput("--pattern: needs --static-opt none (the static scene is drawn "
                                "once, at the pixel centres)");
             check_pattern_count(pattern_name, samples);
@@ -202,80 +169,22 @@ int main(int argc, char** argv) {
         const Scene scene = frame == 0 && shutter == 1.0
                                 ? app.scene(default_scene)
                                 : ref::shutter_scene(app.scene(default_scene), frame, shutter);
-        const Scene still = part_of(scene, false), moving = part_of(scene, true);
-        const Scene moving_on_black = on_black(moving);
         const gl::AccumPath path = gl::parse_accum_path(accum_name);
 
         // GL memory per pixel as accum_jitter's (README there, "Limits"), plus for restore the
         // saved RGBA8 colour and depth/stencil (8 B).
         const bool legacy = path == gl::AccumPath::Legacy;
-        const double restore_bytes = opt == StaticOpt::Restore ? 8.0 : 0.0;
+        const double restore_bytes = opt == gl::StaticOpt::Restore ? 8.0 : 0.0;
         const FrameNeeds needs{scene.width, scene.height, (legacy ? 32.0 : 124.0) + restore_bytes,
                                legacy ? 0 : scene.width, legacy ? 0 : scene.height};
         auto ctx = app.context(scene, needs, legacy);
-        gl::SceneRenderer full(*ctx, scene), static_part(*ctx, still),
-            moving_part(*ctx, opt == StaticOpt::Accum ? moving_on_black : moving);
         gl::Accumulator accum(*ctx, path, scene.width, scene.height);
-        std::unique_ptr<gl::Framebuffer> saved;
-        if (opt == StaticOpt::Restore)
-            saved = std::make_unique<gl::Framebuffer>(
-                *ctx, gl::FramebufferConfig{scene.width, scene.height, 1, gl::ColorFormat::RGBA8,
-                                            true, false});
-        const glm::dmat4 centre_projection = scene.projection.matrix();
-        auto projection_for = [&](const ref::Sample& s) {
-            return jittered_projection(scene.projection, shift_for_sample_position(s.position),
-                                       scene.width, scene.height)
-                .matrix();
-        };
-        // Colour and depth of the saved static scene into the pass's target (bound by
-        // begin_pass for drawing).
-        auto restore_static = [&] {
-            const gl::Functions& gl = ctx->gl();
-            GLint draw = 0;
-            gl.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &draw);
-            gl.BindFramebuffer(GL_READ_FRAMEBUFFER, saved->id());
-            gl.BlitFramebuffer(0, 0, scene.width, scene.height, 0, 0, scene.width, scene.height,
-                               GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
-            gl.BindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(draw));
-            ctx->check();
-        };
+        gl::MotionBlur blur(*ctx, scene, opt, accum);
 
-        // --- The technique: one frame per time sample, weighted into the accumulator. ---
+        // --- The technique (gl/motion_blur.cpp): one frame per time sample, each added with
+        // its weight; with --static-opt accum the book's LOAD / ACCUM / RETURN steps. ---
         auto render_frame = [&] {
-            accum.reset();
-            switch (opt) {
-            case StaticOpt::None:
-                for (const ref::Sample& s : passes) {
-                    accum.begin_pass();
-                    full.clear(scene);
-                    full.draw(projection_for(s), s.time);
-                    accum.add(s.weight);
-                }
-                break;
-            case StaticOpt::Accum: // the book's three steps
-                accum.begin_pass();
-                static_part.clear(scene);
-                static_part.draw(centre_projection);
-                accum.load(1.0); // 1. glAccum(GL_LOAD, 1.0): the static scene
-                for (const ref::Sample& s : passes) {
-                    accum.begin_pass();
-                    moving_part.clear(moving_on_black);
-                    moving_part.draw(centre_projection, s.time);
-                    accum.add(s.weight); // 2. glAccum(GL_ACCUM, w_k): the moving objects on black
-                }
-                break; // 3. glAccum(GL_RETURN, 1.0): result() below
-            case StaticOpt::Restore:
-                saved->bind();
-                static_part.clear(scene);
-                static_part.draw(centre_projection);
-                for (const ref::Sample& s : passes) {
-                    accum.begin_pass();
-                    restore_static();
-                    moving_part.draw(centre_projection, s.time);
-                    accum.add(s.weight);
-                }
-                break;
-            }
+            blur.render(passes);
             return accum.result();
         };
         // ------------------------------------------------------------------------------------
@@ -305,16 +214,16 @@ int main(int argc, char** argv) {
                                              : gl::DrawTarget::Fbo;
         if (auto eo = app.emulation(*ctx, target, ref::Geometry::Jittered)) {
             switch (opt) {
-            case StaticOpt::None:
+            case gl::StaticOpt::None:
                 out.prediction = ref::render_emulated(scene, passes, *eo);
                 break;
-            case StaticOpt::Accum: {
+            case gl::StaticOpt::Accum: {
                 const ref::Sample load[] = {{{0.5, 0.5}, 1.0, 0.0}};
-                out.prediction = sum(ref::render_emulated(still, load, *eo),
-                                     ref::render_emulated(moving_on_black, passes, *eo));
+                out.prediction = sum(ref::render_emulated(motion_part(scene, false), load, *eo),
+                                     ref::render_emulated(moving_on_black(scene), passes, *eo));
                 break;
             }
-            case StaticOpt::Restore:
+            case gl::StaticOpt::Restore:
                 out.prediction = ref::render_emulated(static_first(scene), passes, *eo);
                 break;
             }
@@ -322,7 +231,7 @@ int main(int argc, char** argv) {
         if (legacy && out.prediction) out.prediction = legacy_return(std::move(*out.prediction));
         if (legacy)
             out.prediction_tolerance +=
-                gl::legacy_truncation_bound(int(passes.size()) + (opt == StaticOpt::Accum));
+                gl::legacy_truncation_bound(int(passes.size()) + (opt == gl::StaticOpt::Accum));
 
         return app.finish(out, scene, *ctx);
     });
