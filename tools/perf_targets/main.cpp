@@ -33,6 +33,10 @@
 //       and the reference's speed-up from 1 to 2 threads                  target >= 1.8
 //   (d) peak memory (VmHWM, reset before each frame) of an N = 256-pass frame minus that of
 //       an N = 16-pass frame, after one warm-up frame of each size         must not grow
+//   (e) motion blur's static-scene optimisations (gl/motion_blur.h) on a scene whose static
+//       part is heavy (8000 random triangles, 512^2) and whose moving part is light (a turning
+//       8-spoke wheel in front, depth test on): frame time of `accum` and of `restore` / the
+//       full re-render, N = 8 and 32 time samples, medians of paired ratios  target <= 0.5
 // and prints a table and writes JSON {targets: [{id, name, measured, target, compare, unit,
 // pass, detail}], measurements: {...}}. These are report numbers: the exit status says whether
 // the MEASUREMENT worked (0), not whether a target was met.
@@ -45,6 +49,7 @@
 #include "gl/accumulator.h"
 #include "gl/context.h"
 #include "gl/functions.h"
+#include "gl/motion_blur.h"
 #include "gl/scene_renderer.h"
 #include "patterns/patterns.h"
 #include "reference/reference.h"
@@ -705,6 +710,76 @@ void write_json(const Options& o, const Scene& scene, GlBench& bench,
     write_text_atomically(o.json_out, j.dump(2) + "\n");
 }
 
+// (e): the heavy-static scene, built here (seeded, as random2000).
+Scene motion_benchmark_scene() {
+    Scene s = random_triangles_scene(512, 512, 8000, 2000, 40.0);
+    s.name = "motion-heavy-static";
+    s.depth_test = true;
+    const glm::dvec3 hub{256, 256, 0.5}; // z 0.5: in front of the static triangles at z 0
+    for (int k = 0; k < 8; ++k) {
+        const double a = k * 0.785398163397448, h = 0.06;
+        Primitive spoke;
+        spoke.vertices = {hub, hub + 120.0 * glm::dvec3(std::cos(a - h), std::sin(a - h), 0),
+                          hub + 120.0 * glm::dvec3(std::cos(a + h), std::sin(a + h), 0)};
+        spoke.color = {1, 0.9, 0.3, 1};
+        spoke.motion_rotate = {hub, {0, 0, 1}, 30};
+        s.primitives.push_back(spoke);
+    }
+    return s;
+}
+
+void measure_motion_blur(const Options& o, nlohmann::json& meas, std::vector<Target>& targets) {
+    const Scene scene = motion_benchmark_scene();
+    gl::ContextConfig config;
+    config.backend = gl::parse_backend(o.backend);
+    config.width = scene.width;
+    config.height = scene.height;
+    config.device = o.device;
+    auto ctx = gl::create_context(config);
+    gl::Accumulator accum(*ctx, gl::AccumPath::FloatFbo, scene.width, scene.height);
+    std::map<gl::StaticOpt, std::unique_ptr<gl::MotionBlur>> blur;
+    for (gl::StaticOpt opt : {gl::StaticOpt::None, gl::StaticOpt::Accum, gl::StaticOpt::Restore})
+        blur[opt] = std::make_unique<gl::MotionBlur>(*ctx, scene, opt, accum);
+    for (int n : {8, 32}) {
+        std::vector<WeightedSample> samples;
+        for (int k = 0; k < n; ++k)
+            samples.push_back({{0.5, 0.5}, 1.0 / n, (k + 0.5) / n});
+        auto frame = [&](gl::StaticOpt opt) {
+            return timed([&] {
+                blur[opt]->render(samples);
+                accum.flush();
+                ctx->gl().Finish();
+            });
+        };
+        for (auto& [opt, b] : blur)
+            frame(opt); // warm-up: shader compiles, first touch of the targets
+        // Paired: each repeat times the three frames back to back, so slow drift cancels.
+        std::map<gl::StaticOpt, std::vector<double>> ms, ratio;
+        for (int r = 0; r < o.repeat; ++r) {
+            const double full = frame(gl::StaticOpt::None).wall_ms;
+            ms[gl::StaticOpt::None].push_back(full);
+            for (gl::StaticOpt opt : {gl::StaticOpt::Accum, gl::StaticOpt::Restore}) {
+                const double t = frame(opt).wall_ms;
+                ms[opt].push_back(t);
+                ratio[opt].push_back(t / full);
+            }
+        }
+        for (auto& [opt, v] : ms)
+            meas["motion_blur_ms"][gl::to_string(opt)][std::to_string(n)] = median(v);
+        for (gl::StaticOpt opt : {gl::StaticOpt::Accum, gl::StaticOpt::Restore}) {
+            const std::string name = gl::to_string(opt);
+            targets.push_back(
+                {fmt("e.%s.n%d", name.c_str(), n),
+                 fmt("motion blur %s / full re-render, N = %d", name.c_str(), n),
+                 median(ratio[opt]), 0.5, "<=", "x",
+                 fmt("%.2f ms vs %.2f ms (medians of %d; %d static triangles, 8 moving, %dx%d, "
+                     "fbo)",
+                     median(ms[opt]), median(ms[gl::StaticOpt::None]), o.repeat,
+                     int(scene.primitives.size()) - 8, scene.width, scene.height)});
+        }
+    }
+}
+
 int run(const Options& o) {
     retain_freed_memory(); // else the plain frames' cost depends on what ran first (memory.h)
     if (!o.json_out.empty()) check_writable(o.json_out);
@@ -727,6 +802,7 @@ int run(const Options& o) {
     const auto fastest = measure_overhead(o, bench, variants, meas, targets); // (a)
     measure_bandwidth(o, scene, bench, variants, meas, targets);              // (b)
     add_reference_targets(o, rt, fastest, targets);                           // (c)
+    measure_motion_blur(o, meas, targets);                                    // (e)
     meas["load_average_end"] = load_average();
     print_report(targets, unavailable, meas);
     if (!o.json_out.empty()) write_json(o, scene, bench, unavailable, meas, targets);
