@@ -497,6 +497,132 @@ def flicker(runs):
 
 
 # ------------------------------------------------------------------------------------------------
+# motion_blur (samples/motion_blur): convergence in N, the static-scene optimisations, the
+# weights, and the spoked wheel's temporal aliasing (samples/motion_blur/wheel.py).
+
+MOTION_DIR = ROOT / "samples" / "motion_blur"
+
+
+def motion_scene(name):
+    return ["--scene", str(MOTION_DIR / f"{name}.json")] if name != "rolling" else []
+
+
+def motion_image(runs, args):
+    """One motion_blur run (cached by Runs when already made) with its --out image as floats
+    (numpy, rows top first)."""
+    key = "_".join(re.sub(r"[^A-Za-z0-9.]+", "-", str(a)) for a in args)[-150:]
+    path = runs.tmp / f"motion_{len(runs.cache)}_{key}.exr"
+    r = run_sample(runs.bin, "motion_blur", [*args, "--out", path], 1)
+    if "skipped" in r:
+        return r, None
+    return r, oiio.ImageBuf(str(path)).get_pixels(oiio.FLOAT)
+
+
+@block("motion-convergence")
+def motion_convergence(runs):
+    ns = (1, 2, 4, 8, 16, 32)
+    out = ["All-pixel RMSE against the exact image integrated over the shutter (box weights, "
+           "64 slabs), `--accum fbo`, every time sample at the pixel centre; in brackets the "
+           "RMSE over the blurred pixels alone (the edge mask: pixels whose value changes over "
+           "the shutter). Measured now.", "",
+           "| scene | motion | " + " | ".join(f"N = {n}" for n in ns) + " | slope | "
+           "N = 32, rooks |",
+           "|---|---|" + "---:|" * (len(ns) + 2)]
+    what = {"slide": "translation 24.7 px", "spin": "rotation 40° (tips 18 px)",
+            "rolling": "rolling wheel + slide"}
+    for name in ("slide", "spin", "rolling"):
+        rs = [runs.get("motion_blur", [*motion_scene(name), "--samples", n]) for n in ns]
+        errs = [r["metrics"]["all"]["rmse"] for r in rs]
+        out.append(f"| {name} | {what[name]} | " +
+                   " | ".join(f"{r['metrics']['all']['rmse']:.4f} ({edge_rmse(r):.3f})"
+                              for r in rs) + f" | {fit_exponent(ns[2:], errs[2:]):.2f} | "
+                   f"{runs.get('motion_blur', [*motion_scene(name), '--samples', 32, '--pattern', 'rooks'])['metrics']['all']['rmse']:.4f} |")
+    out += ["", "Slope: least-squares exponent of the RMSE against N from N = 4 on. The N "
+                "copies of a moving edge leave steps of 1/N against the continuous blur, so the "
+                "error first falls about like 1/N; then it levels off at the spatial aliasing of "
+                "each copy, whose edges are point-sampled at the pixel centres. The last column "
+                "gives each time sample its own position in the pixel (`--pattern rooks`): the "
+                "same 32 passes then antialias the edges too."]
+    return "\n".join(out)
+
+
+@block("motion-static-opt")
+def motion_static_opt(runs):
+    rows, results = [], []
+    for name in ("rolling", "occlusion"):
+        base = [*motion_scene(name), "--samples", 16, "--accum", "fbo"]
+        r0, im0 = motion_image(runs, base)
+        for opt in ("none", "accum", "restore"):
+            r, im = (r0, im0) if opt == "none" else motion_image(runs, base + ["--static-opt",
+                                                                                opt])
+            timed = runs.get("motion_blur", base + ["--static-opt", opt], timed=True)
+            results.append(timed)
+            d = np.abs(im - im0)[:, :, :3]
+            rows.append(f"| {name} | {opt} | {float(d.max()):.4f} | "
+                        f"{100 * float((d.max(axis=2) > 2 / 255).mean()):.1f} % | "
+                        f"{r['metrics']['all']['rmse']:.4f} | {cell(timed, 'pred')} | "
+                        f"{cell(timed, 'ms')} |")
+    return "\n".join(["N = 16, `--accum fbo`. " + timing_caption(runs, results), "",
+                      "| scene | --static-opt | max \\|opt − none\\| | pixels off by > 2/255 | "
+                      "RMSE vs exact | prediction | ms |", "|---|---|---:|---:|---:|---|---:|",
+                      *rows])
+
+
+@block("motion-weights")
+def motion_weights(runs):
+    n = 16
+    ts = [(k + 0.5) / n for k in range(n)]
+    mean_t = {"box": 0.5, "accelerate": sum(2 * (1 - x) / n * x for x in ts),
+              "decelerate": sum(2 * x / n * x for x in ts)}
+    out = ["slide.json (the quad moves 24 px right and 6 up), N = 16. Centre of light: the "
+           "brightness-weighted mean x of the quad's rows, measured in the image; expected: "
+           "the box run's plus 24 (E[t] − 1/2), E[t] = Σ w<sub>k</sub> t<sub>k</sub>.", "",
+           "| --time-weights | first / last weight | E[t] | centre of light − box's (px) | "
+           "expected (px) |", "|---|---:|---:|---:|---:|"]
+    cx = {}
+    for w in mean_t:
+        _, im = motion_image(runs, [*motion_scene("slide"), "--samples", n, "--time-weights",
+                                    w])
+        lum = im[: 48 - 9, :, 0]
+        cx[w] = float((lum * (np.arange(lum.shape[1]) + 0.5)).sum() / lum.sum())
+    for w, e in mean_t.items():
+        first = {"box": 1 / n, "accelerate": 2 * (1 - ts[0]) / n, "decelerate": 2 * ts[0] / n}[w]
+        last = {"box": 1 / n, "accelerate": 2 * (1 - ts[-1]) / n, "decelerate": 2 * ts[-1] / n}[w]
+        out.append(f"| {w} | {first:.4f} / {last:.4f} | {e:.4f} | {cx[w] - cx['box']:+.3f} | "
+                   f"{24 * (e - 0.5):+.3f} |")
+    return "\n".join(out)
+
+
+@block("motion-aliasing")
+def motion_aliasing(runs):
+    sys.path.insert(0, str(MOTION_DIR))
+    import wheel
+    frames = 4
+    out = [f"The wheel of wheel.py ({wheel.SPOKES} spokes: it looks the same every "
+           f"{wheel.PERIOD:g}°), one frame per frame interval, {frames} frames per speed. "
+           "Apparent rotation: the phase of the spoke pattern's fundamental around the ring, "
+           "frame to frame (mean of the 3 steps, and their range). Blurred: 32 time samples "
+           "over the whole frame interval; what remains of the pattern is the blurred frames' "
+           "fundamental over the sharp ones'.", "",
+           "| true speed (°/frame) | apparent, formula | apparent, measured (sharp frames) | "
+           "pattern kept by the blur, formula | measured |", "|---:|---:|---:|---:|---:|"]
+    for speed in (10, 55, 60, 65, 117):
+        path = runs.tmp / f"wheel{speed}.json"
+        wheel.write_scene(path, speed)
+        prof = {}
+        for n in (1, 32):
+            prof[n] = [wheel.profile(motion_image(runs, ["--scene", path, "--samples", n,
+                                                         "--frame", f])[1])
+                       for f in range(frames)]
+        rots = [wheel.phase_rotation(prof[1][i], prof[1][i + 1]) for i in range(frames - 1)]
+        amp = {n: sum(abs(wheel.fundamental(p)) for p in prof[n]) / frames for n in prof}
+        out.append(f"| {speed} | {wheel.aliased(speed):+g} | {sum(rots) / len(rots):+.2f} "
+                   f"({min(rots):+.2f} … {max(rots):+.2f}) | {wheel.blur_gain(speed, 32):.3f} | "
+                   f"{amp[32] / amp[1]:.3f} |")
+    return "\n".join(out)
+
+
+# ------------------------------------------------------------------------------------------------
 # Pages
 
 

@@ -140,6 +140,72 @@ class Cases:
                                            f"max {p['max_abs']:.4f} (bound {bound:.4f})")
         return res
 
+    def motion_predicted(self, case, scene_path, args, samples):
+        """motion_blur's image equals the emulation of the same time samples."""
+        exp = ("motion_blur matches the emulation: <= 2/255 on >= 99% of pixels, max <= 2 "
+               "samples' worth + 2/255")
+        res = self.judged_sample(case, exp, "motion_blur", scene_path, args)
+        if res is None:
+            return None
+        p = res["prediction"]
+        bound = 2.0 / samples + 2 * STEP  # as predicted(): two samples near an edge may flip
+        ok = p["fraction_within"] >= 0.99 and p["max_abs"] <= bound
+        self.record(case, exp, ok, f"{100 * p['fraction_within']:.2f}% within, "
+                                   f"max {p['max_abs']:.4f} (bound {bound:.4f})")
+        return res
+
+    def motion_cases(self):
+        """Motion (samples/motion_blur): turns about far centres, many turns in one shutter,
+        motion out of the window, and a turning scene far from the origin."""
+        def spokes(hub, radius, n, degrees, translate=(0, 0, 0), colour=(1, 1, 1, 1)):
+            out = []
+            for k in range(n):
+                a, h = 2 * math.pi * k / n, 0.1
+                p = tri(hub, (hub[0] + radius * math.cos(a - h), hub[1] + radius * math.sin(a - h),
+                              hub[2]),
+                        (hub[0] + radius * math.cos(a + h), hub[1] + radius * math.sin(a + h),
+                         hub[2]), colour)
+                p["motion"] = {"rotate": {"center": list(hub), "degrees": degrees},
+                               "translate": list(translate)}
+                out.append(p)
+            return out
+
+        # A triangle on a circle of radius 1e5 px: 3e-4 degrees move it 0.5 px along the arc.
+        # The GL side turns it in double and uploads it relative to its own box: no float32
+        # loss even though the centre lies 1e5 px away.
+        far = tri((20, 10, 0), (40, 14, 0), (26, 30, 0))
+        far["motion"] = {"rotate": {"center": [30, -1e5, 0], "degrees": 3e-4}}
+        self.motion_predicted("turning about a centre 1e5 px away", self.scene_file(
+            "far_centre", ortho_scene(48, 40, [far])), ["--samples", "16"], 16)
+        # Ten and a bit turns in one shutter: at_time is linear in the angle for any angle.
+        many = self.scene_file("many_turns", ortho_scene(64, 64, spokes((32, 32, 0), 28, 5,
+                                                                         3600 + 30)))
+        self.motion_predicted("10 turns in one shutter (64 samples)", many,
+                              ["--samples", "64"], 64)
+        # Leaving the window: a square slides 1e4 px to the right (moving primitives are culled
+        # by the guard band only when all their positions lie beyond one plane; never clipped).
+        sq = [tri((4, 4, 0), (20, 4, 0), (20, 20, 0)), tri((4, 4, 0), (20, 20, 0), (4, 20, 0))]
+        for p in sq:
+            p["motion"] = {"translate": [1e4, 0, 0]}
+        self.motion_predicted("sliding 1e4 px out of the window", self.scene_file(
+            "slide_out", ortho_scene(32, 24, sq)), ["--samples", "256"], 256)
+        # The same turning, rolling wheel at the origin and offset by 1e5 (view too): float32
+        # would lose 1/128 px there; the renderer recentres in double.
+        images = {}
+        for off in [0.0, 1e5]:
+            wheel = spokes((32 + off, 30 + off, 0), 20, 6, -60, (20, 0, 0))
+            path = self.scene_file(f"wheel_offset{off:g}", ortho_scene(80, 60, wheel,
+                                                                       offset=(off, off)))
+            out = os.path.join(self.tmp, f"wheel_offset{off:g}.png")
+            images[off] = (out,) + self.sample("motion_blur", path, ["--samples", "16"], out)
+        exp = "a turning wheel offset by 1e5: same image as at the origin (<= 1.5/255)"
+        if images[0.0][1] is None or images[1e5][1] is None:
+            self.skip("turning wheel offset by 1e5", exp, images[0.0][2] or images[1e5][2])
+        else:
+            ok, j = self.same_images(images[1e5][0], images[0.0][0], 1.5 * STEP)
+            self.record("turning wheel offset by 1e5", exp, ok,
+                        f"max {j.get('all', {}).get('max_abs', 'n/a')}")
+
     def far_and_huge(self):
         """Primitives far outside the view (issue 16): the GL renderer once recentred every vertex
         on the box around all of them, so one vertex at 1e10 cost every other primitive its
@@ -423,6 +489,7 @@ class Cases:
                         f"max {j.get('all', {}).get('max_abs', 'n/a')}")
 
         self.far_and_huge()
+        self.motion_cases()
         self.files_meaning()
         self.huge_frame()
         self.cli_facts()
