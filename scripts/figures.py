@@ -541,8 +541,8 @@ def motion_convergence(runs):
                 "copies of a moving edge leave steps of 1/N against the continuous blur, so the "
                 "error first falls about like 1/N; then it levels off at the spatial aliasing of "
                 "each copy, whose edges are point-sampled at the pixel centres. The last column "
-                "gives each time sample its own position in the pixel (`--pattern rooks`): the "
-                "same 32 passes then antialias the edges too."]
+                "gives each time sample its own position in the pixel (`--pattern rooks`); see "
+                "the text for when that helps."]
     return "\n".join(out)
 
 
