@@ -96,7 +96,7 @@ TEST_CASE("motion: to_window turns vertices about the centre before translating 
     // sin/cos of 90 degrees in double: the corners move by ~1e-15 px.
     CHECK(max_abs(start, end) < 1e-6);
     CHECK(channel_sum(diamond, 0) == Approx(16.0).epsilon(1e-6)); // area kept (float pixels)
-    CHECK(max_abs(start, diamond) > 0.2);                          // but not the same pixels
+    CHECK(max_abs(start, diamond) > 0.2);                         // but not the same pixels
     // The diamond's corner at 45 degrees: the right corner lies at x = 8 + 2 sqrt(2) = 10.83.
     CHECK(diamond.at(10, 7).r > 0.0f);
     CHECK(diamond.at(11, 7).r == 0.0f);
@@ -109,9 +109,9 @@ TEST_CASE("motion: to_window turns vertices about the centre before translating 
 }
 
 TEST_CASE("shutter weights: each density integrates to 1, with the book's slopes") {
-    for (const ShutterWeights& w : {ShutterWeights::box(), ShutterWeights::accelerate(),
-                                    ShutterWeights::decelerate(),
-                                    ShutterWeights::parse("1,2,0,1", "--w")}) {
+    for (const ShutterWeights& w :
+         {ShutterWeights::box(), ShutterWeights::accelerate(), ShutterWeights::decelerate(),
+          ShutterWeights::parse("1,2,0,1", "--w")}) {
         INFO(w.name());
         CHECK(w.integral(0, 1) == Approx(1.0).epsilon(1e-15));
         CHECK(w.integral(0, 0.3) + w.integral(0.3, 1) == Approx(1.0).epsilon(1e-15));
@@ -168,8 +168,7 @@ TEST_CASE("shutter weights: bad input is one line naming the flag") {
                Contains("--time-weights") && Contains("fast"));
     CHECK_THAT(message([] { ShutterWeights::parse("1,,2", "--time-weights"); }),
                Contains("--time-weights"));
-    CHECK_THAT(message([] { ShutterWeights::parse("1,2,", "--time-weights"); }),
-               Contains("comma"));
+    CHECK_THAT(message([] { ShutterWeights::parse("1,2,", "--time-weights"); }), Contains("comma"));
     CHECK_THAT(message([] { ShutterWeights::parse("", "--time-weights"); }),
                Contains("--time-weights"));
     CHECK_THAT(message([] { shutter_samples(0, ShutterWeights::box()); }), Contains("at least 1"));
@@ -179,7 +178,9 @@ TEST_CASE("shutter weights: bad input is one line naming the flag") {
                    shutter_samples(2, ShutterWeights::box(), one);
                }),
                Contains("positions"));
-    CHECK_THAT(message([] { render_exact_over_shutter(translating(), ShutterWeights::box(), {1, 0}); }),
+    CHECK_THAT(message([] {
+                   render_exact_over_shutter(translating(), ShutterWeights::box(), {1, 0});
+               }),
                Contains("slab"));
 }
 
@@ -190,7 +191,8 @@ TEST_CASE("time-integrated exact image: a moving edge against its closed form") 
     // of the overlap (a trapezoid in (t, x)), numerically with 10^5 midpoint steps whose error
     // is below 1e-9.
     Scene s = pixel_scene(8, 1);
-    s.primitives = {triangle({0, -1}, {2, -1}, {2, 2}, kWhite), triangle({0, -1}, {2, 2}, {0, 2}, kWhite)};
+    s.primitives = {triangle({0, -1}, {2, -1}, {2, 2}, kWhite),
+                    triangle({0, -1}, {2, 2}, {0, 2}, kWhite)};
     for (auto& p : s.primitives)
         p.motion_translate = {4, 0, 0};
     const Image im = render_exact_over_shutter(s, ShutterWeights::box(), {1, 1024}).image;
@@ -265,8 +267,8 @@ TEST_CASE("emulated time samples converge to the time-integrated image as N grow
         double err[3];
         int n[3] = {1, 4, 16};
         for (int k = 0; k < 3; ++k)
-            err[k] = rmse(render_emulated(s, shutter_samples(n[k], ShutterWeights::box()), o),
-                          exact);
+            err[k] =
+                rmse(render_emulated(s, shutter_samples(n[k], ShutterWeights::box()), o), exact);
         INFO("rmse N = 1, 4, 16: " << err[0] << ", " << err[1] << ", " << err[2]);
         CHECK(err[0] > err[1]);
         CHECK(err[1] > err[2]);
@@ -278,7 +280,7 @@ TEST_CASE("shutter_scene: a later, shorter shutter continues the same motion") {
     for (auto& p : s.primitives)
         p.motion_translate = {3, -1, 0};
     s.primitives.push_back(triangle({1, 1}, {4, 1}, {1, 4}, kWhite)); // still: left alone
-    const Scene later = shutter_scene(s, 2.0, 0.25);                    // [2, 2.25] of s
+    const Scene later = shutter_scene(s, 2.0, 0.25);                  // [2, 2.25] of s
     for (std::size_t k = 0; k < s.primitives.size(); ++k) {
         const Primitive &p = s.primitives[k], &q = later.primitives[k];
         for (std::size_t i = 0; i < p.vertices.size(); ++i)

@@ -168,8 +168,9 @@ TEST_CASE("bad motion fields are named in one line") {
                 {"primitives[0].motion.rotate.degrees", "finite"});
     const std::string centre = "\"center\":[1,1,0]";
     REQUIRE(text.find(centre) != std::string::npos);
-    require_bad(std::string(text).replace(text.find(centre), centre.size(), "\"center\":[1,-1e999,0]"),
-                {"primitives[0].motion.rotate.center[1]", "finite"});
+    require_bad(
+        std::string(text).replace(text.find(centre), centre.size(), "\"center\":[1,-1e999,0]"),
+        {"primitives[0].motion.rotate.center[1]", "finite"});
     require_bad(std::string(text).replace(text.find(centre), centre.size(), "\"center\":[1,NaN,0]"),
                 {"primitives[0]"});
 }

@@ -9,9 +9,9 @@
 #include "gl/shader.h"
 
 #include <algorithm>
-#include <stdexcept>
 #include <cctype>
 #include <map>
+#include <stdexcept>
 #include <tuple>
 #include <vector>
 

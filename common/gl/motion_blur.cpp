@@ -66,9 +66,9 @@ void MotionBlur::render(std::span<const WeightedSample> samples) {
     switch (opt_) {
     case StaticOpt::None:
         for (const WeightedSample& s : samples) {
-            const Projection jittered = jittered_projection(
-                scene_.projection, shift_for_sample_position(s.position), scene_.width,
-                scene_.height);
+            const Projection jittered =
+                jittered_projection(scene_.projection, shift_for_sample_position(s.position),
+                                    scene_.width, scene_.height);
             accum_.begin_pass();
             full_->clear();
             full_->draw(jittered.matrix(), s.time);

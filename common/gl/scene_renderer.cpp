@@ -278,10 +278,17 @@ void append_vertices(std::vector<float>& data, const Primitive& p,
     for (const auto& v : vertices) {
         // In double: the big offsets cancel exactly here.
         const glm::dvec3 rel = (p.rotates() ? p.at_time(v, t) : v) - centre;
-        const float vertex[kFloatsPerVertex] = {
-            float(rel.x),     float(rel.y),     float(rel.z),     float(motion.x),
-            float(motion.y),  float(motion.z),  float(p.color.r), float(p.color.g),
-            float(p.color.b), float(p.color.a), param};
+        const float vertex[kFloatsPerVertex] = {float(rel.x),
+                                                float(rel.y),
+                                                float(rel.z),
+                                                float(motion.x),
+                                                float(motion.y),
+                                                float(motion.z),
+                                                float(p.color.r),
+                                                float(p.color.g),
+                                                float(p.color.b),
+                                                float(p.color.a),
+                                                param};
         data.insert(data.end(), vertex, vertex + kFloatsPerVertex);
     }
 }

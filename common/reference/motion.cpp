@@ -52,8 +52,9 @@ ShutterWeights ShutterWeights::parse(const std::string& text, const std::string&
         errno = 0;
         const double w = std::strtod(begin, &end);
         if (item.empty() || end == begin || *end != '\0')
-            throw BadInput(what + ": expected box, accelerate, decelerate or a list of numbers "
-                                  "like 1,2,1, got '" +
+            throw BadInput(what +
+                           ": expected box, accelerate, decelerate or a list of numbers "
+                           "like 1,2,1, got '" +
                            one_line(text, 40) + "'");
         weights.push_back(w);
     }
@@ -99,8 +100,8 @@ std::vector<Sample> shutter_samples(int n, const ShutterWeights& weights,
                                     std::span<const glm::dvec2> positions) {
     if (n < 1) throw BadInput("time samples: expected at least 1, got " + std::to_string(n));
     if (!positions.empty() && positions.size() != std::size_t(n))
-        throw BadInput("time samples: " + std::to_string(positions.size()) +
-                       " positions for " + std::to_string(n) + " samples");
+        throw BadInput("time samples: " + std::to_string(positions.size()) + " positions for " +
+                       std::to_string(n) + " samples");
     std::vector<Sample> out;
     for (int k = 0; k < n; ++k) {
         Sample s;

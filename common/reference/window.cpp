@@ -220,8 +220,7 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
                 EyePolygon& eye = s.eye;
                 eye.clear();
                 for (const auto& v : prim.vertices)
-                    eye.push_back(scene.modelview *
-                                  glm::dvec4(prim.at_time(v, time), 1.0));
+                    eye.push_back(scene.modelview * glm::dvec4(prim.at_time(v, time), 1.0));
                 WindowPrimitive& wp = slots[k];
                 switch (prim.type) {
                 case PrimitiveType::Triangle:

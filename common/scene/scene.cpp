@@ -461,8 +461,8 @@ void check_scene_range(const Scene& s, const std::string& origin) {
         glm::dvec4 c = glm::abs(mvp * glm::dvec4(at, 1.0));
         if (p.rotates()) {
             const double radius = glm::length(v - p.motion_rotate.center);
-            const glm::dvec3 centre = p.motion_rotate.center + (at == v ? glm::dvec3(0.0)
-                                                                        : p.motion_translate);
+            const glm::dvec3 centre =
+                p.motion_rotate.center + (at == v ? glm::dvec3(0.0) : p.motion_translate);
             for (int k = 0; k < 4; ++k)
                 c[k] = std::abs(glm::dot(rows[k], glm::dvec4(centre, 1.0))) +
                        radius * glm::length(glm::dvec3(rows[k]));
@@ -557,7 +557,8 @@ json scene_to_json(const Scene& s) {
             break;
         }
         o["color"] = v4(q.color);
-        if (q.motion_translate != glm::dvec3(0.0)) o["motion"]["translate"] = v3(q.motion_translate);
+        if (q.motion_translate != glm::dvec3(0.0))
+            o["motion"]["translate"] = v3(q.motion_translate);
         if (q.rotates())
             o["motion"]["rotate"] = {{"center", v3(q.motion_rotate.center)},
                                      {"axis", v3(q.motion_rotate.axis)},

@@ -54,10 +54,10 @@ Scene default_scene() {
     const double roll = -radius * glm::radians(turn_deg); // arc length: rolling without slip
     for (int k = 0; k < 8; ++k) {
         const double a = k * std::numbers::pi / 4, half = 0.09;
-        Primitive spoke = triangle(
-            hub, hub + radius * glm::dvec3(std::cos(a - half), std::sin(a - half), 0),
-            hub + radius * glm::dvec3(std::cos(a + half), std::sin(a + half), 0),
-            k == 0 ? glm::dvec4(1, 0.3, 0.2, 1) : glm::dvec4(1, 0.85, 0.3, 1));
+        Primitive spoke =
+            triangle(hub, hub + radius * glm::dvec3(std::cos(a - half), std::sin(a - half), 0),
+                     hub + radius * glm::dvec3(std::cos(a + half), std::sin(a + half), 0),
+                     k == 0 ? glm::dvec4(1, 0.3, 0.2, 1) : glm::dvec4(1, 0.85, 0.3, 1));
         spoke.motion_rotate = {hub, {0, 0, 1}, turn_deg};
         spoke.motion_translate = {roll, 0, 0};
         s.primitives.push_back(spoke);
@@ -152,7 +152,8 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0.0, 1.0));
     app.cli().footer("Without --scene or --builtin: a rolling wheel and a sliding square.");
     return app.run(argc, argv, [&](SampleApp& app) {
-        const ref::ShutterWeights weights = ref::ShutterWeights::parse(weights_text, "--time-weights");
+        const ref::ShutterWeights weights =
+            ref::ShutterWeights::parse(weights_text, "--time-weights");
         const gl::StaticOpt opt = gl::parse_static_opt(static_name);
         std::vector<glm::dvec2> positions;
         if (!pattern_name.empty()) {
@@ -210,8 +211,8 @@ int main(int argc, char** argv) {
         out.reference_kind = "exact-shutter-" + weights.name();
 
         // What a correct GL must give for this very technique, optimisation included.
-        const gl::DrawTarget target = legacy ? gl::DrawTarget::DefaultFramebuffer
-                                             : gl::DrawTarget::Fbo;
+        const gl::DrawTarget target =
+            legacy ? gl::DrawTarget::DefaultFramebuffer : gl::DrawTarget::Fbo;
         if (auto eo = app.emulation(*ctx, target, ref::Geometry::Jittered)) {
             switch (opt) {
             case gl::StaticOpt::None:
