@@ -787,6 +787,8 @@ void measure_multisample(const Options& o, const Scene& scene, GlBench& bench, n
                        median(resolve_ratio), 1.2, "<=", "x",
                        fmt("median of %d paired ratios; medians %.2f vs %.2f ms wall", o.repeat,
                            median(ms[2].wall), median(ms[1].wall))});
+}
+
 // (e): the heavy-static scene, built here (seeded, as random2000).
 Scene motion_benchmark_scene() {
     Scene s = random_triangles_scene(512, 512, 8000, 2000, 40.0);
