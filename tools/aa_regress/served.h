@@ -1,0 +1,44 @@
+// aa_regress's client of the suite's one-process-many-runs mode (core/serve.h): a technique's
+// program is started once with `--serve` (or the test run's pool server is used,
+// $AA_SERVE_POOL), and every image is a request answered by a forked child. What the child
+// still pays per image: the fork, creating its GL context, the render, the sample's own
+// reference and the PNG/EXR files (measured in the README, "Regress your own scenes").
+// AA_SERVE=0 runs every request as its own process instead (for comparison).
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <sys/types.h>
+#include <vector>
+
+namespace aa::regress {
+
+struct RunResult {
+    int rc = -1;
+    std::string out, err;
+    double wall_s = 0; // the child's own wall time, as the server measured it
+};
+
+class ServedProgram {
+  public:
+    explicit ServedProgram(std::string path) : path_(std::move(path)) {}
+    ServedProgram(const ServedProgram&) = delete;
+    ServedProgram& operator=(const ServedProgram&) = delete;
+    ~ServedProgram() { stop(); }
+
+    // `PROGRAM args...` in a fresh child; rc 128 + signal for a crash.
+    RunResult run(const std::vector<std::string>& args, double timeout_s = 600);
+
+  private:
+    bool connect_pool();
+    void start();
+    void stop();
+    RunResult run_alone(const std::vector<std::string>& args) const;
+
+    std::string path_;
+    pid_t pid_ = -1;
+    std::FILE* to_server_ = nullptr;
+    std::FILE* from_server_ = nullptr;
+};
+
+} // namespace aa::regress
