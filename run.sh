@@ -116,7 +116,10 @@ fuzz)
 goldens)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS
     build "$BUILD"
-    py "$ROOT/scripts/goldens.py" --bin "$BUILD/bin" --write "$@" ;;
+    # The stored images are aa_regress's baselines of scenes/ (reference_images/README.md):
+    # the tests that have none on this renderer get theirs ("$@": more flags, e.g. --filter).
+    "$BUILD/bin/aa_regress" "$ROOT/scenes" --baselines "$ROOT/reference_images/baselines" \
+        --out "$BUILD/regress-goldens" --update missing "$@" ;;
 figures)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS $FIGURES_PKGS
     build "$BUILD"

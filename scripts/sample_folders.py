@@ -7,12 +7,12 @@ and sample.json, its declaration for everything outside the program:
     "summary": "...",                          # one line, for listings
     "checks": "checks.py",                     # optional: tests/test_samples.py imports it and
                                                #   calls its checks(t) once per backend
-    "goldens": [{"name": "accum_book8_fbo",    # optional: runs whose GL output is stored per
-                 "args": ["--samples", "8"]}], #   renderer (scripts/goldens.py)
     "figures": [{"args": [...],                # optional: runs for the page's pictures
                  "images": {"--out": "book4"}}]  #   (scripts/figures.py writes img/<name>.png)
   }
 
+Stored regression images are not declared here: they are aa_regress's baselines of the scene
+folder scenes/ (scenes/<scene>.regress.json names the runs; reference_images/README.md).
 sweep.json beside it is the report's declaration (scripts/report.py). AA_SAMPLES_DIR names
 another folder of samples (the discovery test uses one made in a temporary folder).
 """
@@ -23,7 +23,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 DECLARATION = "sample.json"
-KEYS = {"summary", "checks", "goldens", "figures", "comment"}
+KEYS = {"summary", "checks", "figures", "comment"}
 
 
 class BadDeclaration(Exception):
@@ -38,16 +38,15 @@ def _checked(path, decl):
     if not isinstance(decl, dict):
         raise BadDeclaration(f"{path}: the top level must be an object")
     unknown = sorted(set(decl) - KEYS)
+    if "goldens" in unknown:
+        raise BadDeclaration(f"{path}: 'goldens' moved to scenes/<scene>.regress.json (aa_regress)")
     if unknown:
         raise BadDeclaration(f"{path}: unknown field '{unknown[0]}'")
-    for key in ("goldens", "figures"):
+    for key in ("figures",):
         entries = decl.get(key, [])
         if not isinstance(entries, list) or not all(
                 isinstance(e, dict) and isinstance(e.get("args", []), list) for e in entries):
             raise BadDeclaration(f"{path}: '{key}' must be a list of objects with an 'args' list")
-    for g in decl.get("goldens", []):
-        if not isinstance(g.get("name"), str):
-            raise BadDeclaration(f"{path}: every 'goldens' entry needs a 'name'")
     return decl
 
 

@@ -1,7 +1,10 @@
-# Stored images (reference_images/): the exact reference of the example scenes must not move,
-# and GL outputs must match the goldens recorded for this renderer and CPU vendor. A renderer
-# with no recorded goldens is a SKIP naming it (bash run.sh goldens records them).
-find_program(AA_PYTHON3 NAMES python3 REQUIRED)
-add_test(NAME reference_images
-         COMMAND ${AA_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/goldens.py --bin ${CMAKE_BINARY_DIR}/bin --check)
-set_tests_properties(reference_images PROPERTIES SKIP_RETURN_CODE 77 LABELS "samples" TIMEOUT 300)
+# Stored images (reference_images/README.md): the suite's own scene folder scenes/ regressed by
+# aa_regress, one test per scene x technique (tools/aa_regress/AaRegress.cmake). Each test checks
+# its images against the exact reference (bounds: tools/aa_regress/bounds.json) and against the
+# baselines recorded for this renderer and CPU vendor in reference_images/baselines/ (the exact
+# reference itself, technique 'reference', against reference_images/baselines/reference/). A
+# renderer with no recorded baselines still gets the exact-reference check; `bash run.sh goldens`
+# records its baselines.
+include(${PROJECT_SOURCE_DIR}/tools/aa_regress/AaRegress.cmake)
+aa_add_regress_tests(${PROJECT_SOURCE_DIR}/scenes PREFIX reference_images
+                     BASELINES ${PROJECT_SOURCE_DIR}/reference_images/baselines)

@@ -2,9 +2,9 @@
 """Adding a sample is adding a folder: every consumer of the sample list finds a new one.
 
 A temporary copy of samples/ (links to the real folders) gets a trivial sample folder,
-zz_trivial (main.cpp, sample.json with checks, goldens and figures); then CMake's discovery
+zz_trivial (main.cpp, sample.json with checks and figures); then CMake's discovery
 (samples/discover.cmake, as samples/CMakeLists.txt and tests/samples.cmake use it) and the
-scripts' (scripts/sample_folders.py, as tests/test_samples.py, scripts/goldens.py,
+scripts' (scripts/sample_folders.py, as tests/test_samples.py,
 scripts/figures.py and tests/determinism.py use it) must list it with what it declares. The
 folder is removed and must be gone from the lists again. Prints one line per check.
 """
@@ -19,7 +19,6 @@ from pathlib import Path
 
 NAME = "zz_trivial"
 DECLARATION = {"summary": "a trivial sample", "checks": "checks.py",
-               "goldens": [{"name": "trivial_default", "args": ["--samples", "1"]}],
                "figures": [{"args": [], "images": {"--out": "trivial"}}]}
 
 
@@ -31,7 +30,6 @@ def main():
     source = Path(a.source).resolve()
     sys.path.insert(0, str(source / "scripts"))
     import sample_folders
-    import goldens
     real = sample_folders.names(source / "samples")
     failed = 0
 
@@ -53,12 +51,11 @@ def main():
                                  capture_output=True, text=True, env=env).stderr
         os.environ["AA_SAMPLES_DIR"] = str(root)
         try:
-            golden_names = [n for n, _, _ in goldens.declared_runs()]
             names = sample_folders.names()
         finally:
             del os.environ["AA_SAMPLES_DIR"]
         return {"cmake": [ln.strip() for ln in cmake if ln.strip()], "tests": tests,
-                "figures": figures.strip(), "goldens": golden_names, "python": names}
+                "figures": figures.strip(), "python": names}
 
     with tempfile.TemporaryDirectory(prefix="aa-discovery-") as tmp:
         root = Path(tmp) / "samples"
@@ -76,15 +73,13 @@ def main():
               " | ".join(got["cmake"]))
         check("scripts list it", got["python"] == sorted(real + [NAME]), ", ".join(got["python"]))
         check("test_samples.py offers it", NAME in got["tests"], "--sample choices")
-        check("goldens.py reads its goldens", "trivial_default" in got["goldens"],
-              ", ".join(got["goldens"]))
         check("figures.py knows it", f"{NAME} not built" in got["figures"], got["figures"])
         shutil.rmtree(folder)
         gone = listings(root)
         check("removed, it is gone", NAME not in gone["python"] and NAME not in gone["tests"] and
               not any(c.startswith(NAME) for c in gone["cmake"]) and
               "no sample folder" in gone["figures"], ", ".join(gone["python"]))
-    print(f"{6 - failed} passed, {failed} failed")
+    print(f"{5 - failed} passed, {failed} failed")
     return 1 if failed else 0
 
 

@@ -14,4 +14,6 @@ target_compile_definitions(aa_regress PRIVATE
   "AA_REGRESS_TECHNIQUES=\"${_aa_regress_list}\""
   "AA_REGRESS_BOUNDS_FILE=\"${CMAKE_CURRENT_SOURCE_DIR}/bounds.json\""
   "AA_SUITE_VERSION=\"${PROJECT_VERSION}\"")
+# For aa_add_regress_tests (AaRegress.cmake): the techniques of a scene without a sidecar.
+set(AA_REGRESS_TECHNIQUES ${_aa_regress_techniques} CACHE INTERNAL "aa_regress's techniques")
 include(${CMAKE_CURRENT_SOURCE_DIR}/AaRegress.cmake)
