@@ -73,16 +73,18 @@ std::string last_line(const std::string& text) {
     return nl == std::string::npos ? t : t.substr(nl + 1);
 }
 
-Probe probe_backend(const fs::path& bin, const std::string& backend) {
+// The technique program's own capability probe (`--caps --json`, the suite's aa_caps inside
+// every sample), run as its own process: it reads no image, so it needs no server (~0.2 s).
+Probe probe_backend(const fs::path& program, const std::string& backend) {
     Probe p{backend, "", "", "", "", false, ""};
-    ServedProgram caps((bin / "aa_caps").string());
-    const RunResult r = caps.run({"--backend", backend, "--json"});
+    const RunResult r = ServedProgram(program.string()).run_alone({"--caps", "--json", "--backend", backend});
     if (r.rc != 0) {
         p.why = one_line(last_line(r.err));
-        if (p.why.empty()) p.why = "aa_caps --backend " + backend + " exited " + std::to_string(r.rc);
+        if (p.why.empty()) p.why = program.filename().string() + " --caps --backend " + backend +
+                                   " exited " + std::to_string(r.rc);
         return p;
     }
-    const json j = json::parse(r.out); // aa_caps --json prints an indented object
+    const json j = json::parse(r.out);
     p.renderer = j.value("renderer", "");
     p.gl_version = j.value("version", "");
     p.cpu_vendor = j.value("cpu_vendor", "");
@@ -510,7 +512,7 @@ int run(const Options& opt) {
     std::map<std::string, Probe> probes;
     for (const Test& t : tests)
         if (t.backend != "any" && !probes.count(t.backend))
-            probes[t.backend] = probe_backend(opt.bin_dir, t.backend);
+            probes[t.backend] = probe_backend(opt.bin_dir / t.variant->technique, t.backend);
     for (Test& t : tests) {
         const std::string tech = t.key.substr(t.scene->name.size() + 1);
         if (t.backend == "any") {

@@ -28,12 +28,14 @@ class ServedProgram {
 
     // `PROGRAM args...` in a fresh child; rc 128 + signal for a crash.
     RunResult run(const std::vector<std::string>& args, double timeout_s = 600);
+    // The same as its own process, never through a server: for a run that needs none of the
+    // modules a server loads at its start (a capability probe).
+    RunResult run_alone(const std::vector<std::string>& args) const;
 
   private:
     bool connect_pool();
     void start();
     void stop();
-    RunResult run_alone(const std::vector<std::string>& args) const;
 
     std::string path_;
     pid_t pid_ = -1;

@@ -1,0 +1,10 @@
+# aa_regress on a scene folder the test makes (tests/test_regress.py): a correct folder passes on
+# both backends; injected faults fail naming metric and bound; update modes change exactly what
+# they say (hashes); 20 SIGKILLs during --update force leave every baseline old or new; bad
+# input exits 2 touching nothing. Exit 77 (SKIP) when no GL backend renders.
+find_program(AA_PYTHON3 NAMES python3 REQUIRED)
+add_test(NAME regress_harness
+         COMMAND ${AA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_regress.py --bin ${CMAKE_BINARY_DIR}/bin)
+# TIMEOUT: measured about 2 minutes on the shared 2-core machine under load (about 60 runs of
+# aa_regress on 3 small scenes, the 20 killed ones included).
+set_tests_properties(regress_harness PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS "reliability")

@@ -1,0 +1,361 @@
+#!/usr/bin/env python3
+"""aa_regress on a scene folder made here (three small scenes; technique overdraw, the cheapest).
+
+Parts (each prints PASS/FAIL lines; exit 1 on any failure, 77 when no GL backend renders):
+  correct   a correct folder passes on every backend that renders; lines come in the same
+            stable order with -j 2 as with -j 1; JUnit XML and results.json are well formed.
+  faults    each injected fault (aa_regress --inject-fault: half-pixel-shift, wrong-blend,
+            missing-aa, flipped-rows, double-gamma: a post-processing step on the rendered image,
+            tools/aa_regress/faults.h) fails every test, the message naming a metric and its
+            bound; the failed folder and the HTML page hold the images; --rerun-failed reruns
+            only the failures.
+  update    --update missing|failed|force change exactly the baselines they say, --dry-run
+            and a run without --update change nothing (SHA-256 of every file); provenance is in
+            each PNG.
+  lists     skip and known-failure lists: a skip names its reason, a known failure that fails
+            is XFAIL, one that passes is XPASS and fails the run.
+  sigkill   `--update force` killed (SIGKILL) at 20 random moments: every baseline is the old
+            file or the new one, never partial, and the next run says which were updated.
+  bad       missing folder, corrupt and unreadable baseline, sidecar with an unknown field,
+            baseline of another size: exit 2, one stderr line naming the problem, no baseline
+            touched.
+"""
+import argparse
+import hashlib
+import json
+import os
+import random
+import shutil
+import signal
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+SKIP = 77
+FAULTS = ["half-pixel-shift", "wrong-blend", "missing-aa", "flipped-rows", "double-gamma"]
+failed = 0
+ALL_BACKENDS = []  # the backends that render here (part_correct runs on each)
+
+
+def check(name, ok, detail=""):
+    global failed
+    print(f"{'PASS' if ok else 'FAIL'}  {name}" + (f": {detail}" if detail and not ok else ""))
+    failed += not ok
+
+
+def scene(name, tris, w=40, h=32):
+    """A small scene: opaque triangles of mid-range colours (a gamma or blend error moves them)
+    on a grey background, asymmetric (a row flip moves it)."""
+    return {"name": name, "width": w, "height": h, "background": [0.2, 0.2, 0.25, 1.0],
+            "projection": {"ortho": [0.0, float(w), 0.0, float(h), -1.0, 1.0]},
+            "primitives": [{"type": "triangle", "color": c, "vertices": v} for c, v in tris]}
+
+
+SCENES = {
+    "a_tri": scene("a_tri", [([0.8, 0.3, 0.2, 1.0], [[2.3, 1.7, 0], [37.1, 9.4, 0], [9.6, 30.2, 0]])]),
+    "b_two": scene("b_two", [([0.3, 0.6, 0.9, 1.0], [[1.5, 2.5, 0], [20.2, 3.1, 0], [6.4, 28.7, 0]]),
+                             ([0.9, 0.8, 0.3, 1.0], [[18.3, 6.2, 0], [38.6, 12.9, 0], [24.1, 29.4, 0]])]),
+    "c_thin": scene("c_thin", [([0.7, 0.7, 0.5, 1.0], [[3.2, 4.1, 0], [36.7, 8.3, 0], [3.9, 7.6, 0]]),
+                               ([0.5, 0.9, 0.6, 1.0], [[10.5, 12.5, 0], [30.5, 12.5, 0], [20.5, 28.5, 0]])]),
+}
+
+
+def make_folder(root):
+    d = Path(root) / "scenes"
+    d.mkdir(parents=True)
+    for n, s in SCENES.items():
+        (d / f"{n}.json").write_text(json.dumps(s))
+    return d
+
+
+def hashes(folder):
+    out = {}
+    for p in sorted(Path(folder).rglob("*")):
+        if p.is_file():
+            out[str(p.relative_to(folder))] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
+
+
+def provenance(png):
+    data = Path(png).read_bytes()
+    i = 8
+    while i < len(data):
+        n = struct.unpack(">I", data[i:i + 4])[0]
+        if data[i + 4:i + 8] == b"tEXt":
+            key, _, text = data[i + 8:i + 8 + n].partition(b"\0")
+            if key == b"aa-regress":
+                return json.loads(text)
+        i += 12 + n
+    return None
+
+
+class Regress:
+    def __init__(self, exe, folder, out, backends):
+        self.exe, self.folder, self.out, self.backends = exe, folder, out, backends
+
+    def cmd(self, *args, backends=None):
+        return [self.exe, str(self.folder), "--technique", "overdraw", "--out", str(self.out),
+                "--backend", backends or self.backends, *args]
+
+    def run(self, *args, backends=None):
+        return subprocess.run(self.cmd(*args, backends=backends), capture_output=True, text=True,
+                              timeout=300)
+
+
+def test_lines(stdout):
+    return [ln for ln in stdout.splitlines() if ln[:5] in ("PASS ", "FAIL ", "WARN ", "SKIP ", "XFAIL", "XPASS")]
+
+
+def part_correct(r):
+    both = r.backends
+    r.backends = ",".join(ALL_BACKENDS)
+    p = r.run("-j", "1")
+    p2 = r.run("-j", "2")
+    check("correct folder passes on " + r.backends, p.returncode == 0, p.stdout + p.stderr)
+    lines = test_lines(p.stdout)
+    check("one line per scene x backend", len(lines) == len(SCENES) * len(r.backends.split(",")),
+          p.stdout)
+    check("-j 2 prints the same lines in the same order", test_lines(p2.stdout) == lines,
+          p2.stdout)
+    junit = ET.parse(r.out / "junit.xml").getroot()
+    cases = junit.findall(".//testcase")
+    check("junit.xml: one testcase per test, none failing",
+          len(cases) == len(lines) and not junit.findall(".//failure"), ET.tostring(junit)[:300])
+    res = json.loads((r.out / "results.json").read_text())
+    check("results.json: every test passes with both exact metrics and their bounds",
+          all(t["status"] == "pass" and {"interior_max_abs", "edge_rmse"} <= set(t["metrics"])
+              and {"interior_max_abs", "edge_rmse"} <= set(t["bounds"]) for t in res["tests"]),
+          json.dumps(res["tests"][0])[:300])
+    r.backends = both  # the other parts on one backend: they test aa_regress, not the driver
+
+
+def part_faults(r):
+    for fault in FAULTS:
+        p = r.run("--inject-fault", fault, "-j", "2")
+        lines = [ln for ln in p.stdout.splitlines()]
+        fails = [ln for ln in test_lines(p.stdout) if ln.startswith("FAIL ")]
+        msgs = [ln.strip() for ln in lines if ln.startswith("      exact reference:")]
+        named = all(any(m in x for m in ("interior_max_abs", "edge_rmse")) and " > " in x and
+                    "bound from" in x for x in msgs)
+        check(f"fault {fault}: every test fails, naming metric and bound",
+              p.returncode == 1 and len(fails) == len(test_lines(p.stdout)) and msgs and named,
+              p.stdout[-600:] + p.stderr)
+    # The last run's artefacts (double-gamma) and the page.
+    res = json.loads((r.out / "results.json").read_text())
+    t = res["tests"][0]
+    folder = r.out / "failed" / t["id"].replace("/", "~")
+    check("failed/ holds test, reference and the amplified diff",
+          all((folder / f).is_file() for f in ("test.png", "reference.png", "diff_reference.png")),
+          str(sorted(os.listdir(r.out / "failed"))))
+    page = (r.out / "index.html").read_text()
+    check("index.html shows side by side, flicker and diff views",
+          "test.png" in page and "flicker" in page and "diff_reference.png" in page)
+    p = r.run("--rerun-failed", "--filter", "a_tri/*")
+    check("--rerun-failed reruns only the failures (and these now pass)",
+          p.returncode == 0 and len(test_lines(p.stdout)) == len(r.backends.split(",")) and
+          all("a_tri/" in ln for ln in test_lines(p.stdout)), p.stdout + p.stderr)
+
+
+def part_update(r, baselines):
+    before = hashes(baselines) if baselines.exists() else {}
+    p = r.run("--update", "missing", "--dry-run")
+    check("--update missing --dry-run writes nothing",
+          p.returncode == 0 and (hashes(baselines) if baselines.exists() else {}) == before and
+          p.stdout.count("DRY ") == len(test_lines(p.stdout)), p.stdout)
+    p = r.run("--update", "missing")
+    h1 = hashes(baselines)
+    check("--update missing writes one baseline per test", p.returncode == 0 and
+          len(h1) == len(test_lines(p.stdout)), p.stdout + p.stderr)
+    png = next(Path(baselines).rglob("*_1.png"))
+    prov = provenance(png) or {}
+    check("provenance in the PNG: renderer, Mesa version, backend, CPU vendor, suite version",
+          all(prov.get(k) for k in ("renderer", "mesa_version", "backend", "cpu_vendor",
+                                    "suite_version")), str(prov))
+    p = r.run()
+    check("a run with baselines passes, naming the one that matched",
+          p.returncode == 0 and all("(baseline " in ln and "_1.png)" in ln for ln in test_lines(p.stdout)),
+          p.stdout)
+    for args in (["--update", "missing"], ["--update", "failed"], ["--update", "force", "--dry-run"],
+                 []):
+        r.run(*args)
+        check(f"{' '.join(args) or 'no --update'} changes nothing here", hashes(baselines) == h1)
+    # One test's baseline replaced by a wrong image (forced): only that file changes.
+    r.run("--update", "force", "--inject-fault", "double-gamma", "--filter", "b_two/*")
+    h2 = hashes(baselines)
+    changed = sorted(k for k in h1 if h1[k] != h2.get(k))
+    check("--update force --filter b_two changes exactly b_two's baselines",
+          changed and all("b_two" in k for k in changed) and
+          len(changed) == len(r.backends.split(",")), str(changed))
+    p = r.run()
+    check("then b_two fails against its baseline, saying what rendered each side",
+          p.returncode == 1 and "baseline: baseline_max_abs" in p.stdout and
+          "rendered by" in p.stdout and "this run:" in p.stdout, p.stdout[-800:])
+    r.run("--update", "failed", "--dry-run")
+    check("--update failed --dry-run changes nothing", hashes(baselines) == h2)
+    p = r.run("--update", "failed")
+    check("--update failed rewrites exactly the failed ones (back to the first bytes)",
+          hashes(baselines) == h1, p.stdout)
+    # A second accepted baseline: _2 matches, and the result names it.
+    for f in changed:
+        src = baselines / f
+        shutil.copyfile(src, str(src).replace("_1.png", "_2.png"))
+    r.run("--update", "force", "--inject-fault", "double-gamma", "--filter", "b_two/*")
+    p = r.run("--filter", "b_two/*")
+    check("several accepted baselines: _2 matches and is named",
+          p.returncode == 0 and all("_2.png)" in ln for ln in test_lines(p.stdout)), p.stdout)
+    for f in changed:
+        os.unlink(str(baselines / f).replace("_1.png", "_2.png"))
+    r.run("--update", "force", "--filter", "b_two/*")
+    check("--update force restores them", hashes(baselines) == h1)
+
+
+def part_lists(r):
+    lists = r.folder / "regress.lists.json"
+    lists.write_text(json.dumps({"skip": [{"test": "a_tri/*", "reason": "testing skips"}],
+                                 "known_failures": [{"test": "b_two/*", "reason": "testing xpass"}]}))
+    p = r.run()
+    check("a skip-list entry SKIPs with its reason", "SKIP  a_tri/overdraw" in p.stdout and
+          "testing skips" in p.stdout, p.stdout)
+    check("a known failure that passes is XPASS and fails the run",
+          p.returncode == 1 and "XPASS b_two/overdraw" in p.stdout, p.stdout)
+    p = r.run("--inject-fault", "flipped-rows", "--filter", "b_two/*")
+    check("a known failure that fails is XFAIL (exit 0)", p.returncode == 0 and
+          "XFAIL b_two/overdraw" in p.stdout, p.stdout)
+    lists.unlink()
+
+
+def part_sigkill(r, baselines, tries):
+    backend = r.backends.split(",")[0]
+    r.run("--update", "force", "--inject-fault", "double-gamma", backends=backend)
+    old = {k: (baselines / k).read_bytes() for k in hashes(baselines) if f".{backend}_" in k}
+    t0 = time.monotonic()
+    r.run("--update", "force", backends=backend)
+    duration = time.monotonic() - t0
+    new = {k: (baselines / k).read_bytes() for k in old}
+    check("old and new baselines differ", all(old[k] != new[k] for k in old))
+    rng = random.Random(15)
+    partial = []
+    mixes = 0
+    for i in range(tries):
+        for k, v in old.items():
+            (baselines / k).write_bytes(v)
+        proc = subprocess.Popen(r.cmd("--update", "force", backends=backend),
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        # Half the kills land in the last third of a run, where the baselines are written.
+        delay = rng.uniform(0, duration) if i % 2 else rng.uniform(0.66 * duration, 1.1 * duration)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        now = {k: (baselines / k).read_bytes() for k in old}
+        partial += [k for k in old if now[k] not in (old[k], new[k])]
+        updated = {k for k in old if now[k] == new[k]}
+        mixes += 0 < len(updated) < len(old)
+    check(f"{tries} SIGKILLs during --update force: every baseline old or new", not partial,
+          str(partial))
+    # The last state: the next run names the updated ones (they match) and the others (they fail).
+    p = r.run(backends=backend)
+    said_new = {ln.split()[1] for ln in test_lines(p.stdout) if ln.startswith("PASS ")}
+    said_old = {ln.split()[1] for ln in test_lines(p.stdout) if ln.startswith("FAIL ")}
+    truth_new = {k.split("/")[1] + "/overdraw/" + backend for k in old if (baselines / k).read_bytes() == new[k]}
+    check("the next run says which were updated", said_new == truth_new and
+          len(said_new) + len(said_old) == len(old), f"{said_new} vs {truth_new}")
+    print(f"      ({mixes} of {tries} kills left some baselines updated and others not)")
+    r.run("--update", "force", backends=backend)
+
+
+def part_bad(r, baselines):
+    exe = r.exe
+    h = hashes(baselines)
+    png = sorted(Path(baselines).rglob("*_1.png"))[0]
+
+    def bad(name, cmd, words, setup=None, undo=None):
+        if setup:
+            setup()
+        try:
+            p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+        finally:
+            if undo:
+                undo()
+        err = [ln for ln in p.stderr.splitlines() if ln.strip()]
+        ok = (p.returncode == 2 and len(err) == 1 and
+              all(w.lower() in err[0].lower() for w in words))
+        check(f"bad input: {name}: exit 2, one line naming it", ok,
+              f"rc {p.returncode}: {p.stderr.strip()[:300]}")
+        check(f"bad input: {name}: no baseline touched", hashes(baselines) == h)
+
+    good = png.read_bytes()
+    bad("missing folder", [exe, str(r.folder / "nope")], ["nope", "does not exist"])
+    bad("corrupt baseline", r.cmd(), [png.name, "PNG"],
+        lambda: png.write_bytes(good[:len(good) // 2]), lambda: png.write_bytes(good))
+    if os.geteuid() != 0:
+        bad("unreadable baseline", r.cmd(), [png.name], lambda: png.chmod(0),
+            lambda: png.chmod(0o644))
+    else:
+        print("N/A   bad input: unreadable baseline (running as root: read bits are ignored)")
+    side = r.folder / "a_tri.regress.json"
+    bad("sidecar with an unknown field", r.cmd(), ["a_tri.regress.json", "unknown field", "colour"],
+        lambda: side.write_text(json.dumps({"techniques": {"overdraw": {}}, "colour": 1})),
+        lambda: side.unlink())
+    small = [None]
+
+    def other_size():
+        s = dict(SCENES[png.parent.name], width=20, height=16)
+        d = Path(tempfile.mkdtemp(dir=r.out.parent))
+        (d / "small.json").write_text(json.dumps(s))
+        f = d / "x.png"
+        subprocess.run([str(Path(exe).parent / "overdraw"), "--scene", str(d / "small.json"),
+                        "--out", str(f), "--backend", r.backends.split(",")[0]],
+                       capture_output=True)
+        small[0] = f
+        png.write_bytes(f.read_bytes())
+
+    bad("baseline of another size", r.cmd(), [png.name, "20x16", "40x32"], other_size,
+        lambda: png.write_bytes(good))
+    bad("unknown technique", [exe, str(r.folder), "--technique", "nosuch"], ["nosuch"])
+    bad("--dry-run without --update", r.cmd("--dry-run"), ["--dry-run"])
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--tries", type=int, default=20)
+    ap.add_argument("--keep", action="store_true")
+    a = ap.parse_args()
+    exe = str(Path(a.bin) / "aa_regress")
+    if not os.access(exe, os.X_OK) or not os.access(Path(a.bin) / "overdraw", os.X_OK):
+        print("SKIP: aa_regress or overdraw not built")
+        return SKIP
+    tmp = Path(tempfile.mkdtemp(prefix="aa-regress-test-"))
+    try:
+        folder = make_folder(tmp)
+        backends = []
+        for b in ("osmesa", "egl"):
+            p = subprocess.run([str(Path(a.bin) / "aa_caps"), "--backend", b], capture_output=True)
+            if p.returncode == 0:
+                backends.append(b)
+        if not backends:
+            print("SKIP: no GL backend renders here")
+            return SKIP
+        ALL_BACKENDS[:] = backends
+        r = Regress(exe, folder, tmp / "out", backends[0])
+        part_correct(r)
+        part_faults(r)
+        part_update(r, folder / "baselines")
+        part_lists(r)
+        part_sigkill(r, folder / "baselines", a.tries)
+        part_bad(r, folder / "baselines")
+    finally:
+        if not a.keep:
+            shutil.rmtree(tmp, ignore_errors=True)
+        else:
+            print(f"kept {tmp}")
+    print(f"{'FAILED' if failed else 'all passed'} ({failed} failed)")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
