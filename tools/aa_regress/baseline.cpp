@@ -26,8 +26,8 @@ std::string put_be32(std::uint32_t v) {
 }
 
 std::uint32_t crc_of(const std::string& type_and_data) {
-    return std::uint32_t(crc32(0, reinterpret_cast<const Bytef*>(type_and_data.data()),
-                               uInt(type_and_data.size())));
+    return std::uint32_t(
+        crc32(0, reinterpret_cast<const Bytef*>(type_and_data.data()), uInt(type_and_data.size())));
 }
 
 std::string read_file(const fs::path& path) {
@@ -97,8 +97,8 @@ void write_png_baseline(const fs::path& path, const Image& image, const nlohmann
     // The codec writes the pixels; the provenance goes in afterwards, before the one rename.
     const fs::path plain = scratch / ("baseline-" + path.filename().string());
     write_image(plain, image);
-    const std::string bytes = with_text_chunk(read_file(plain), kProvenanceKeyword,
-                                              provenance.dump(), plain.string());
+    const std::string bytes =
+        with_text_chunk(read_file(plain), kProvenanceKeyword, provenance.dump(), plain.string());
     fs::remove(plain);
     write_text_atomically(path, bytes);
 }

@@ -58,16 +58,15 @@ Bounds bounds(const json& j, const std::string& where) {
     return b;
 }
 
-const std::set<std::string> kVariantFields = {"name", "args", "backends", "tolerance", "warn",
-                                              "comment"};
+const std::set<std::string> kVariantFields = {"name",      "args", "backends",
+                                              "tolerance", "warn", "comment"};
 
 Variant variant_from(const std::string& technique, const json& v, const std::string& where,
                      const Bounds& fail, const Bounds& warn) {
     only_fields(v, kVariantFields, where);
     Variant out{technique, v.value("name", std::string()), {}, {}, fail, warn};
-    if (v.contains("name") && (!v["name"].is_string() ||
-                               v["name"].get<std::string>().find_first_of("/ *?[") !=
-                                   std::string::npos))
+    if (v.contains("name") && (!v["name"].is_string() || v["name"].get<std::string>().find_first_of(
+                                                             "/ *?[") != std::string::npos))
         throw BadInput(where + ".name: expected a name without '/', spaces or wildcards");
     if (v.contains("args")) out.args = strings(v["args"], where + ".args");
     if (v.contains("backends")) out.backends = strings(v["backends"], where + ".backends");
@@ -85,8 +84,8 @@ std::vector<Variant> sidecar_variants(const fs::path& path,
     const json j = read_json(path, "sidecar");
     const std::string where = path.string();
     only_fields(j, {"techniques", "tolerance", "warn", "comment"}, where);
-    const Bounds fail = j.contains("tolerance") ? bounds(j["tolerance"], where + ": tolerance")
-                                                : Bounds{};
+    const Bounds fail =
+        j.contains("tolerance") ? bounds(j["tolerance"], where + ": tolerance") : Bounds{};
     const Bounds warn = j.contains("warn") ? bounds(j["warn"], where + ": warn") : Bounds{};
     std::vector<Variant> out;
     if (!j.contains("techniques")) {
@@ -103,8 +102,8 @@ std::vector<Variant> sidecar_variants(const fs::path& path,
         const json entries = list.is_array() ? list : json::array({list});
         std::set<std::string> names;
         for (std::size_t i = 0; i < entries.size(); ++i) {
-            Variant v = variant_from(technique, entries[i], w + "[" + std::to_string(i) + "]",
-                                     fail, warn);
+            Variant v =
+                variant_from(technique, entries[i], w + "[" + std::to_string(i) + "]", fail, warn);
             if (!names.insert(v.name).second)
                 throw BadInput(w + ": two entries named '" + v.name + "'");
             out.push_back(std::move(v));
@@ -173,7 +172,8 @@ BoundsFile BoundsFile::load(const fs::path& path) {
                     continue;
                 if (key == "mask_dilation_px") {
                     if (!value.is_number_integer() || value.get<int>() < 0 || value.get<int>() > 8)
-                        throw BadInput(b.path + ": " + technique + ": mask_dilation_px: expected 0..8");
+                        throw BadInput(b.path + ": " + technique +
+                                       ": mask_dilation_px: expected 0..8");
                     continue;
                 }
                 if (key == "edge_rmse" && value.is_object()) { // piglit's a * b^log2(samples)
@@ -206,8 +206,8 @@ Bounds BoundsFile::for_run(const std::string& technique, const json& settings) c
             for (const auto& [key, value] : e.items()) {
                 if (key == "edge_rmse" && value.is_object()) {
                     const double n = std::max(1.0, settings.value("samples", 1.0));
-                    out[key] = value["a"].get<double>() * std::pow(value["b"].get<double>(),
-                                                                   std::log2(n));
+                    out[key] =
+                        value["a"].get<double>() * std::pow(value["b"].get<double>(), std::log2(n));
                 } else if (value.is_number() && key != "measured") {
                     out[key] = value.get<double>();
                 }

@@ -25,14 +25,14 @@ inline const std::vector<std::string> kMetrics = {"interior_max_abs", "edge_rmse
 // One run of a technique on a scene: `technique` is the program (a sample) or "reference".
 struct Variant {
     std::string technique;
-    std::string name;              // "" for the technique's defaults
-    std::vector<std::string> args; // the sample's flags (--samples 16 ...)
+    std::string name;                  // "" for the technique's defaults
+    std::vector<std::string> args;     // the sample's flags (--samples 16 ...)
     std::vector<std::string> backends; // empty: every backend chosen on the command line
-    Bounds fail, warn;             // the sidecar's tolerances (over the bounds file's)
+    Bounds fail, warn;                 // the sidecar's tolerances (over the bounds file's)
 };
 
 struct SceneCase {
-    std::string name; // file stem
+    std::string name;                    // file stem
     std::filesystem::path file, sidecar; // sidecar empty when there is none
     Scene scene;
     std::vector<Variant> variants;

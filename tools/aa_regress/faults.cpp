@@ -15,8 +15,7 @@ Image inject_fault(const std::string& kind, const Image& in, const Image& aliase
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
                 const int x0 = std::max(x - 1, 0), y0 = std::max(y - 1, 0);
-                out.set(x, y,
-                        0.25f * (in.at(x0, y0) + in.at(x, y0) + in.at(x0, y) + in.at(x, y)));
+                out.set(x, y, 0.25f * (in.at(x0, y0) + in.at(x, y0) + in.at(x0, y) + in.at(x, y)));
             }
     } else if (kind == "wrong-blend") {
         for (int y = 0; y < h; ++y)

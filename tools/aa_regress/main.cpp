@@ -48,19 +48,24 @@ int main(int argc, char** argv) {
     app.add_option("-j,--jobs", o.jobs, "tests run at once")->check(aa::IntegerIn(1, 64));
     app.add_option("--filter", o.filter,
                    "only tests whose scene/technique[.variant][/backend] matches this glob");
-    app.add_option("--update", o.update, "write baselines: failed (none matched), missing "
-                                          "(none yet) or force (every test that rendered)")
+    app.add_option("--update", o.update,
+                   "write baselines: failed (none matched), missing "
+                   "(none yet) or force (every test that rendered)")
         ->check(CLI::IsMember({"failed", "missing", "force"}));
-    app.add_flag("--dry-run", o.dry_run, "with --update: list what would be written, write nothing");
+    app.add_flag("--dry-run", o.dry_run,
+                 "with --update: list what would be written, write nothing");
     app.add_flag("--rerun-failed", o.rerun_failed,
                  "run only the tests that failed in --out's results.json");
-    app.add_option("--baselines", o.baselines_dir, "baseline folder (default SCENES_DIR/baselines)");
+    app.add_option("--baselines", o.baselines_dir,
+                   "baseline folder (default SCENES_DIR/baselines)");
     app.add_option("--out", o.out_dir, "report folder")->capture_default_str();
     app.add_option("--bin", o.bin_dir, "folder of the technique programs (default: aa_regress's)");
     app.add_option("--bounds", o.bounds_file, "bounds of the exact-reference check")
         ->capture_default_str();
     // Test-only (tests/test_regress.py): a fault injected into every rendered image.
-    app.add_option("--inject-fault", o.fault, "")->group("")->check(CLI::IsMember(aa::regress::kFaults));
+    app.add_option("--inject-fault", o.fault, "")
+        ->group("")
+        ->check(CLI::IsMember(aa::regress::kFaults));
     o.out_dir = "aa_regress_out";
     o.bounds_file = AA_REGRESS_BOUNDS_FILE;
     return aa::tool_main(app, argc, argv, [&] {

@@ -77,11 +77,13 @@ std::string last_line(const std::string& text) {
 // every sample), run as its own process: it reads no image, so it needs no server (~0.2 s).
 Probe probe_backend(const fs::path& program, const std::string& backend) {
     Probe p{backend, "", "", "", "", false, ""};
-    const RunResult r = ServedProgram(program.string()).run_alone({"--caps", "--json", "--backend", backend});
+    const RunResult r =
+        ServedProgram(program.string()).run_alone({"--caps", "--json", "--backend", backend});
     if (r.rc != 0) {
         p.why = one_line(last_line(r.err));
-        if (p.why.empty()) p.why = program.filename().string() + " --caps --backend " + backend +
-                                   " exited " + std::to_string(r.rc);
+        if (p.why.empty())
+            p.why = program.filename().string() + " --caps --backend " + backend + " exited " +
+                    std::to_string(r.rc);
         return p;
     }
     const json j = json::parse(r.out);
@@ -89,17 +91,18 @@ Probe probe_backend(const fs::path& program, const std::string& backend) {
     p.gl_version = j.value("version", "");
     p.cpu_vendor = j.value("cpu_vendor", "");
     std::smatch m;
-    if (std::regex_search(p.gl_version, m, std::regex("Mesa ([0-9][0-9.]*)"))) p.mesa_version = m[1];
+    if (std::regex_search(p.gl_version, m, std::regex("Mesa ([0-9][0-9.]*)")))
+        p.mesa_version = m[1];
     p.available = true;
     return p;
 }
 
 json provenance_of(const Probe& p, const Test& t) {
-    json j = {{"renderer", p.renderer},     {"gl_version", p.gl_version},
+    json j = {{"renderer", p.renderer},         {"gl_version", p.gl_version},
               {"mesa_version", p.mesa_version}, {"backend", p.backend},
-              {"cpu_vendor", p.cpu_vendor}, {"suite_version", AA_SUITE_VERSION},
-              {"scene", t.scene->name},     {"technique", t.variant->technique},
-              {"variant", t.variant->name}, {"args", t.variant->args}};
+              {"cpu_vendor", p.cpu_vendor},     {"suite_version", AA_SUITE_VERSION},
+              {"scene", t.scene->name},         {"technique", t.variant->technique},
+              {"variant", t.variant->name},     {"args", t.variant->args}};
     return j;
 }
 
@@ -154,7 +157,8 @@ class ExactCache {
         if (!slot) slot = std::make_shared<Slot>();
         auto keep = slot;
         lock.unlock();
-        std::call_once(keep->once, [&] { keep->result = ref::render_exact(s.scene, {.threads = threads}); });
+        std::call_once(keep->once,
+                       [&] { keep->result = ref::render_exact(s.scene, {.threads = threads}); });
         return keep->result;
     }
 
@@ -193,7 +197,8 @@ std::vector<std::uint8_t> widened(const ref::ExactResult& exact, int n) {
             bool edge = x < n || y < n || x >= w - n || y >= h - n;
             for (int yy = std::max(0, y - n); !edge && yy <= std::min(h - 1, y + n); ++yy)
                 for (int xx = std::max(0, x - n); !edge && xx <= std::min(w - 1, x + n); ++xx)
-                    edge = exact.edge_mask[std::size_t(yy) * w + xx] || img.at(xx, yy) != img.at(x, y);
+                    edge =
+                        exact.edge_mask[std::size_t(yy) * w + xx] || img.at(xx, yy) != img.at(x, y);
             out[std::size_t(y) * w + x] = edge;
         }
     return out;
@@ -279,12 +284,12 @@ void check_baselines(const Test& t, const Image& image, double bound, std::optio
     r.failures.push_back("baseline: baseline_max_abs " + fmt(best) + " > " + fmt(bound) + " (" +
                          bound_origin + ") against all " + std::to_string(t.baselines.size()) +
                          " baseline(s); closest " + r.closest->path.filename().string() +
-                         " rendered by " + describe(r.closest->provenance) + "; this run: " +
-                         describe(r.provenance));
+                         " rendered by " + describe(r.closest->provenance) +
+                         "; this run: " + describe(r.provenance));
 }
 
-Result run_test(Context& cx, const Test& t, std::map<std::string, std::unique_ptr<ServedProgram>>& servers,
-                int index) {
+Result run_test(Context& cx, const Test& t,
+                std::map<std::string, std::unique_ptr<ServedProgram>>& servers, int index) {
     Result r;
     const Variant& v = *t.variant;
     const bool is_reference = v.technique == "reference";
@@ -303,20 +308,31 @@ Result run_test(Context& cx, const Test& t, std::map<std::string, std::unique_pt
     if (is_reference) {
         const auto& exact = cx.exact.get(*t.scene, cx.ref_threads);
         image = reference = exact.image;
-        r.provenance = {{"technique", "reference"}, {"suite_version", AA_SUITE_VERSION},
+        r.provenance = {{"technique", "reference"},
+                        {"suite_version", AA_SUITE_VERSION},
                         {"scene", t.scene->name}};
     } else {
         const fs::path dir = cx.work / std::to_string(index);
         fs::create_directories(dir);
-        std::vector<std::string> args = {"--scene", fs::absolute(t.scene->file).string(),
-                                         "--backend", t.backend, "--out", (dir / "out.png").string(),
-                                         "--ref-out", (dir / "ref.exr").string(), "--json",
-                                         "--repeat", "1", "--threads", std::to_string(cx.ref_threads)};
+        std::vector<std::string> args = {"--scene",
+                                         fs::absolute(t.scene->file).string(),
+                                         "--backend",
+                                         t.backend,
+                                         "--out",
+                                         (dir / "out.png").string(),
+                                         "--ref-out",
+                                         (dir / "ref.exr").string(),
+                                         "--json",
+                                         "--repeat",
+                                         "1",
+                                         "--threads",
+                                         std::to_string(cx.ref_threads)};
         if (cx.opt.fault == "missing-aa")
             args.insert(args.end(), {"--aliased-out", (dir / "aliased.png").string()});
         args.insert(args.end(), v.args.begin(), v.args.end());
         auto& server = servers[v.technique];
-        if (!server) server = std::make_unique<ServedProgram>((cx.opt.bin_dir / v.technique).string());
+        if (!server)
+            server = std::make_unique<ServedProgram>((cx.opt.bin_dir / v.technique).string());
         const RunResult run = server->run(args);
         r.wall_s = run.wall_s;
         if (run.rc == kExitUnavailable) {
@@ -371,17 +387,18 @@ Result run_test(Context& cx, const Test& t, std::map<std::string, std::unique_pt
             r.status = "xfail";
         } else {
             r.status = "xpass";
-            r.failures.push_back("known failure passes: remove its entry from regress.lists.json (" +
-                                 e->reason + ")");
+            r.failures.push_back(
+                "known failure passes: remove its entry from regress.lists.json (" + e->reason +
+                ")");
         }
     }
     return r;
 }
 
 std::string line_for(const Test& t, const Result& r) {
-    static const std::map<std::string, std::string> tag = {
-        {"pass", "PASS "}, {"warn", "WARN "}, {"fail", "FAIL "}, {"skip", "SKIP "},
-        {"xfail", "XFAIL"}, {"xpass", "XPASS"}};
+    static const std::map<std::string, std::string> tag = {{"pass", "PASS "},  {"warn", "WARN "},
+                                                           {"fail", "FAIL "},  {"skip", "SKIP "},
+                                                           {"xfail", "XFAIL"}, {"xpass", "XPASS"}};
     std::string line = tag.at(r.status) + " " + t.id;
     if (r.status == "skip") return line + ": " + r.skip_reason;
     if (!r.matched.empty())
@@ -490,7 +507,8 @@ int run(const Options& opt) {
             if (!opt.techniques.empty() && std::find(opt.techniques.begin(), opt.techniques.end(),
                                                      v.technique) == opt.techniques.end())
                 continue;
-            const std::string key = s.name + "/" + v.technique + (v.name.empty() ? "" : "." + v.name);
+            const std::string key =
+                s.name + "/" + v.technique + (v.name.empty() ? "" : "." + v.name);
             const std::vector<std::string> backends =
                 v.technique == "reference" ? std::vector<std::string>{"any"} : opt.backends;
             for (const std::string& b : backends) {
@@ -519,8 +537,8 @@ int run(const Options& opt) {
             t.baseline_stem = opt.baselines_dir / "reference" / t.scene->name;
             t.baselines = load_baselines(t.baseline_stem, ".exr", t.scene->scene);
         } else if (probes[t.backend].available) {
-            t.baseline_stem =
-                opt.baselines_dir / renderer_key(probes[t.backend]) / t.scene->name / (tech + "." + t.backend);
+            t.baseline_stem = opt.baselines_dir / renderer_key(probes[t.backend]) / t.scene->name /
+                              (tech + "." + t.backend);
             t.baselines = load_baselines(t.baseline_stem, ".png", t.scene->scene);
         }
     }
@@ -530,7 +548,12 @@ int run(const Options& opt) {
     // --- Render and check, -j at a time; lines printed in the tests' order. ---
     const fs::path work = fs::temp_directory_path() / ("aa_regress." + std::to_string(getpid()));
     fs::create_directories(work);
-    Context cx{opt, bounds, lists, probes, {}, work,
+    Context cx{opt,
+               bounds,
+               lists,
+               probes,
+               {},
+               work,
                std::max(1, int(std::thread::hardware_concurrency()) / std::max(1, opt.jobs))};
     std::vector<Result> results(tests.size());
     std::vector<char> done(tests.size(), 0);
@@ -575,7 +598,8 @@ int run(const Options& opt) {
         std::cout << "; " << changed << " baseline(s) " << (opt.dry_run ? "would be " : "")
                   << "written (--update " << opt.update << ")";
     std::cout << "\n";
-    if (sum.fail) std::cout << "failed images and page: " << (opt.out_dir / "index.html").string() << "\n";
+    if (sum.fail)
+        std::cout << "failed images and page: " << (opt.out_dir / "index.html").string() << "\n";
     if (sum.fail) return kExitFailure;
     return sum.pass + sum.warn + sum.xfail ? 0 : kExitUnavailable;
 }

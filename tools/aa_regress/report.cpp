@@ -23,11 +23,20 @@ std::string xml(const std::string& s) {
     std::string o;
     for (char c : s) {
         switch (c) {
-        case '<': o += "&lt;"; break;
-        case '>': o += "&gt;"; break;
-        case '&': o += "&amp;"; break;
-        case '"': o += "&quot;"; break;
-        default: o += (static_cast<unsigned char>(c) < 0x20 && c != '\n') ? ' ' : c;
+        case '<':
+            o += "&lt;";
+            break;
+        case '>':
+            o += "&gt;";
+            break;
+        case '&':
+            o += "&amp;";
+            break;
+        case '"':
+            o += "&quot;";
+            break;
+        default:
+            o += (static_cast<unsigned char>(c) < 0x20 && c != '\n') ? ' ' : c;
         }
     }
     return o;
@@ -109,14 +118,17 @@ std::string html_page(const std::vector<Test>& tests, const std::vector<Result>&
 } // namespace
 
 Summary write_reports(const Options& opt, const std::vector<Test>& tests,
-                      const std::vector<Result>& results, const std::map<std::string, Probe>& probes) {
+                      const std::vector<Result>& results,
+                      const std::map<std::string, Probe>& probes) {
     Summary s;
-    json j = {{"tool", "aa_regress"}, {"scenes_dir", opt.scenes_dir.string()},
-              {"renderers", json::object()}, {"tests", json::array()}};
+    json j = {{"tool", "aa_regress"},
+              {"scenes_dir", opt.scenes_dir.string()},
+              {"renderers", json::object()},
+              {"tests", json::array()}};
     for (const auto& [b, p] : probes)
-        j["renderers"][b] = {{"renderer", p.renderer}, {"gl_version", p.gl_version},
+        j["renderers"][b] = {{"renderer", p.renderer},         {"gl_version", p.gl_version},
                              {"mesa_version", p.mesa_version}, {"cpu_vendor", p.cpu_vendor},
-                             {"available", p.available}, {"why", p.why}};
+                             {"available", p.available},       {"why", p.why}};
     std::ostringstream cases;
     const fs::path failed_dir = opt.out_dir / "failed";
     fs::remove_all(failed_dir); // this run's failures only
@@ -158,14 +170,19 @@ Summary write_reports(const Options& opt, const std::vector<Test>& tests,
             cases << "<skipped message=\"" << xml(r.skip_reason) << "\"/>";
         else if (r.status == "xfail")
             cases << "<skipped message=\"known failure: " << xml(r.known_failure_reason) << "\"/>";
-        if (!r.warnings.empty()) cases << "<system-out>" << xml(joined(r.warnings)) << "</system-out>";
+        if (!r.warnings.empty())
+            cases << "<system-out>" << xml(joined(r.warnings)) << "</system-out>";
         cases << "</testcase>\n";
     }
-    j["summary"] = {{"pass", s.pass}, {"warn", s.warn}, {"fail", s.fail}, {"skip", s.skip},
+    j["summary"] = {{"pass", s.pass},
+                    {"warn", s.warn},
+                    {"fail", s.fail},
+                    {"skip", s.skip},
                     {"known_failures", s.xfail}};
     write_text_atomically(opt.out_dir / "results.json", j.dump(1) + "\n");
     std::ostringstream x;
-    x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n <testsuite name=\"aa_regress\" "
+    x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n <testsuite "
+         "name=\"aa_regress\" "
          "tests=\""
       << tests.size() << "\" failures=\"" << s.fail << "\" skipped=\"" << s.skip + s.xfail
       << "\">\n"

@@ -19,6 +19,7 @@ struct Summary {
 };
 
 Summary write_reports(const Options& opt, const std::vector<Test>& tests,
-                      const std::vector<Result>& results, const std::map<std::string, Probe>& probes);
+                      const std::vector<Result>& results,
+                      const std::map<std::string, Probe>& probes);
 
 } // namespace aa::regress

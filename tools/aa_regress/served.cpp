@@ -46,8 +46,7 @@ std::string read_all(int fd) {
 RunResult ServedProgram::run(const std::vector<std::string>& args, double timeout_s) {
     if (!serving_enabled()) return run_alone(args);
     if (!to_server_) start();
-    const std::string line =
-        nlohmann::json{{"args", args}, {"timeout_s", timeout_s}}.dump() + "\n";
+    const std::string line = nlohmann::json{{"args", args}, {"timeout_s", timeout_s}}.dump() + "\n";
     std::string text;
     if (std::fputs(line.c_str(), to_server_) >= 0 && std::fflush(to_server_) == 0) {
         char* reply = nullptr;
