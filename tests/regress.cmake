@@ -5,6 +5,7 @@
 find_program(AA_PYTHON3 NAMES python3 REQUIRED)
 add_test(NAME regress_harness
          COMMAND ${AA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_regress.py --bin ${CMAKE_BINARY_DIR}/bin)
-# TIMEOUT: measured about 2 minutes on the shared 2-core machine under load (about 60 runs of
-# aa_regress on 3 small scenes, the 20 killed ones included).
+# TIMEOUT: measured 100 s alone and 216 s inside `bash run.sh test` (ctest -j2) on the shared
+# 2-core machine under load: about 60 runs of aa_regress on 3 small scenes, 20 killed ones
+# included; most of each run is process start-up (the image module), not rendering.
 set_tests_properties(regress_harness PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS "reliability")
