@@ -13,9 +13,12 @@ Parts (each prints PASS/FAIL lines; exit 1 on any failure, 77 when no GL backend
             and a run without --update change nothing (SHA-256 of every file); provenance is in
             each PNG.
   lists     skip and known-failure lists: a skip names its reason, a known failure that fails
-            is XFAIL, one that passes is XPASS and fails the run.
-  sigkill   `--update force` killed (SIGKILL) at 20 random moments: every baseline is the old
-            file or the new one, never partial, and the next run says which were updated.
+            is XFAIL, one that passes is XPASS and fails the run; a sidecar's warning tier gives
+            WARN, its tolerance a failure naming the sidecar.
+  sigkill   `--update force` killed (SIGKILL) at 20 random moments (half anywhere in the run,
+            half in the write phase, just after a file was reported written): every baseline is
+            the old file or the new one, never partial, the next run says which were updated,
+            and the next update removes the killed runs' temporaries.
   bad       missing folder, corrupt and unreadable baseline, sidecar with an unknown field,
             baseline of another size: exit 2, one stderr line naming the problem, no baseline
             touched.
@@ -226,6 +229,19 @@ def part_lists(r):
     check("a known failure that fails is XFAIL (exit 0)", p.returncode == 0 and
           "XFAIL b_two/overdraw" in p.stdout, p.stdout)
     lists.unlink()
+    # The sidecar's tolerance and warning tier, named in the messages.
+    side = r.folder / "a_tri.regress.json"
+    side.write_text(json.dumps({"techniques": {"overdraw": {"warn": {"edge_rmse": 1e-4}}}}))
+    p = r.run("--filter", "a_tri/*")
+    check("a sidecar's warning tier gives WARN naming metric, tier and bound (exit 0)",
+          p.returncode == 0 and "WARN  a_tri/overdraw" in p.stdout and
+          "edge_rmse" in p.stdout and "warning tier 0.0001" in p.stdout, p.stdout)
+    side.write_text(json.dumps({"tolerance": {"edge_rmse": 1e-4}}))
+    p = r.run("--filter", "a_tri/*")
+    check("a sidecar's tolerance fails naming metric, bound and the sidecar",
+          p.returncode == 1 and "edge_rmse" in p.stdout and "> 0.0001 (bound from a_tri.regress.json)"
+          in p.stdout, p.stdout)
+    side.unlink()
 
 
 def part_sigkill(r, baselines, tries):
@@ -240,20 +256,31 @@ def part_sigkill(r, baselines, tries):
     rng = random.Random(15)
     partial = []
     mixes = 0
+    states = {}  # number of baselines updated when killed -> tries
     for i in range(tries):
         for k, v in old.items():
             (baselines / k).write_bytes(v)
         proc = subprocess.Popen(r.cmd("--update", "force", backends=backend),
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        # Half the kills land in the last third of a run, where the baselines are written.
-        delay = rng.uniform(0, duration) if i % 2 else rng.uniform(0.66 * duration, 1.1 * duration)
-        time.sleep(delay)
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+        if i % 2:  # at a random moment of the whole run (mostly while rendering)
+            time.sleep(rng.uniform(0, duration))
+        else:  # in the write phase: after the k-th file is complete, 0-3 ms later
+            k = rng.randrange(1, len(old) + 1)
+            seen = 0
+            while seen < k:
+                line = proc.stdout.readline()
+                if not line:
+                    break
+                seen += line.startswith(b"WROTE ")
+            time.sleep(rng.uniform(0, 0.003))
         proc.send_signal(signal.SIGKILL)
         proc.wait()
+        proc.stdout.close()
         now = {k: (baselines / k).read_bytes() for k in old}
         partial += [k for k in old if now[k] not in (old[k], new[k])]
         updated = {k for k in old if now[k] == new[k]}
         mixes += 0 < len(updated) < len(old)
+        states[len(updated)] = states.get(len(updated), 0) + 1
     check(f"{tries} SIGKILLs during --update force: every baseline old or new", not partial,
           str(partial))
     # The last state: the next run names the updated ones (they match) and the others (they fail).
@@ -263,8 +290,11 @@ def part_sigkill(r, baselines, tries):
     truth_new = {k.split("/")[1] + "/overdraw/" + backend for k in old if (baselines / k).read_bytes() == new[k]}
     check("the next run says which were updated", said_new == truth_new and
           len(said_new) + len(said_old) == len(old), f"{said_new} vs {truth_new}")
-    print(f"      ({mixes} of {tries} kills left some baselines updated and others not)")
+    print(f"      ({mixes} of {tries} kills left some baselines updated and others not; "
+          f"updated files -> tries: {dict(sorted(states.items()))})")
     r.run("--update", "force", backends=backend)
+    stale = [p.name for p in baselines.rglob(".*")]
+    check("the next update removes the killed runs' temporaries", not stale, str(stale))
 
 
 def part_bad(r, baselines):

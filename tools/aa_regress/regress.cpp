@@ -11,8 +11,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -413,6 +415,22 @@ std::string line_for(const Test& t, const Result& r) {
     return line;
 }
 
+// Temporaries of an update that was killed (SIGKILL leaves no chance to clean up):
+// ".<stem>.tmp.<pid>.<n><ext>" (core/atomic_file.cpp) of a process that no longer runs. They
+// are never read as baselines (those are <stem>_<k><ext>); removed so they do not pile up.
+void remove_stale_temporaries(const fs::path& folder) {
+    static const std::regex temporary(R"(^\..*\.tmp\.([0-9]+)\.[0-9]+\.[a-z]+$)");
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec)) return;
+    for (const auto& e : fs::directory_iterator(folder, ec)) {
+        std::smatch m;
+        const std::string name = e.path().filename().string();
+        if (!std::regex_match(name, m, temporary)) continue;
+        const pid_t pid = pid_t(std::stol(m[1]));
+        if (pid != getpid() && kill(pid, 0) != 0 && errno == ESRCH) fs::remove(e.path(), ec);
+    }
+}
+
 // The update step, one test at a time in the tests' order. Returns the number of files
 // written (or, with --dry-run, that would be).
 int update_baselines(const Options& opt, const Context& cx, const std::vector<Test>& tests,
@@ -443,6 +461,7 @@ int update_baselines(const Options& opt, const Context& cx, const std::vector<Te
             continue;
         }
         ++changed;
+        if (!opt.dry_run) remove_stale_temporaries(target.parent_path());
         if (opt.dry_run) {
             r.update = "would write " + target.string();
         } else {
@@ -456,7 +475,8 @@ int update_baselines(const Options& opt, const Context& cx, const std::vector<Te
             }
             r.update = "wrote " + target.string();
         }
-        std::cout << (opt.dry_run ? "DRY   " : "WROTE ") << target.string() << "\n";
+        // Flushed: a caller watching the output knows which files are complete.
+        std::cout << (opt.dry_run ? "DRY   " : "WROTE ") << target.string() << "\n" << std::flush;
     }
     return changed;
 }

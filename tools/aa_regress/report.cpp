@@ -18,6 +18,9 @@ namespace {
 // 8-bit steps (one step, the baseline bound, is a quarter of the ramp: visible, not white).
 constexpr double kReferenceDiffScale = 0.25;
 constexpr double kBaselineDiffScale = 4.0 / 255.0;
+// Against the float reference every 8-bit output differs by up to half a step (rounding): those
+// stay black, as in the samples' --diff-out (kDiffNoiseFloor, app/sample_app.h).
+constexpr double kReferenceNoiseFloor = 0.51 / 255.0;
 
 std::string xml(const std::string& s) {
     std::string o;
@@ -67,7 +70,8 @@ std::vector<std::string> write_artefacts(const fs::path& dir, const Result& r) {
     };
     put("test.png", *r.image);
     put("reference.png", *r.reference);
-    put("diff_reference.png", diff_heatmap(*r.image, *r.reference, kReferenceDiffScale));
+    put("diff_reference.png",
+        diff_heatmap(*r.image, *r.reference, kReferenceDiffScale, kReferenceNoiseFloor));
     if (r.closest) {
         put("baseline.png", r.closest->image);
         put("diff_baseline.png", diff_heatmap(*r.image, r.closest->image, kBaselineDiffScale));
