@@ -536,7 +536,6 @@ int run(const Options& opt) {
                     std::find(v.backends.begin(), v.backends.end(), b) == v.backends.end())
                     continue;
                 Test t{key + "/" + b, key, &s, &v, b, {}, {}};
-                const std::string tech = key.substr(s.name.size() + 1);
                 if (!glob_match(opt.filter, t.key) && !glob_match(opt.filter, t.id) &&
                     !glob_match(opt.filter, s.name + "/" + v.technique))
                     continue;
@@ -545,6 +544,11 @@ int run(const Options& opt) {
                 tests.push_back(std::move(t));
             }
         }
+
+    if (tests.empty())
+        std::cout << "no test of " << opt.scenes_dir.string() << " matches the selection ("
+                  << "--filter, --technique, --backend"
+                  << (opt.rerun_failed ? ", --rerun-failed" : "") << ")\n";
 
     // What renders each backend: one probe per backend (its renderer names the baseline folder).
     std::map<std::string, Probe> probes;
@@ -580,7 +584,6 @@ int run(const Options& opt) {
     std::atomic<std::size_t> next{0};
     std::mutex m;
     std::size_t printed = 0;
-    std::string fatal;
     auto worker = [&] {
         std::map<std::string, std::unique_ptr<ServedProgram>> servers;
         for (std::size_t i; (i = next++) < tests.size();) {
