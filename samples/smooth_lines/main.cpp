@@ -1,0 +1,552 @@
+// smooth_lines — antialiased lines and points by coverage as alpha (book section 10.4).
+//
+// The opaque triangles are drawn first. Then every line with GL_LINE_SMOOTH and every point
+// with GL_POINT_SMOOTH, as real GL_LINES / GL_POINTS of glLineWidth / glPointSize: the driver
+// turns each fragment's coverage into alpha, and blending puts it onto what is there,
+// GL_SRC_ALPHA with GL_ONE_MINUS_SRC_ALPHA (`over`, the area model) or GL_ONE (`add`, the
+// stroke display's model). Depth test on and depth mask off, so that opaque geometry hides the
+// lines but the lines never hide one another (--depth-mask on is the book's wrong way).
+//
+// Judged against render_composited (reference/composite.h): each primitive's own exact coverage
+// blended the same way, i.e. what a perfect smoothing GL computes, and also against the beam
+// model and the visible-area image render_exact, whose difference at crossings is the method's
+// approximation.
+#include "app/sample_app.h"
+#include "app/tool_main.h"
+#include "core/errors.h"
+#include "gl/caps.h"
+#include "gl/framebuffer.h"
+#include "gl/functions.h"
+#include "gl/scene_renderer.h"
+#include "gl/shader.h"
+#include "image/compare.h"
+#include "reference/composite.h"
+#include "reference/reference.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+#include <vector>
+
+using namespace aa;
+
+namespace {
+
+// ---- Built-in layouts (--layout) ------------------------------------------------------------
+
+const glm::dvec4 kWhite{1, 1, 1, 1}, kBackground{0.1, 0.1, 0.1, 1};
+
+Scene pixel_scene(const std::string& name, int w, int h) {
+    Scene s;
+    s.name = name;
+    s.width = w;
+    s.height = h;
+    s.background = kBackground;
+    s.projection = {Projection::Kind::Ortho, 0, double(w), 0, double(h), -1, 1};
+    return s;
+}
+
+Primitive line(glm::dvec2 a, glm::dvec2 b, double width, glm::dvec4 color, double z = 0) {
+    Primitive p;
+    p.type = PrimitiveType::Line;
+    p.vertices = {{a, z}, {b, z}};
+    p.width = width;
+    p.color = color;
+    return p;
+}
+
+Primitive point(glm::dvec2 c, double size, glm::dvec4 color) {
+    Primitive p;
+    p.type = PrimitiveType::Point;
+    p.vertices = {{c, 0}};
+    p.size = size;
+    p.color = color;
+    return p;
+}
+
+// The widths and angles the issue asks for: 0.5..8 px, 0..90 degrees in 5-degree steps, each
+// line alone in its 26-px cell (16 px long), and a row of points 0.5..8 px.
+const double kWidths[] = {0.5, 1, 1.5, 2, 3, 4, 6, 8};
+constexpr int kAngleStep = 5, kCell = 26;
+constexpr double kLength = 16;
+
+Scene grid_layout() {
+    const int columns = 90 / kAngleStep + 1, rows = int(std::size(kWidths)) + 1;
+    Scene s = pixel_scene("smooth_grid", columns * kCell, rows * kCell);
+    for (int r = 0; r < int(std::size(kWidths)); ++r)
+        for (int c = 0; c < columns; ++c) {
+            // Off the pixel grid by a non-dyadic amount: no line is aligned by accident.
+            const glm::dvec2 centre((c + 0.5) * kCell + 0.17, (r + 1.5) * kCell + 0.29);
+            const double t = c * kAngleStep * std::numbers::pi / 180;
+            const glm::dvec2 d = 0.5 * kLength * glm::dvec2(std::cos(t), std::sin(t));
+            s.primitives.push_back(line(centre - d, centre + d, kWidths[r], kWhite));
+        }
+    for (int k = 0; k < int(std::size(kWidths)); ++k)
+        s.primitives.push_back(
+            point({(2 * k + 1.5) * kCell + 0.21, 0.5 * kCell + 0.33}, kWidths[k], kWhite));
+    return s;
+}
+
+// >= 100 lines from one point (the book's "many lines close together"): moire.
+Scene fan_layout() {
+    Scene s = pixel_scene("smooth_fan", 256, 256);
+    s.background = {0, 0, 0, 1};
+    constexpr int kLines = 120;
+    for (int k = 0; k < kLines; ++k) {
+        const double t = (k + 0.5) / kLines * 0.5 * std::numbers::pi;
+        s.primitives.push_back(line({2.3, 2.7}, glm::dvec2(2.3, 2.7) + 250.0 * glm::dvec2(std::cos(t), std::sin(t)), 1.0, kWhite));
+    }
+    return s;
+}
+
+// Opaque squares and crossing lines under the depth test: lines in one plane cross each other
+// (depth mask on: the later one loses its crossing) and pass behind / in front of a square.
+Scene crossings_layout() {
+    Scene s = pixel_scene("smooth_crossings", 192, 128);
+    s.depth_test = true;
+    Primitive a, b;
+    a.type = b.type = PrimitiveType::Triangle;
+    const glm::dvec4 grey{0.45, 0.45, 0.5, 1};
+    a.vertices = {{120, 20, 0.5}, {176, 20, 0.5}, {176, 108, 0.5}};
+    b.vertices = {{120, 20, 0.5}, {176, 108, 0.5}, {120, 108, 0.5}};
+    a.color = b.color = grey;
+    s.primitives = {a, b};
+    const glm::dvec4 colours[] = {{1, 0.9, 0.3, 1}, {0.3, 0.9, 1, 1}, {1, 0.4, 0.6, 0.8}};
+    for (int k = 0; k < 12; ++k) {
+        const double y = 10 + k * 9.3;
+        const double z = k % 3 == 2 ? 0.9 : 0.0; // every third line in front of the square
+        s.primitives.push_back(line({6, y}, {186, 128 - y}, 1.0 + 0.5 * (k % 4), colours[k % 3], z));
+    }
+    for (int k = 0; k < 6; ++k)
+        s.primitives.push_back(line({10.0 + 18 * k, 4}, {30.0 + 18 * k, 124}, 2.0, kWhite, 0.0));
+    return s;
+}
+
+Scene layout(const std::string& name) {
+    if (name == "fan") return fan_layout();
+    if (name == "crossings") return crossings_layout();
+    return grid_layout();
+}
+
+// ---- The driver path: real GL_LINES and GL_POINTS --------------------------------------------
+
+// Window-space vertices (x, y in pixels, z in [0, 1]) to NDC in the vertex shader; the
+// transformation and clipping were done in double by the reference's to_window, so GL sees
+// the very segments and centres the reference integrates.
+const char* kVertex = R"(#version 330
+uniform vec2 u_window;
+in vec3 a_position;
+in vec4 a_color;
+out vec4 v_color;
+void main() {
+    gl_Position = vec4(a_position.xy / u_window * 2.0 - 1.0, a_position.z * 2.0 - 1.0, 1.0);
+    v_color = a_color;
+}
+)";
+const char* kFragment = R"(#version 330
+in vec4 v_color;
+out vec4 frag_color;
+void main() { frag_color = v_color; }
+)";
+
+struct Vertex {
+    float x, y, z, r, g, b, a;
+};
+
+// A run of primitives of one kind and size, drawn by one glDrawArrays.
+struct Batch {
+    GLenum mode;
+    float size;
+    int first, count; // in vertices
+};
+
+// The composited primitives (lines and points) in draw order, in window space.
+struct Strokes {
+    std::vector<Vertex> vertices;
+    std::vector<Batch> batches;
+    std::vector<std::size_t> sources; // scene index of each primitive, in draw order
+};
+
+// The sizes the driver smooths (GL_SMOOTH_LINE_WIDTH_RANGE, GL_SMOOTH_POINT_SIZE_RANGE).
+// Sizes outside are CLAMPED into the range, as GL itself does with a width it cannot draw,
+// with one warning line per run naming the first: refusing them would refuse the default
+// scene on llvmpipe, whose smooth lines start at 1 px. The judgement still uses the scene's
+// own sizes, so a clamped line shows as error (README of the sample).
+struct SmoothRanges {
+    float lines[2] = {0, 0}, points[2] = {0, 0};
+    int clamped = 0;
+};
+
+SmoothRanges smooth_ranges(gl::Context& ctx, const Scene& scene, const std::string& origin) {
+    SmoothRanges r;
+    ctx.gl().GetFloatv(GL_SMOOTH_LINE_WIDTH_RANGE, r.lines);
+    ctx.gl().GetFloatv(GL_SMOOTH_POINT_SIZE_RANGE, r.points);
+    ctx.check();
+    std::string first;
+    for (std::size_t k = 0; k < scene.primitives.size(); ++k) {
+        const Primitive& p = scene.primitives[k];
+        if (p.type == PrimitiveType::Triangle) continue;
+        const bool is_line = p.type == PrimitiveType::Line;
+        const double v = is_line ? p.width : p.size;
+        const float* range = is_line ? r.lines : r.points;
+        if (v >= range[0] && v <= range[1]) continue;
+        if (r.clamped++ == 0) {
+            char buf[256];
+            std::snprintf(buf, sizeof buf, "primitives[%zu].%s %g outside %s [%g, %g]", k,
+                          is_line ? "width" : "size", v,
+                          is_line ? "GL_SMOOTH_LINE_WIDTH_RANGE" : "GL_SMOOTH_POINT_SIZE_RANGE",
+                          double(range[0]), double(range[1]));
+            first = buf;
+        }
+    }
+    if (r.clamped)
+        std::fprintf(stderr, "smooth_lines: warning: %s: %d sizes clamped into the driver's range "
+                     "(first: %s)\n", origin.c_str(), r.clamped, first.c_str());
+    return r;
+}
+
+// Clips segment a-b (window pixels) to the window grown by `margin` (Liang-Barsky, double),
+// so that float vertices stay small; false when nothing is left.
+bool clip_to_guard(glm::dvec3& a, glm::dvec3& b, double w, double h, double margin) {
+    double t0 = 0, t1 = 1;
+    const glm::dvec3 d = b - a;
+    const double p[4] = {-d.x, d.x, -d.y, d.y};
+    const double q[4] = {a.x + margin, w + margin - a.x, a.y + margin, h + margin - a.y};
+    for (int k = 0; k < 4; ++k) {
+        if (p[k] == 0) {
+            if (q[k] < 0) return false;
+            continue;
+        }
+        const double t = q[k] / p[k];
+        if (p[k] < 0)
+            t0 = std::max(t0, t);
+        else
+            t1 = std::min(t1, t);
+    }
+    if (t0 > t1) return false;
+    const glm::dvec3 a0 = a;
+    a = a0 + t0 * d;
+    b = a0 + t1 * d;
+    return true;
+}
+
+Strokes strokes_of(const Scene& scene, const ref::WindowScene& ws, bool reverse,
+                   const SmoothRanges& ranges) {
+    Strokes s;
+    std::vector<const ref::WindowPrimitive*> order;
+    for (const auto& w : ws.primitives)
+        if (scene.primitives[w.source].type != PrimitiveType::Triangle) order.push_back(&w);
+    if (reverse) std::reverse(order.begin(), order.end());
+    for (const ref::WindowPrimitive* w : order) {
+        const Primitive& p = scene.primitives[w->source];
+        const glm::vec4 c(p.color);
+        std::vector<glm::dvec3> at;
+        GLenum mode = GL_POINTS;
+        float size = std::clamp(float(p.size), ranges.points[0], ranges.points[1]);
+        if (p.type == PrimitiveType::Line) {
+            mode = GL_LINES;
+            size = std::clamp(float(p.width), ranges.lines[0], ranges.lines[1]);
+            const auto& q = w->polygon; // {s0 - across, s1 - across, s1 + across, s0 + across}
+            glm::dvec3 a(0.5 * (q[0] + q[3]), 0), b(0.5 * (q[1] + q[2]), 0);
+            a.z = w->depth.at(a.x, a.y);
+            b.z = w->depth.at(b.x, b.y);
+            if (!clip_to_guard(a, b, ws.width, ws.height, 16 + p.width)) continue;
+            at = {a, b};
+        } else {
+            at = {glm::dvec3(w->center, w->depth.c)};
+        }
+        if (s.batches.empty() || s.batches.back().mode != mode || s.batches.back().size != size)
+            s.batches.push_back({mode, size, int(s.vertices.size()), 0});
+        for (const glm::dvec3& v : at)
+            s.vertices.push_back(
+                {float(v.x), float(v.y), float(v.z), c.r, c.g, c.b, c.a});
+        s.batches.back().count += int(at.size());
+        s.sources.push_back(w->source);
+    }
+    return s;
+}
+
+class StrokeDrawer {
+  public:
+    StrokeDrawer(gl::Context& ctx, const Strokes& strokes, int width, int height) : ctx_(ctx) {
+        const char* attributes[] = {"a_position", "a_color"};
+        program_ = std::make_unique<gl::Program>(ctx, gl::ShaderSources{kVertex, "", kFragment},
+                                                 attributes, 2);
+        program_->use();
+        const gl::Functions& gl = ctx.gl();
+        gl.Uniform2f(program_->uniform("u_window"), float(width), float(height));
+        gl.GenVertexArrays(1, &vao_);
+        gl.GenBuffers(1, &vbo_);
+        gl.BindVertexArray(vao_);
+        gl.BindBuffer(GL_ARRAY_BUFFER, vbo_);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(strokes.vertices.size() * sizeof(Vertex)),
+                      strokes.vertices.data(), GL_STATIC_DRAW);
+        gl.EnableVertexAttribArray(0);
+        gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
+        gl.EnableVertexAttribArray(1);
+        gl.VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                               reinterpret_cast<const void*>(3 * sizeof(float)));
+        gl.BindVertexArray(0);
+        ctx.check();
+    }
+    ~StrokeDrawer() {
+        ctx_.gl().DeleteVertexArrays(1, &vao_);
+        ctx_.gl().DeleteBuffers(1, &vbo_);
+    }
+    StrokeDrawer(const StrokeDrawer&) = delete;
+    StrokeDrawer& operator=(const StrokeDrawer&) = delete;
+
+    void draw(const std::vector<Batch>& batches) {
+        const gl::Functions& gl = ctx_.gl();
+        program_->use();
+        gl.BindVertexArray(vao_);
+        for (const Batch& b : batches) {
+            (b.mode == GL_LINES ? gl.LineWidth : gl.PointSize)(b.size);
+            gl.DrawArrays(b.mode, b.first, b.count);
+        }
+        gl.BindVertexArray(0);
+        ctx_.check();
+    }
+
+  private:
+    gl::Context& ctx_;
+    std::unique_ptr<gl::Program> program_;
+    GLuint vao_ = 0, vbo_ = 0;
+};
+
+GLenum hint_of(const std::string& h) {
+    return h == "fastest" ? GL_FASTEST : h == "nicest" ? GL_NICEST : GL_DONT_CARE;
+}
+
+// ---- Measures -----------------------------------------------------------------------------------
+
+// RMSE over the pixels of `mask` (all four channels), 0 for an empty mask.
+double masked_rmse(const Image& a, const Image& b, const std::vector<std::uint8_t>& mask) {
+    double sum = 0;
+    std::size_t n = 0;
+    for (int j = 0; j < a.height; ++j)
+        for (int i = 0; i < a.width; ++i) {
+            if (!mask[std::size_t(j) * a.width + i]) continue;
+            const glm::vec4 d = a.at(i, j) - b.at(i, j);
+            sum += double(glm::dot(d, d));
+            n += 4;
+        }
+    return n ? std::sqrt(sum / double(n)) : 0.0;
+}
+
+// The single-sampled image of the scene's triangles, as GL draws them (pixel centres, its fill
+// rule): what the lines are blended onto in the GL image, and so in the prediction.
+Image triangle_base(SampleApp& app, gl::Context& ctx, const Scene& triangles) {
+    if (auto eo = app.emulation(ctx, gl::DrawTarget::Fbo, ref::Geometry::Fixed)) {
+        const ref::Sample centre{{0.5, 0.5}, 1.0, 0.0};
+        return ref::render_emulated(triangles, std::span(&centre, 1), *eo);
+    }
+    return ref::render_exact(triangles, {.threads = app.options().threads}).image;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    SampleApp app("smooth_lines",
+                  "Antialiased lines and points: GL_LINE_SMOOTH / GL_POINT_SMOOTH, coverage as "
+                  "alpha (book 10.4)");
+    std::string hint = "nicest", blend = "over", depth_mask = "off", coverage = "auto";
+    std::string layout_name = "grid";
+    bool reverse = false, line_sums = false;
+    app.cli()
+        .add_option("--hint", hint, "GL_LINE_SMOOTH_HINT and GL_POINT_SMOOTH_HINT")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"fastest", "nicest", "dont_care"}));
+    app.cli()
+        .add_option("--blend", blend,
+                    "over: GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA (area model); add: GL_SRC_ALPHA, "
+                    "GL_ONE (stroke display)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"over", "add"}));
+    app.cli().add_flag("--reverse", reverse, "draw the lines and points in reverse order");
+    app.cli()
+        .add_option("--depth-mask", depth_mask,
+                    "depth writes while drawing the lines (depth test on): off as the book says, "
+                    "on to see the bad crossings")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"on", "off"}));
+    app.cli()
+        .add_option("--coverage", coverage,
+                    "driver: GL's smoothing; shader: the exact-coverage shader (not yet "
+                    "available); auto: driver")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"driver", "shader", "auto"}));
+    app.cli()
+        .add_option("--layout", layout_name,
+                    "the default scene: grid (widths 0.5-8 x angles 0-90, points), fan (120 "
+                    "lines from one point), crossings (depth test, opaque squares)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"grid", "fan", "crossings"}));
+    app.cli().add_flag("--line-sums", line_sums,
+                       "also draw each line and point alone and report its summed alpha against "
+                       "its exact area (--json: per_primitive)");
+    app.cli().footer("Without --scene or --builtin: the --layout scene (grid).");
+
+    return app.run(argc, argv, [&](SampleApp& app) {
+        const Scene scene = app.scene([&] { return layout(layout_name); });
+        const std::string origin =
+            app.options().scene_file.empty() ? scene.name : app.options().scene_file;
+        if (coverage == "shader")
+            throw Unavailable("--coverage shader: the shared exact-coverage shader is not in "
+                              "this build yet");
+
+        // GL memory per pixel: the RGBA8 target with depth24/stencil8 (8 B) and its float
+        // read-back (16 B), estimated from the formats.
+        const FrameNeeds needs{scene.width, scene.height, 24.0, 0, 0};
+        auto ctx = app.context(scene, needs);
+        const gl::Caps caps = gl::probe_caps(*ctx);
+        const SmoothRanges ranges = smooth_ranges(*ctx, scene, origin);
+
+        bool has_points = false, has_lines = false;
+        Scene triangles = scene;
+        std::erase_if(triangles.primitives,
+                      [](const Primitive& p) { return p.type != PrimitiveType::Triangle; });
+        for (const Primitive& p : scene.primitives)
+            (p.type == PrimitiveType::Point ? has_points : has_lines) |=
+                p.type != PrimitiveType::Triangle;
+
+        const ref::WindowScene ws = ref::to_window(scene, {0, 0}, 0, app.options().threads);
+        const Strokes strokes = strokes_of(scene, ws, reverse, ranges);
+        gl::SceneRenderer opaque(*ctx, triangles);
+        StrokeDrawer drawer(*ctx, strokes, scene.width, scene.height);
+        gl::Framebuffer target(*ctx, {.width = scene.width,
+                                      .height = scene.height,
+                                      .samples = 1, // smooth flags are ignored while multisampling
+                                      .color = gl::ColorFormat::RGBA8,
+                                      .depth = true});
+        const gl::Functions& gl = ctx->gl();
+        const bool add = blend == "add";
+
+        // alpha_is_coverage: the alpha channel takes the fragment's alpha itself (GL_ONE,
+        // GL_ZERO), for measuring one primitive's coverage; otherwise it blends like RGB.
+        auto draw_strokes = [&](const std::vector<Batch>& batches, bool alpha_is_coverage) {
+            gl.Enable(GL_LINE_SMOOTH);
+            gl.Enable(GL_POINT_SMOOTH);
+            gl.Hint(GL_LINE_SMOOTH_HINT, hint_of(hint));
+            gl.Hint(GL_POINT_SMOOTH_HINT, hint_of(hint));
+            gl.Enable(GL_BLEND);
+            const GLenum dst = add ? GL_ONE : GL_ONE_MINUS_SRC_ALPHA;
+            if (alpha_is_coverage)
+                gl.BlendFuncSeparate(GL_SRC_ALPHA, dst, GL_ONE, GL_ZERO);
+            else
+                gl.BlendFunc(GL_SRC_ALPHA, dst);
+            gl.Enable(GL_DEPTH_TEST);
+            gl.DepthFunc(GL_LESS);
+            gl.DepthMask(depth_mask == "on" ? GL_TRUE : GL_FALSE);
+            drawer.draw(batches);
+            gl.DepthMask(GL_TRUE);
+            gl.Disable(GL_DEPTH_TEST);
+            gl.Disable(GL_BLEND);
+            gl.Disable(GL_POINT_SMOOTH);
+            gl.Disable(GL_LINE_SMOOTH);
+            ctx->check();
+        };
+
+        // --- The technique: opaque geometry first, then the smooth strokes blended. ---
+        auto render_frame = [&] {
+            target.bind();
+            opaque.clear(scene);
+            opaque.draw();
+            draw_strokes(strokes.batches, false);
+            return target.read_rgba();
+        };
+        // ------------------------------------------------------------------------------------
+
+        Outcome out;
+        out.technique = "smooth_lines";
+        out.settings = {{"hint", hint},          {"blend", blend},
+                        {"reverse", reverse},    {"depth_mask", depth_mask},
+                        {"coverage", coverage},  {"coverage_used", "driver"}};
+        if (app.options().scene_file.empty() && app.options().builtin.empty())
+            out.settings["layout"] = layout_name;
+        out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
+
+        // The prediction: each primitive's exact own coverage as alpha, blended the same way
+        // onto the GL's own triangles (emulated), and the two other models for comparison.
+        const ref::Blend mode = add ? ref::Blend::Add : ref::Blend::Over;
+        const Image base = triangle_base(app, *ctx, triangles);
+        ref::CompositeOptions co{.reverse = reverse,
+                                 .opaque_triangles = true,
+                                 .base = &base,
+                                 .threads = app.options().threads};
+        ref::CompositeResult area = ref::render_composited(scene, mode, co);
+        co.model = ref::LineModel::Beam;
+        const Image beam = ref::render_composited(scene, mode, co).image;
+        const ref::ExactResult exact = ref::render_exact(scene, {.threads = app.options().threads});
+        out.reference = area.image;
+        out.edge_mask = area.edge_mask;
+        out.reference_kind = std::string("composited-area-") + ref::blend_name(mode);
+
+        const Judgement jd = app.judge(out);
+        std::optional<Image> aliased;
+        if (!app.options().aliased_out.empty()) aliased = app.aliased_image(*ctx, scene);
+        app.write_outputs(out, aliased);
+
+        nlohmann::json j = app.result_json(out, jd, scene, *ctx);
+        const Comparison vs_beam = compare_images(out.image, beam, &area.edge_mask);
+        const Comparison vs_exact = compare_images(out.image, exact.image, &exact.edge_mask);
+        const Comparison model_gap = compare_images(area.image, exact.image, &area.overlap_mask);
+        std::size_t overlaps = 0;
+        for (auto m : area.overlap_mask)
+            overlaps += m;
+        j["smooth"] = {
+            {"driver_line_smooth_fractional", caps.line_smooth.fractional()},
+            {"driver_point_smooth_fractional", caps.point_smooth.fractional()},
+            {"smooth_line_width_range", {ranges.lines[0], ranges.lines[1]}},
+            {"smooth_point_size_range", {ranges.points[0], ranges.points[1]}},
+            {"sizes_clamped", ranges.clamped},
+            {"edge_rmse_vs_beam", vs_beam.edge.rmse},
+            {"edge_rmse_vs_exact", vs_exact.edge.rmse},
+            {"crossing_pixels", overlaps},
+            {"crossing_rmse", masked_rmse(out.image, area.image, area.overlap_mask)},
+            {"composited_vs_exact_at_crossings", model_gap.edge.rmse},
+        };
+
+        // Per primitive: drawn alone onto transparent black with the alpha channel taking the
+        // fragment's alpha: the summed alpha over the colour's alpha is its summed coverage.
+        if (line_sums) {
+            const ref::CompositeOptions alone{.opaque_triangles = true,
+                                              .threads = app.options().threads};
+            const std::vector<ref::Footprint> prints = ref::footprints(ws, scene, alone);
+            nlohmann::json per = nlohmann::json::array();
+            std::size_t k = 0;
+            for (const Batch& b : strokes.batches)
+                for (int v = 0; v < b.count; v += b.mode == GL_LINES ? 2 : 1, ++k) {
+                    const Batch one{b.mode, b.size, b.first + v, b.mode == GL_LINES ? 2 : 1};
+                    target.bind();
+                    gl.ClearColor(0, 0, 0, 0);
+                    gl.ClearDepth(1);
+                    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+                    draw_strokes({one}, true);
+                    const Image im = target.read_rgba();
+                    const Primitive& p = scene.primitives[strokes.sources[k]];
+                    double gl_sum = 0;
+                    for (int y = 0; y < im.height; ++y)
+                        for (int x = 0; x < im.width; ++x)
+                            gl_sum += im.at(x, y).a;
+                    gl_sum /= p.color.a;
+                    double ideal = 0;
+                    for (const ref::Footprint& f : prints)
+                        if (f.source == strokes.sources[k]) ideal = f.sum();
+                    per.push_back({{"index", strokes.sources[k]},
+                                   {"type", p.type == PrimitiveType::Line ? "line" : "point"},
+                                   {"size", b.size},
+                                   {"gl_coverage", gl_sum},
+                                   {"ideal_area", ideal}});
+                }
+            j["per_primitive"] = per;
+        }
+        if (app.options().json)
+            std::printf("%s\n", j.dump().c_str());
+        else
+            app.print_result(out, jd, scene, *ctx);
+        return 0;
+    });
+}
