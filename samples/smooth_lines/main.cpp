@@ -72,10 +72,13 @@ const double kWidths[] = {0.5, 1, 1.5, 2, 3, 4, 6, 8};
 constexpr int kAngleStep = 5, kCell = 26;
 constexpr double kLength = 16;
 
-Scene grid_layout() {
+// lines_only: the grid without the points and below-1-px widths, which drivers may not smooth
+// (llvmpipe: smooth widths from 1 px, hard-edged points): the driver line check's scene.
+Scene grid_layout(bool lines_only = false) {
     const int columns = 90 / kAngleStep + 1, rows = int(std::size(kWidths)) + 1;
-    Scene s = pixel_scene("smooth_grid", columns * kCell, rows * kCell);
-    for (int r = 0; r < int(std::size(kWidths)); ++r)
+    Scene s = pixel_scene(lines_only ? "smooth_lines_only" : "smooth_grid", columns * kCell,
+                          rows * kCell);
+    for (int r = lines_only ? 1 : 0; r < int(std::size(kWidths)); ++r)
         for (int c = 0; c < columns; ++c) {
             // Off the pixel grid by a non-dyadic amount: no line is aligned by accident.
             const glm::dvec2 centre((c + 0.5) * kCell + 0.17, (r + 1.5) * kCell + 0.29);
@@ -83,7 +86,7 @@ Scene grid_layout() {
             const glm::dvec2 d = 0.5 * kLength * glm::dvec2(std::cos(t), std::sin(t));
             s.primitives.push_back(line(centre - d, centre + d, kWidths[r], kWhite));
         }
-    for (int k = 0; k < int(std::size(kWidths)); ++k)
+    for (int k = 0; k < int(std::size(kWidths)) && !lines_only; ++k)
         s.primitives.push_back(
             point({(2 * k + 1.5) * kCell + 0.21, 0.5 * kCell + 0.33}, kWidths[k], kWhite));
     return s;
@@ -127,6 +130,7 @@ Scene crossings_layout() {
 Scene layout(const std::string& name) {
     if (name == "fan") return fan_layout();
     if (name == "crossings") return crossings_layout();
+    if (name == "lines") return grid_layout(true);
     return grid_layout();
 }
 
@@ -316,6 +320,28 @@ class StrokeDrawer {
     GLuint vao_ = 0, vbo_ = 0;
 };
 
+// --check: the edge RMSE against render_composited may be at most this on the driver path.
+// Measured on llvmpipe (Mesa 22.3.6, osmesa and egl alike, every hint, over and add, in both
+// orders): 0.0150 on the `lines` layout, 0.0190 on `fan`, 0.0084 on `crossings`; the bound
+// leaves a third more. --depth-mask on measures 0.11-0.23 and fails, as it should.
+constexpr double kDriverEdgeRmseBound = 0.025;
+
+// Why the driver path cannot be checked on this scene ("" when it can): the caps probe's
+// measured smoothing (not the driver's word) and the smooth size ranges.
+std::string driver_check_blocker(const gl::Caps& caps, bool has_lines, bool has_points,
+                                 const SmoothRanges& ranges) {
+    if (has_lines && !caps.line_smooth.fractional())
+        return "GL_LINE_SMOOTH gives no fractional coverage on this driver (caps probe)";
+    if (has_points && !caps.point_smooth.fractional())
+        return "GL_POINT_SMOOTH draws hard-edged points on this driver (caps probe: " +
+               std::to_string(caps.point_smooth.covered_pixels) +
+               " pixels covered, none partially): no driver point check";
+    if (ranges.clamped)
+        return std::to_string(ranges.clamped) +
+               " sizes lie outside the driver's smooth ranges (clamped): no driver check";
+    return "";
+}
+
 GLenum hint_of(const std::string& h) {
     return h == "fastest" ? GL_FASTEST : h == "nicest" ? GL_NICEST : GL_DONT_CARE;
 }
@@ -380,10 +406,11 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"driver", "shader", "auto"}));
     app.cli()
         .add_option("--layout", layout_name,
-                    "the default scene: grid (widths 0.5-8 x angles 0-90, points), fan (120 "
-                    "lines from one point), crossings (depth test, opaque squares)")
+                    "the default scene: grid (widths 0.5-8 x angles 0-90, points), lines (the "
+                    "grid's lines of 1-8 px), fan (120 lines from one point), crossings (depth "
+                    "test, opaque squares)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"grid", "fan", "crossings"}));
+        ->check(CLI::IsMember({"grid", "lines", "fan", "crossings"}));
     app.cli().add_flag("--line-sums", line_sums,
                        "also draw each line and point alone and report its summed alpha against "
                        "its exact area (--json: per_primitive)");
@@ -411,6 +438,9 @@ int main(int argc, char** argv) {
         for (const Primitive& p : scene.primitives)
             (p.type == PrimitiveType::Point ? has_points : has_lines) |=
                 p.type != PrimitiveType::Triangle;
+
+        const std::string blocker = driver_check_blocker(caps, has_lines, has_points, ranges);
+        if (app.options().check && !blocker.empty()) throw Unavailable(blocker);
 
         const ref::WindowScene ws = ref::to_window(scene, {0, 0}, 0, app.options().threads);
         const Strokes strokes = strokes_of(scene, ws, reverse, ranges);
@@ -508,6 +538,11 @@ int main(int argc, char** argv) {
             {"crossing_rmse", masked_rmse(out.image, area.image, area.overlap_mask)},
             {"composited_vs_exact_at_crossings", model_gap.edge.rmse},
         };
+        const bool pass = jd.reference.edge.rmse <= kDriverEdgeRmseBound;
+        j["check"] = {{"edge_rmse", jd.reference.edge.rmse},
+                      {"bound", kDriverEdgeRmseBound},
+                      {"pass", blocker.empty() && pass}};
+        if (!blocker.empty()) j["check"]["unavailable"] = blocker;
 
         // Per primitive: drawn alone onto transparent black with the alpha channel taking the
         // fragment's alpha: the summed alpha over the colour's alpha is its summed coverage.
@@ -535,18 +570,31 @@ int main(int argc, char** argv) {
                     double ideal = 0;
                     for (const ref::Footprint& f : prints)
                         if (f.source == strokes.sources[k]) ideal = f.sum();
+                    const bool is_line = p.type == PrimitiveType::Line;
                     per.push_back({{"index", strokes.sources[k]},
-                                   {"type", p.type == PrimitiveType::Line ? "line" : "point"},
-                                   {"size", b.size},
+                                   {"type", is_line ? "line" : "point"},
+                                   {"size", is_line ? p.width : p.size},
+                                   {"drawn_size", b.size},
                                    {"gl_coverage", gl_sum},
                                    {"ideal_area", ideal}});
                 }
             j["per_primitive"] = per;
         }
-        if (app.options().json)
+        if (app.options().json) {
             std::printf("%s\n", j.dump().c_str());
-        else
+        } else {
             app.print_result(out, jd, scene, *ctx);
-        return 0;
+            std::printf("  coverage %s; edge rmse vs beam model %.5f, vs visible area %.5f; at "
+                        "%zu crossing pixels %.5f\n",
+                        "driver", vs_beam.edge.rmse, vs_exact.edge.rmse, overlaps,
+                        double(j["smooth"]["crossing_rmse"]));
+        }
+        if (app.options().check && !pass) {
+            std::fprintf(stderr,
+                         "smooth_lines: edge rmse %.5f against render_composited exceeds %.4f\n",
+                         jd.reference.edge.rmse, kDriverEdgeRmseBound);
+            return kExitFailure;
+        }
+        return kExitOk;
     });
 }
