@@ -2,6 +2,7 @@
 
 #include "core/errors.h"
 #include "gl/context.h"
+#include "gl/coverage_shader.h"
 #include "gl/functions.h"
 #include "gl/shader.h"
 
@@ -275,7 +276,8 @@ Context& current_or_throw() {
 
 SceneRenderer::SceneRenderer(const Scene& scene) : SceneRenderer(current_or_throw(), scene) {}
 
-SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene) : ctx_(ctx) {
+SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene, Shading shading)
+    : ctx_(ctx), shading_(shading) {
     scene_ = scene;
     scene_.primitives.clear();
     const glm::dmat4 mvp = scene.projection.matrix() * scene.modelview;
@@ -319,17 +321,33 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene) : ctx_(ctx) {
     ctx.make_current();
     per_sample_ = ctx.gl_at_least(4, 0);
     const std::string h = header(per_sample_);
-    triangles_ = std::make_unique<Program>(
-        ctx, ShaderSources{h + kVertexCommon + kTriangleVertex, "", h + kFlatFragment}, kAttributes,
-        4);
-    lines_ = std::make_unique<Program>(
-        ctx,
-        ShaderSources{h + kVertexCommon + kToGeometryVertex, h + kLineGeometry, h + kFlatFragment},
-        kAttributes, 4);
-    points_ = std::make_unique<Program>(
-        ctx,
-        ShaderSources{h + kVertexCommon + kToGeometryVertex, h + kPointGeometry, h + kDiscFragment},
-        kAttributes, 4);
+    if (shading_ == Shading::Plain) {
+        triangles_ = std::make_unique<Program>(
+            ctx, ShaderSources{h + kVertexCommon + kTriangleVertex, "", h + kFlatFragment},
+            kAttributes, 4);
+        lines_ = std::make_unique<Program>(ctx,
+                                           ShaderSources{h + kVertexCommon + kToGeometryVertex,
+                                                         h + kLineGeometry, h + kFlatFragment},
+                                           kAttributes, 4);
+        points_ = std::make_unique<Program>(ctx,
+                                            ShaderSources{h + kVertexCommon + kToGeometryVertex,
+                                                          h + kPointGeometry, h + kDiscFragment},
+                                            kAttributes, 4);
+    } else {
+        // Every type through its coverage geometry stage (all GLSL 3.30).
+        using coverage::Shape;
+        const std::string v = std::string(coverage::version()) + "#define SAMPLE\n" +
+                              kVertexCommon + kToGeometryVertex;
+        auto make = [&](Shape shape) {
+            return std::make_unique<Program>(
+                ctx,
+                ShaderSources{v, coverage::geometry_shader(shape), coverage::fragment_shader()},
+                kAttributes, 4);
+        };
+        triangles_ = make(Shape::Triangles);
+        lines_ = make(Shape::Lines);
+        points_ = make(Shape::Points);
+    }
 
     const Functions& gl = ctx.gl();
     gl.GenVertexArrays(1, &vao_);
@@ -387,7 +405,7 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
     } else {
         gl.Disable(GL_DEPTH_TEST);
     }
-    gl.Disable(GL_BLEND);
+    if (shading_ == Shading::Plain) gl.Disable(GL_BLEND);
     gl.BindVertexArray(vao_);
 
     for (Program* p : {triangles_.get(), lines_.get(), points_.get()}) {
@@ -395,6 +413,7 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
         gl.UniformMatrix4fv(p->uniform("u_mvp"), 1, GL_FALSE, glm::value_ptr(mvp_f));
         gl.Uniform1f(p->uniform("u_time"), float(time));
         gl.Uniform2f(p->uniform("u_viewport"), float(viewport[2]), float(viewport[3]));
+        gl.Uniform2f(p->uniform("u_viewport_origin"), float(viewport[0]), float(viewport[1]));
     }
     Program* in_use = nullptr;
     for (const Run& run : runs_) {

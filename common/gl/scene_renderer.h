@@ -29,11 +29,21 @@ inline constexpr double kMaxViewShiftPx = 16.0;
 class Context;
 class Program;
 
+// How draw() shades the primitives.
+enum class Shading {
+    Plain, // as described above: flat colour, point-sampled coverage, blending off
+    // Ideal GL_*_SMOOTH: every primitive is drawn over a footprint that reaches every pixel it
+    // touches, with fragment colour (rgb, a * the exact area of the pixel inside the shape)
+    // (gl/coverage_shader.h). Blending is the caller's: draw() leaves it as set. Meant for
+    // single-sampled targets (the coverage is per pixel).
+    Coverage
+};
+
 class SceneRenderer {
   public:
     // Uploads the vertex data once (VBOs on the current context / `ctx`).
     explicit SceneRenderer(const Scene& scene); // uses Context::current(); throws if none
-    SceneRenderer(Context& ctx, const Scene& scene);
+    SceneRenderer(Context& ctx, const Scene& scene, Shading shading = Shading::Plain);
     ~SceneRenderer();
     SceneRenderer(const SceneRenderer&) = delete;
     SceneRenderer& operator=(const SceneRenderer&) = delete;
@@ -64,6 +74,7 @@ class SceneRenderer {
     unsigned vao_ = 0, vbo_ = 0;
     std::unique_ptr<Program> triangles_, lines_, points_;
     bool per_sample_ = false;
+    Shading shading_ = Shading::Plain;
 };
 
 } // namespace aa::gl

@@ -1,0 +1,383 @@
+#include "gl/coverage_shader.h"
+
+#include <cstdio>
+
+namespace aa::gl::coverage {
+
+namespace {
+
+std::string constants() {
+    char buf[160];
+    std::snprintf(buf, sizeof buf,
+                  "#define AA_COVERAGE_MAX_VERTICES %d\nconst float AA_FOOTPRINT_HALF = %.9f;\n",
+                  kMaxVertices, kFootprintHalfSide);
+    return buf;
+}
+
+// The fragment side. Pixel-local coordinates throughout: the pixel is [0, 1]^2.
+const char* kFunctions = R"(
+flat in vec4 f_color;
+flat in int f_count;
+flat in vec2 f_vertex[AA_COVERAGE_MAX_VERTICES];
+flat in vec3 f_disc;
+
+// The integral of clamp(x, 0, 1) dy along the segment a -> b, y restricted to [0, 1]. The
+// endpoints are ordered by y first, so the edge walked back gives exactly the negative value.
+float aa_edge_term(vec2 a, vec2 b) {
+    float sign_ = 1.0;
+    if (b.y < a.y) {
+        vec2 t = a;
+        a = b;
+        b = t;
+        sign_ = -1.0;
+    }
+    float y0 = max(a.y, 0.0), y1 = min(b.y, 1.0);
+    if (!(y1 > y0)) return 0.0; // also a horizontal edge: nothing to integrate
+    float dx = b.x - a.x, dy = b.y - a.y;
+    float s = dx / dy; // dy > 0 here
+    // Where x crosses 0 and 1 (x is monotone in y), clamped into [y0, y1]. |dx| below 1e-20 dy
+    // is a vertical edge (1e-20 px of x), and keeps dy / dx finite.
+    float p1 = y0, p2 = y1;
+    if (abs(dx) > 1e-20 * dy) {
+        float r = dy / dx;
+        float t0 = a.y - a.x * r, t1 = a.y + (1.0 - a.x) * r;
+        p1 = clamp(min(t0, t1), y0, y1);
+        p2 = clamp(max(t0, t1), y0, y1);
+    }
+    // On each piece clamp(x) is linear (or constant): the midpoint rule is exact.
+    float m0 = 0.5 * (y0 + p1), m1 = 0.5 * (p1 + p2), m2 = 0.5 * (p2 + y1);
+    float sum = (p1 - y0) * clamp(a.x + (m0 - a.y) * s, 0.0, 1.0) +
+                (p2 - p1) * clamp(a.x + (m1 - a.y) * s, 0.0, 1.0) +
+                (y1 - p2) * clamp(a.x + (m2 - a.y) * s, 0.0, 1.0);
+    return sign_ * sum;
+}
+
+// Area of polygon v[0..n) (window coordinates, either orientation) inside the pixel whose
+// lower-left corner is `pixel`.
+float aa_polygon_area(vec2 pixel, vec2 v[AA_COVERAGE_MAX_VERTICES], int n) {
+    float sum = 0.0;
+    vec2 prev = v[n - 1] - pixel;
+    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k) {
+        if (k >= n) break;
+        vec2 cur = v[k] - pixel;
+        sum += aa_edge_term(prev, cur);
+        prev = cur;
+    }
+    return clamp(abs(sum), 0.0, 1.0);
+}
+
+// asin(z) for z in [0, 1] through atan, which drivers evaluate more closely than asin.
+float aa_asin01(float z) {
+    return atan(z, sqrt(max(1.0 - z * z, 0.0)));
+}
+
+// The integral of sqrt(r^2 - u^2) du over [lo, hi], 0 <= lo <= hi <= r. The difference of the
+// two arcsines is taken as one arcsine (asin a - asin b = asin(a sqrt(1-b^2) - b sqrt(1-a^2))
+// for a, b in [0, 1]), so a thin slab far from the centre does not cancel two large angles.
+float aa_arc_integral(float r, float lo, float hi) {
+    float r2 = r * r;
+    float hl = sqrt(max(r2 - lo * lo, 0.0)), hh = sqrt(max(r2 - hi * hi, 0.0));
+    float angle = aa_asin01(clamp((hi * hl - lo * hh) / r2, 0.0, 1.0));
+    return 0.5 * (hi * hh - lo * hl) + 0.5 * r2 * angle;
+}
+
+// Area of the disc (centre, radius in window coordinates) inside the pixel whose lower-left
+// corner is `pixel`. The cross-section at height cy +- u is [cx - h, cx + h], h = sqrt(r^2 -
+// u^2); clamped to [0, 1] its ends change form only where h = |cx| or |1 - cx|, so in u the
+// pieces [0, u1], [u1, u2], [u2, r] (each half: above and below the centre) have constant form.
+float aa_disc_area(vec2 pixel, vec2 centre, float radius) {
+    if (!(radius > 0.0)) return 0.0;
+    vec2 c = centre - pixel;
+    float r2 = radius * radius;
+    float near_x = min(abs(c.x), abs(1.0 - c.x)), far_x = max(abs(c.x), abs(1.0 - c.x));
+    float cut[4] = float[4](0.0, sqrt(max(r2 - far_x * far_x, 0.0)),
+                            sqrt(max(r2 - near_x * near_x, 0.0)), radius);
+    float sum = 0.0;
+    for (int side = 0; side < 2; ++side) {
+        // Above the centre y = cy + u, below y = cy - u; y must lie in [0, 1].
+        float u_lo = side == 0 ? -c.y : c.y - 1.0;
+        float u_hi = side == 0 ? 1.0 - c.y : c.y;
+        for (int k = 0; k < 3; ++k) {
+            float lo = max(cut[k], u_lo), hi = min(cut[k + 1], u_hi);
+            if (!(hi > lo)) continue;
+            float len = hi - lo, mid = 0.5 * (lo + hi);
+            float h_mid = sqrt(max(r2 - mid * mid, 0.0));
+            float arc = aa_arc_integral(radius, lo, hi);
+            float right = c.x + h_mid, left = c.x - h_mid;
+            float int_right = right >= 1.0 ? len : right <= 0.0 ? 0.0 : c.x * len + arc;
+            float int_left = left >= 1.0 ? len : left <= 0.0 ? 0.0 : c.x * len - arc;
+            sum += int_right - int_left;
+        }
+    }
+    return clamp(sum, 0.0, 1.0);
+}
+
+// The coverage of this fragment's pixel by the primitive the geometry stage described.
+float aa_fragment_coverage() {
+    vec2 pixel = floor(gl_FragCoord.xy);
+    if (f_count == 0) return aa_disc_area(pixel, f_disc.xy, f_disc.z);
+    return aa_polygon_area(pixel, f_vertex, f_count);
+}
+)";
+
+// The geometry side, shared by the three input types.
+const char* kGeometryCommon = R"(
+uniform vec2 u_viewport;
+uniform vec2 u_viewport_origin;
+in vec4 v_color[];
+in float v_param[];
+flat out vec4 f_color;
+flat out int f_count;
+flat out vec2 f_vertex[AA_COVERAGE_MAX_VERTICES];
+flat out vec3 f_disc;
+
+// What every emitted vertex carries (GLSL leaves outputs undefined after EmitVertex).
+vec4 g_color;
+int g_count;
+vec2 g_vertex[AA_COVERAGE_MAX_VERTICES];
+vec3 g_disc;
+
+vec2 aa_to_window(vec4 clip) {
+    return u_viewport_origin + (clip.xy / clip.w * 0.5 + 0.5) * u_viewport;
+}
+
+// The depth is clamped to near..far: the footprint reaches beyond a polygon cut by those
+// planes, and GL would clip it there, losing the pixels along the cut.
+void aa_emit(vec2 window, float ndc_z) {
+    f_color = g_color;
+    f_count = g_count;
+    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k)
+        f_vertex[k] = g_vertex[k];
+    f_disc = g_disc;
+    gl_Position = vec4((window - u_viewport_origin) / u_viewport * 2.0 - 1.0,
+                       clamp(ndc_z, -1.0, 1.0), 1.0);
+    EmitVertex();
+}
+
+// The quadrant of a direction (0: angles [0, 90), 1: [90, 180), ...) and the corner of the
+// square [-1, 1]^2 farthest along every direction in it.
+int aa_quadrant(vec2 n) {
+    if (n.x > 0.0 && n.y >= 0.0) return 0;
+    if (n.x <= 0.0 && n.y > 0.0) return 1;
+    if (n.x < 0.0 && n.y <= 0.0) return 2;
+    return 3;
+}
+vec2 aa_corner(int q) {
+    return vec2(q == 0 || q == 3 ? 1.0 : -1.0, q < 2 ? 1.0 : -1.0);
+}
+
+// Emits the footprint of the convex counter-clockwise polygon g_vertex[0..g_count) with depth
+// ndc_z = plane.x * (x - x0) + plane.y * (y - y0) + plane.z, (x0, y0) = g_vertex[0]: the
+// Minkowski sum with the square of half-side AA_FOOTPRINT_HALF. At each vertex the square's
+// corners are added whose outward directions lie between the normals of the two edges there.
+void aa_emit_polygon_footprint(vec3 plane) {
+    const int kMaxHull = AA_COVERAGE_MAX_VERTICES + 4;
+    vec2 hull[kMaxHull];
+    int m = 0;
+    int n = g_count;
+    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k) {
+        if (k >= n) break;
+        vec2 prev = g_vertex[(k + n - 1) % n], cur = g_vertex[k], next = g_vertex[(k + 1) % n];
+        vec2 d_in = cur - prev, d_out = next - cur;
+        int q_in = aa_quadrant(vec2(d_in.y, -d_in.x)), q_out = aa_quadrant(vec2(d_out.y, -d_out.x));
+        // A convex corner turns by less than 180 degrees: 0..2 quadrant steps. Three steps mean
+        // a turn slightly backwards (a rounding-level reflex vertex): no corner added.
+        int steps = (q_out - q_in + 4) % 4;
+        if (steps == 3) steps = 0;
+        for (int s = 0; s <= steps; ++s)
+            if (m < kMaxHull) hull[m++] = cur + AA_FOOTPRINT_HALF * aa_corner((q_in + s) % 4);
+    }
+    // A convex polygon as a strip: 0, 1, m-1, 2, m-2, ...
+    vec2 origin = g_vertex[0];
+    int lo = 1, hi = m - 1;
+    aa_emit(hull[0], plane.z);
+    for (int k = 1; k < kMaxHull; ++k) {
+        if (lo > hi) break;
+        int idx = (k % 2 == 1) ? lo++ : hi--;
+        vec2 d = hull[idx] - origin;
+        aa_emit(hull[idx], plane.z + plane.x * d.x + plane.y * d.y);
+    }
+    EndPrimitive();
+}
+
+// Window polygon w[0..n) with NDC depths z: orients it counter-clockwise, drops repeated
+// vertices, and emits its footprint. A polygon of zero area covers nothing: nothing is emitted.
+void aa_emit_polygon(vec2 w[AA_COVERAGE_MAX_VERTICES], float z[AA_COVERAGE_MAX_VERTICES], int n) {
+    float twice_area = 0.0;
+    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k) {
+        if (k >= n) break;
+        vec2 a = w[k] - w[0], b = w[(k + 1) % n] - w[0];
+        twice_area += a.x * b.y - a.y * b.x;
+    }
+    if (twice_area == 0.0) return;
+    // The depth plane through the vertex triple of largest area.
+    vec3 best = vec3(0.0);
+    float best_area = 0.0;
+    for (int k = 1; k + 1 < AA_COVERAGE_MAX_VERTICES; ++k) {
+        if (k + 1 >= n) break;
+        vec3 e1 = vec3(w[k] - w[0], z[k] - z[0]), e2 = vec3(w[k + 1] - w[0], z[k + 1] - z[0]);
+        vec3 normal = cross(e1, e2);
+        if (abs(normal.z) > best_area) {
+            best_area = abs(normal.z);
+            best = normal;
+        }
+    }
+    g_count = 0;
+    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k) {
+        if (k >= n) break;
+        int src = twice_area > 0.0 ? k : n - 1 - k;
+        if (g_count > 0 && w[src] == g_vertex[g_count - 1]) continue;
+        g_vertex[g_count++] = w[src];
+    }
+    if (g_count > 1 && g_vertex[g_count - 1] == g_vertex[0]) --g_count;
+    if (g_count < 3) return;
+    for (int k = g_count; k < AA_COVERAGE_MAX_VERTICES; ++k)
+        g_vertex[k] = vec2(0.0);
+    // Depth relative to the first kept vertex.
+    int first = twice_area > 0.0 ? 0 : n - 1;
+    vec2 grad = best_area > 0.0 ? -best.xy / best.z : vec2(0.0);
+    float z0 = z[first] + dot(grad, g_vertex[0] - w[first]);
+    aa_emit_polygon_footprint(vec3(grad, z0));
+}
+)";
+
+const char* kTriangleGeometry = R"(
+layout(triangles) in;
+layout(triangle_strip, max_vertices = 9) out;
+
+// Sutherland-Hodgman against one of the planes w + z >= 0 (near, side = 1) and w - z >= 0
+// (far, side = -1), in clip space, as GL clips.
+void aa_clip(inout vec4 p[AA_COVERAGE_MAX_VERTICES], inout int n, float side) {
+    vec4 out_[AA_COVERAGE_MAX_VERTICES];
+    int m = 0;
+    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k) {
+        if (k >= n) break;
+        vec4 a = p[k], b = p[(k + 1) % n];
+        float da = a.w + side * a.z, db = b.w + side * b.z;
+        if (da >= 0.0 && m < AA_COVERAGE_MAX_VERTICES) out_[m++] = a;
+        if ((da >= 0.0) != (db >= 0.0) && m < AA_COVERAGE_MAX_VERTICES)
+            out_[m++] = mix(a, b, da / (da - db));
+    }
+    p = out_;
+    n = m;
+}
+
+void main() {
+    vec4 p[AA_COVERAGE_MAX_VERTICES];
+    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k)
+        p[k] = gl_in[k < 3 ? k : 0].gl_Position;
+    int n = 3;
+    bool inside = true;
+    for (int k = 0; k < 3; ++k)
+        inside = inside && abs(p[k].z) <= p[k].w;
+    if (!inside) {
+        aa_clip(p, n, 1.0);
+        aa_clip(p, n, -1.0);
+        if (n < 3) return;
+    }
+    vec2 w[AA_COVERAGE_MAX_VERTICES];
+    float z[AA_COVERAGE_MAX_VERTICES];
+    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k) {
+        w[k] = k < n ? aa_to_window(p[k]) : vec2(0.0);
+        z[k] = k < n ? p[k].z / p[k].w : 0.0;
+    }
+    g_color = v_color[0];
+    g_disc = vec3(0.0);
+    aa_emit_polygon(w, z, n);
+}
+)";
+
+// A line is the width-wide rectangle between the endpoints of the segment clipped to near..far.
+const char* kLineGeometry = R"(
+layout(lines) in;
+layout(triangle_strip, max_vertices = 9) out;
+void main() {
+    vec4 p0 = gl_in[0].gl_Position, p1 = gl_in[1].gl_Position;
+    for (int plane = 0; plane < 2; ++plane) {
+        float side = plane == 0 ? 1.0 : -1.0;
+        float d0 = p0.w + side * p0.z, d1 = p1.w + side * p1.z;
+        if (d0 < 0.0 && d1 < 0.0) return;
+        if (d0 < 0.0) p0 = mix(p0, p1, d0 / (d0 - d1));
+        else if (d1 < 0.0) p1 = mix(p1, p0, d1 / (d1 - d0));
+    }
+    vec2 e0 = aa_to_window(p0), e1 = aa_to_window(p1);
+    vec2 dir = e1 - e0;
+    float len = length(dir);
+    if (len == 0.0 || !(v_param[0] > 0.0)) return;
+    vec2 o = vec2(-dir.y, dir.x) * (0.5 * v_param[0] / len);
+    vec2 w[AA_COVERAGE_MAX_VERTICES];
+    float z[AA_COVERAGE_MAX_VERTICES];
+    float z0 = p0.z / p0.w, z1 = p1.z / p1.w;
+    w[0] = e0 - o; w[1] = e1 - o; w[2] = e1 + o; w[3] = e0 + o; w[4] = vec2(0.0);
+    z[0] = z0; z[1] = z1; z[2] = z1; z[3] = z0; z[4] = 0.0;
+    g_color = v_color[0];
+    g_disc = vec3(0.0);
+    aa_emit_polygon(w, z, 4);
+}
+)";
+
+// A point is the disc; its footprint the square of half-side radius + AA_FOOTPRINT_HALF.
+const char* kPointGeometry = R"(
+layout(points) in;
+layout(triangle_strip, max_vertices = 4) out;
+void main() {
+    vec4 p = gl_in[0].gl_Position;
+    if (p.w <= 0.0 || p.z < -p.w || p.z > p.w) return; // GL culls points outside near/far
+    float r = 0.5 * v_param[0];
+    if (!(r > 0.0)) return;
+    vec2 centre = aa_to_window(p);
+    g_color = v_color[0];
+    g_count = 0;
+    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k)
+        g_vertex[k] = vec2(0.0);
+    g_disc = vec3(centre, r);
+    float half_side = r + AA_FOOTPRINT_HALF;
+    for (int i = 0; i < 4; ++i)
+        aa_emit(centre + half_side * vec2((i & 1) == 0 ? -1.0 : 1.0, i < 2 ? -1.0 : 1.0),
+                p.z / p.w);
+    EndPrimitive();
+}
+)";
+
+const char* kFragmentMain = R"(
+out vec4 frag_color;
+void main() {
+    float c = aa_fragment_coverage();
+    if (c <= 0.0) discard;
+    frag_color = vec4(f_color.rgb, f_color.a * c);
+}
+)";
+
+} // namespace
+
+const char* version() {
+    return "#version 330\n";
+}
+
+const std::string& functions_glsl() {
+    static const std::string s = constants() + kFunctions;
+    return s;
+}
+
+const std::string& geometry_shader(Shape shape) {
+    static const std::string common = std::string(version()) + constants() + kGeometryCommon;
+    static const std::string triangles = common + kTriangleGeometry;
+    static const std::string lines = common + kLineGeometry;
+    static const std::string points = common + kPointGeometry;
+    switch (shape) {
+    case Shape::Triangles:
+        return triangles;
+    case Shape::Lines:
+        return lines;
+    case Shape::Points:
+        break;
+    }
+    return points;
+}
+
+const std::string& fragment_shader() {
+    static const std::string s = std::string(version()) + functions_glsl() + kFragmentMain;
+    return s;
+}
+
+} // namespace aa::gl::coverage
