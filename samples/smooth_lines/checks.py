@@ -11,7 +11,8 @@ def driver_lines(t):
     for blend in ["over", "add"]:
         for hint in ["fastest", "nicest", "dont_care"]:
             name = f"driver lines {blend} {hint} vs composited"
-            res, why = t.run(["--layout", "lines", "--blend", blend, "--hint", hint])
+            res, why = t.run(["--layout", "lines", "--blend", blend, "--hint", hint,
+                              "--coverage", "driver"])
             if res is None:
                 t.suite.skip(name, why)
                 continue
@@ -24,7 +25,7 @@ def driver_lines(t):
 def per_line_coverage(t):
     """Each line drawn alone: its summed coverage against width x length (issue 11: +-5% at
     0..90 degrees in 5-degree steps, widths 0.5-8)."""
-    res, why = t.run(["--layout", "grid", "--line-sums"])
+    res, why = t.run(["--layout", "grid", "--coverage", "driver", "--line-sums"])
     if res is None:
         t.suite.skip("per-line coverage", why)
         return
@@ -58,8 +59,39 @@ def per_line_coverage(t):
         t.suite.check("per-point coverage", worst <= 0.05, f"worst {worst:.4f}")
 
 
+def shader_path(t):
+    """The exact-coverage shader (gl/coverage_shader.h) against render_composited: edge RMSE
+    <= 2/255 (issue 11: exact up to RGBA8 rounding), every layout and blend; and each line and
+    point alone within 1% of its exact area (measured worst 0.39%: 8-bit alpha)."""
+    for layout in ["grid", "fan", "crossings"]:
+        for blend in ["over", "add"]:
+            name = f"shader {layout} {blend} vs composited"
+            res, why = t.run(["--coverage", "shader", "--layout", layout, "--blend", blend])
+            if res is None:
+                t.suite.skip(name, why)
+                continue
+            c = res["check"]
+            t.suite.check(name, c["pass"] and c["bound"] <= 2 / 255 + 1e-12,
+                          f"edge rmse {c['edge_rmse']:.5f} (bound {c['bound']:.5f})")
+    res, why = t.run(["--coverage", "shader", "--layout", "grid", "--line-sums"])
+    if res is None:
+        t.suite.skip("shader per-primitive coverage", why)
+        return
+    worst = max(abs(p["gl_coverage"] / p["ideal_area"] - 1) for p in res["per_primitive"])
+    t.suite.check("shader per-primitive coverage, widths 0.5-8, 0-90 degrees, points",
+                  worst <= 0.01, f"worst {100 * worst:.2f}% (bound 1%)")
+    auto, why = t.run(["--layout", "grid"])
+    if auto is not None:
+        s = auto["smooth"]
+        want = "driver" if (s["driver_point_smooth_fractional"] and not s["sizes_clamped"]) \
+            else "shader"
+        t.suite.check("auto picks by the caps probe", auto["settings"]["coverage_used"] == want,
+                      f"{auto['settings']['coverage_used']} (points smooth: "
+                      f"{s['driver_point_smooth_fractional']}, clamped {s['sizes_clamped']})")
+
+
 def driver_points(t):
-    res, why = t.run(["--layout", "grid", "--check"])
+    res, why = t.run(["--layout", "grid", "--coverage", "driver", "--check"])
     if res is None:
         t.suite.skip("driver points vs composited", why)
     else:
@@ -69,24 +101,25 @@ def driver_points(t):
 
 def order(t, tmp):
     """add: the same bytes in either draw order; over: not (and by how much)."""
-    for layout in ["fan", "crossings"]:
+    for layout, cov in [("fan", "driver"), ("crossings", "driver"), ("crossings", "shader")]:
         outs = {}
         for blend in ["add", "over"]:
             for rev in [False, True]:
-                png = os.path.join(tmp, f"{layout}_{blend}_{rev}.png")
-                res, why = t.run(["--layout", layout, "--blend", blend, "--out", png] +
+                png = os.path.join(tmp, f"{layout}_{cov}_{blend}_{rev}.png")
+                res, why = t.run(["--layout", layout, "--blend", blend, "--out", png,
+                                  "--coverage", cov] +
                                  (["--reverse"] if rev else []))
                 if res is None:
-                    t.suite.skip(f"order {layout}", why)
+                    t.suite.skip(f"order {layout} {cov}", why)
                     return
                 outs[(blend, rev)] = png
         same = filecmp.cmp(outs[("add", False)], outs[("add", True)], shallow=False)
-        t.suite.check(f"add, {layout}: identical bytes in both orders", same, "")
+        t.suite.check(f"add, {layout} {cov}: identical bytes in both orders", same, "")
         a = image_pixels.read_uint8(outs[("over", False)])[0].astype(int)
         b = image_pixels.read_uint8(outs[("over", True)])[0].astype(int)
         diff = abs(a - b)
         changed = int((diff.max(axis=2) > 0).sum())
-        t.suite.check(f"over, {layout}: the order shows", changed > 0,
+        t.suite.check(f"over, {layout} {cov}: the order shows", changed > 0,
                       f"{changed} pixels differ, by up to {diff.max()}/255")
 
 
@@ -95,7 +128,7 @@ def depth_mask(t):
     line loses its crossings with earlier ones, even where they are nearly transparent."""
     res = {}
     for mask in ["off", "on"]:
-        r, why = t.run(["--layout", "crossings", "--depth-mask", mask])
+        r, why = t.run(["--layout", "crossings", "--depth-mask", mask, "--coverage", "driver"])
         if r is None:
             t.suite.skip("depth mask", why)
             return
@@ -118,6 +151,7 @@ def checks(t):
     driver_lines(t)
     per_line_coverage(t)
     driver_points(t)
+    shader_path(t)
     depth_mask(t)
     with tempfile.TemporaryDirectory(prefix="aa-smooth-") as tmp:
         order(t, tmp)

@@ -26,6 +26,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <memory>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -99,7 +101,9 @@ Scene fan_layout() {
     constexpr int kLines = 120;
     for (int k = 0; k < kLines; ++k) {
         const double t = (k + 0.5) / kLines * 0.5 * std::numbers::pi;
-        s.primitives.push_back(line({2.3, 2.7}, glm::dvec2(2.3, 2.7) + 250.0 * glm::dvec2(std::cos(t), std::sin(t)), 1.0, kWhite));
+        s.primitives.push_back(
+            line({2.3, 2.7}, glm::dvec2(2.3, 2.7) + 250.0 * glm::dvec2(std::cos(t), std::sin(t)),
+                 1.0, kWhite));
     }
     return s;
 }
@@ -120,7 +124,8 @@ Scene crossings_layout() {
     for (int k = 0; k < 12; ++k) {
         const double y = 10 + k * 9.3;
         const double z = k % 3 == 2 ? 0.9 : 0.0; // every third line in front of the square
-        s.primitives.push_back(line({6, y}, {186, 128 - y}, 1.0 + 0.5 * (k % 4), colours[k % 3], z));
+        s.primitives.push_back(
+            line({6, y}, {186, 128 - y}, 1.0 + 0.5 * (k % 4), colours[k % 3], z));
     }
     for (int k = 0; k < 6; ++k)
         s.primitives.push_back(line({10.0 + 18 * k, 4}, {30.0 + 18 * k, 124}, 2.0, kWhite, 0.0));
@@ -181,14 +186,14 @@ struct Strokes {
 struct SmoothRanges {
     float lines[2] = {0, 0}, points[2] = {0, 0};
     int clamped = 0;
+    std::string first; // the first one clamped, for the warning
 };
 
-SmoothRanges smooth_ranges(gl::Context& ctx, const Scene& scene, const std::string& origin) {
+SmoothRanges smooth_ranges(gl::Context& ctx, const Scene& scene) {
     SmoothRanges r;
     ctx.gl().GetFloatv(GL_SMOOTH_LINE_WIDTH_RANGE, r.lines);
     ctx.gl().GetFloatv(GL_SMOOTH_POINT_SIZE_RANGE, r.points);
     ctx.check();
-    std::string first;
     for (std::size_t k = 0; k < scene.primitives.size(); ++k) {
         const Primitive& p = scene.primitives[k];
         if (p.type == PrimitiveType::Triangle) continue;
@@ -202,12 +207,9 @@ SmoothRanges smooth_ranges(gl::Context& ctx, const Scene& scene, const std::stri
                           is_line ? "width" : "size", v,
                           is_line ? "GL_SMOOTH_LINE_WIDTH_RANGE" : "GL_SMOOTH_POINT_SIZE_RANGE",
                           double(range[0]), double(range[1]));
-            first = buf;
+            r.first = buf;
         }
     }
-    if (r.clamped)
-        std::fprintf(stderr, "smooth_lines: warning: %s: %d sizes clamped into the driver's range "
-                     "(first: %s)\n", origin.c_str(), r.clamped, first.c_str());
     return r;
 }
 
@@ -264,8 +266,7 @@ Strokes strokes_of(const Scene& scene, const ref::WindowScene& ws, bool reverse,
         if (s.batches.empty() || s.batches.back().mode != mode || s.batches.back().size != size)
             s.batches.push_back({mode, size, int(s.vertices.size()), 0});
         for (const glm::dvec3& v : at)
-            s.vertices.push_back(
-                {float(v.x), float(v.y), float(v.z), c.r, c.g, c.b, c.a});
+            s.vertices.push_back({float(v.x), float(v.y), float(v.z), c.r, c.g, c.b, c.a});
         s.batches.back().count += int(at.size());
         s.sources.push_back(w->source);
     }
@@ -325,6 +326,10 @@ class StrokeDrawer {
 // orders): 0.0150 on the `lines` layout, 0.0190 on `fan`, 0.0084 on `crossings`; the bound
 // leaves a third more. --depth-mask on measures 0.11-0.23 and fails, as it should.
 constexpr double kDriverEdgeRmseBound = 0.025;
+
+// The shader path computes the exact area; what is left is RGBA8 rounding of each blend (half
+// a step per channel and primitive) and float positions: the 2/255.
+constexpr double kShaderEdgeRmseBound = 2.0 / 255.0;
 
 // Why the driver path cannot be checked on this scene ("" when it can): the caps probe's
 // measured smoothing (not the driver's word) and the smooth size ranges.
@@ -400,8 +405,10 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"on", "off"}));
     app.cli()
         .add_option("--coverage", coverage,
-                    "driver: GL's smoothing; shader: the exact-coverage shader (not yet "
-                    "available); auto: driver")
+                    "driver: GL's smoothing; shader: the exact-coverage shader "
+                    "(gl/coverage_shader.h); auto: driver where the caps probe measures smooth "
+                    "coverage for the scene's lines and points and their sizes are in range, "
+                    "else shader")
         ->capture_default_str()
         ->check(CLI::IsMember({"driver", "shader", "auto"}));
     app.cli()
@@ -420,16 +427,12 @@ int main(int argc, char** argv) {
         const Scene scene = app.scene([&] { return layout(layout_name); });
         const std::string origin =
             app.options().scene_file.empty() ? scene.name : app.options().scene_file;
-        if (coverage == "shader")
-            throw Unavailable("--coverage shader: the shared exact-coverage shader is not in "
-                              "this build yet");
-
         // GL memory per pixel: the RGBA8 target with depth24/stencil8 (8 B) and its float
         // read-back (16 B), estimated from the formats.
         const FrameNeeds needs{scene.width, scene.height, 24.0, 0, 0};
         auto ctx = app.context(scene, needs);
         const gl::Caps caps = gl::probe_caps(*ctx);
-        const SmoothRanges ranges = smooth_ranges(*ctx, scene, origin);
+        const SmoothRanges ranges = smooth_ranges(*ctx, scene);
 
         bool has_points = false, has_lines = false;
         Scene triangles = scene;
@@ -439,13 +442,44 @@ int main(int argc, char** argv) {
             (p.type == PrimitiveType::Point ? has_points : has_lines) |=
                 p.type != PrimitiveType::Triangle;
 
-        const std::string blocker = driver_check_blocker(caps, has_lines, has_points, ranges);
+        // auto: the driver where the probe measured smooth coverage for what the scene has
+        // and every size is in its range; else the exact-coverage shader (gl/coverage_shader.h).
+        const std::string driver_blocker =
+            driver_check_blocker(caps, has_lines, has_points, ranges);
+        const bool use_shader =
+            coverage == "shader" || (coverage == "auto" && !driver_blocker.empty());
+        const std::string blocker = use_shader ? "" : driver_blocker;
+        if (!use_shader && ranges.clamped)
+            std::fprintf(stderr,
+                         "smooth_lines: warning: %s: %d sizes clamped into the driver's range "
+                         "(first: %s)\n",
+                         origin.c_str(), ranges.clamped, ranges.first.c_str());
         if (app.options().check && !blocker.empty()) throw Unavailable(blocker);
 
         const ref::WindowScene ws = ref::to_window(scene, {0, 0}, 0, app.options().threads);
         const Strokes strokes = strokes_of(scene, ws, reverse, ranges);
         gl::SceneRenderer opaque(*ctx, triangles);
         StrokeDrawer drawer(*ctx, strokes, scene.width, scene.height);
+        // The shader path: the same strokes in the same order, through SceneRenderer's
+        // coverage shading (object space in; it clips and projects in double as for the
+        // triangles), with the depth test GL_LESS as the driver path has it.
+        auto stroke_scene = [&](std::vector<std::size_t> sources) {
+            Scene s = scene;
+            s.primitives.clear();
+            for (std::size_t k : sources)
+                s.primitives.push_back(scene.primitives[k]);
+            s.depth_test = true;
+            return s;
+        };
+        std::vector<std::size_t> stroke_sources;
+        for (std::size_t k = 0; k < scene.primitives.size(); ++k)
+            if (scene.primitives[k].type != PrimitiveType::Triangle) stroke_sources.push_back(k);
+        if (reverse) std::reverse(stroke_sources.begin(), stroke_sources.end());
+        if (!use_shader) stroke_sources = strokes.sources; // those left after clipping
+        std::unique_ptr<gl::SceneRenderer> shaded;
+        if (use_shader)
+            shaded = std::make_unique<gl::SceneRenderer>(*ctx, stroke_scene(stroke_sources),
+                                                         gl::Shading::Coverage);
         gl::Framebuffer target(*ctx, {.width = scene.width,
                                       .height = scene.height,
                                       .samples = 1, // smooth flags are ignored while multisampling
@@ -456,9 +490,11 @@ int main(int argc, char** argv) {
 
         // alpha_is_coverage: the alpha channel takes the fragment's alpha itself (GL_ONE,
         // GL_ZERO), for measuring one primitive's coverage; otherwise it blends like RGB.
-        auto draw_strokes = [&](const std::vector<Batch>& batches, bool alpha_is_coverage) {
-            gl.Enable(GL_LINE_SMOOTH);
-            gl.Enable(GL_POINT_SMOOTH);
+        auto draw_strokes = [&](const std::function<void()>& draw, bool alpha_is_coverage) {
+            if (!use_shader) {
+                gl.Enable(GL_LINE_SMOOTH);
+                gl.Enable(GL_POINT_SMOOTH);
+            }
             gl.Hint(GL_LINE_SMOOTH_HINT, hint_of(hint));
             gl.Hint(GL_POINT_SMOOTH_HINT, hint_of(hint));
             gl.Enable(GL_BLEND);
@@ -470,7 +506,7 @@ int main(int argc, char** argv) {
             gl.Enable(GL_DEPTH_TEST);
             gl.DepthFunc(GL_LESS);
             gl.DepthMask(depth_mask == "on" ? GL_TRUE : GL_FALSE);
-            drawer.draw(batches);
+            draw();
             gl.DepthMask(GL_TRUE);
             gl.Disable(GL_DEPTH_TEST);
             gl.Disable(GL_BLEND);
@@ -484,16 +520,18 @@ int main(int argc, char** argv) {
             target.bind();
             opaque.clear(scene);
             opaque.draw();
-            draw_strokes(strokes.batches, false);
+            draw_strokes([&] { use_shader ? shaded->draw() : drawer.draw(strokes.batches); },
+                         false);
             return target.read_rgba();
         };
         // ------------------------------------------------------------------------------------
 
         Outcome out;
         out.technique = "smooth_lines";
-        out.settings = {{"hint", hint},          {"blend", blend},
-                        {"reverse", reverse},    {"depth_mask", depth_mask},
-                        {"coverage", coverage},  {"coverage_used", "driver"}};
+        out.settings = {
+            {"hint", hint},         {"blend", blend},
+            {"reverse", reverse},   {"depth_mask", depth_mask},
+            {"coverage", coverage}, {"coverage_used", use_shader ? "shader" : "driver"}};
         if (app.options().scene_file.empty() && app.options().builtin.empty())
             out.settings["layout"] = layout_name;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
@@ -538,9 +576,10 @@ int main(int argc, char** argv) {
             {"crossing_rmse", masked_rmse(out.image, area.image, area.overlap_mask)},
             {"composited_vs_exact_at_crossings", model_gap.edge.rmse},
         };
-        const bool pass = jd.reference.edge.rmse <= kDriverEdgeRmseBound;
+        const double bound = use_shader ? kShaderEdgeRmseBound : kDriverEdgeRmseBound;
+        const bool pass = jd.reference.edge.rmse <= bound;
         j["check"] = {{"edge_rmse", jd.reference.edge.rmse},
-                      {"bound", kDriverEdgeRmseBound},
+                      {"bound", bound},
                       {"pass", blocker.empty() && pass}};
         if (!blocker.empty()) j["check"]["unavailable"] = blocker;
 
@@ -551,33 +590,43 @@ int main(int argc, char** argv) {
                                               .threads = app.options().threads};
             const std::vector<ref::Footprint> prints = ref::footprints(ws, scene, alone);
             nlohmann::json per = nlohmann::json::array();
-            std::size_t k = 0;
+            // The driver path's batches, one vertex run per primitive, in draw order.
+            std::vector<Batch> singles;
             for (const Batch& b : strokes.batches)
-                for (int v = 0; v < b.count; v += b.mode == GL_LINES ? 2 : 1, ++k) {
-                    const Batch one{b.mode, b.size, b.first + v, b.mode == GL_LINES ? 2 : 1};
-                    target.bind();
-                    gl.ClearColor(0, 0, 0, 0);
-                    gl.ClearDepth(1);
-                    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-                    draw_strokes({one}, true);
-                    const Image im = target.read_rgba();
-                    const Primitive& p = scene.primitives[strokes.sources[k]];
-                    double gl_sum = 0;
-                    for (int y = 0; y < im.height; ++y)
-                        for (int x = 0; x < im.width; ++x)
-                            gl_sum += im.at(x, y).a;
-                    gl_sum /= p.color.a;
-                    double ideal = 0;
-                    for (const ref::Footprint& f : prints)
-                        if (f.source == strokes.sources[k]) ideal = f.sum();
-                    const bool is_line = p.type == PrimitiveType::Line;
-                    per.push_back({{"index", strokes.sources[k]},
-                                   {"type", is_line ? "line" : "point"},
-                                   {"size", is_line ? p.width : p.size},
-                                   {"drawn_size", b.size},
-                                   {"gl_coverage", gl_sum},
-                                   {"ideal_area", ideal}});
+                for (int v = 0; v < b.count; v += b.mode == GL_LINES ? 2 : 1)
+                    singles.push_back({b.mode, b.size, b.first + v, b.mode == GL_LINES ? 2 : 1});
+            for (std::size_t k = 0; k < stroke_sources.size(); ++k) {
+                target.bind();
+                gl.ClearColor(0, 0, 0, 0);
+                gl.ClearDepth(1);
+                gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+                if (use_shader) {
+                    gl::SceneRenderer one(*ctx, stroke_scene({stroke_sources[k]}),
+                                          gl::Shading::Coverage);
+                    draw_strokes([&] { one.draw(); }, true);
+                } else {
+                    draw_strokes([&] { drawer.draw({singles[k]}); }, true);
                 }
+                const Image im = target.read_rgba();
+                const Primitive& p = scene.primitives[stroke_sources[k]];
+                double gl_sum = 0;
+                for (int y = 0; y < im.height; ++y)
+                    for (int x = 0; x < im.width; ++x)
+                        gl_sum += im.at(x, y).a;
+                gl_sum /= p.color.a;
+                double ideal = 0;
+                for (const ref::Footprint& f : prints)
+                    if (f.source == stroke_sources[k]) ideal = f.sum();
+                const bool is_line = p.type == PrimitiveType::Line;
+                const double drawn =
+                    use_shader ? (is_line ? p.width : p.size) : double(singles[k].size);
+                per.push_back({{"index", stroke_sources[k]},
+                               {"type", is_line ? "line" : "point"},
+                               {"size", is_line ? p.width : p.size},
+                               {"drawn_size", drawn},
+                               {"gl_coverage", gl_sum},
+                               {"ideal_area", ideal}});
+            }
             j["per_primitive"] = per;
         }
         if (app.options().json) {
@@ -586,13 +635,13 @@ int main(int argc, char** argv) {
             app.print_result(out, jd, scene, *ctx);
             std::printf("  coverage %s; edge rmse vs beam model %.5f, vs visible area %.5f; at "
                         "%zu crossing pixels %.5f\n",
-                        "driver", vs_beam.edge.rmse, vs_exact.edge.rmse, overlaps,
-                        double(j["smooth"]["crossing_rmse"]));
+                        use_shader ? "shader" : "driver", vs_beam.edge.rmse, vs_exact.edge.rmse,
+                        overlaps, double(j["smooth"]["crossing_rmse"]));
         }
         if (app.options().check && !pass) {
             std::fprintf(stderr,
                          "smooth_lines: edge rmse %.5f against render_composited exceeds %.4f\n",
-                         jd.reference.edge.rmse, kDriverEdgeRmseBound);
+                         jd.reference.edge.rmse, bound);
             return kExitFailure;
         }
         return kExitOk;
