@@ -132,7 +132,23 @@ Scene crossings_layout() {
     return s;
 }
 
+// Long slanted lines, each alone: roping (the displayed cross-section's variation along a line).
+Scene roping_layout() {
+    Scene s = pixel_scene("smooth_roping", 256, 336);
+    s.background = {0, 0, 0, 1};
+    const double degrees[] = {3, 7, 12, 18, 24, 30};
+    for (int r = 0; r < 6; ++r)
+        for (int c = 0; c < 2; ++c) {
+            const double t = degrees[r] * std::numbers::pi / 180;
+            const glm::dvec2 a(c * 128 + 10.37, r * 56 + 3.21);
+            s.primitives.push_back(
+                line(a, a + 100.0 * glm::dvec2(std::cos(t), std::sin(t)), c + 1.0, kWhite));
+        }
+    return s;
+}
+
 Scene layout(const std::string& name) {
+    if (name == "roping") return roping_layout();
     if (name == "fan") return fan_layout();
     if (name == "crossings") return crossings_layout();
     if (name == "lines") return grid_layout(true);
@@ -367,6 +383,126 @@ double masked_rmse(const Image& a, const Image& b, const std::vector<std::uint8_
     return n ? std::sqrt(sum / double(n)) : 0.0;
 }
 
+// ---- Gamma (book 10.4): what a display shows ---------------------------------------------------
+
+// A CRT's intensity is about v^2.2 of the value it is sent; a gamma correction G sends
+// v^(1/G), so the display shows v^(2.2/G): G = 2.2 shows the framebuffer linearly (coverage
+// blended linearly looks right), smaller G darkens partial coverage (roping, moire), larger
+// G brightens it (washed out).
+constexpr double kCrtGamma = 2.2;
+const double kDisplayGammas[] = {1.0, 1.6, 2.2, 2.8};
+
+double srgb_encode(double v) {
+    return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+}
+double srgb_decode(double v) {
+    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
+
+// The mean of R, G, B of every pixel after f: the displayed intensity, one value a pixel.
+template <class F> std::vector<double> intensity(const Image& im, F f) {
+    std::vector<double> out(std::size_t(im.width) * im.height);
+    for (int j = 0; j < im.height; ++j)
+        for (int i = 0; i < im.width; ++i) {
+            const glm::vec4 c = im.at(i, j);
+            out[std::size_t(j) * im.width + i] = (f(c.r) + f(c.g) + f(c.b)) / 3;
+        }
+    return out;
+}
+
+struct DisplayMeasures {
+    double roping_mean = 0, roping_max = 0; // relative spread of the cross-section sums
+    int roping_lines = 0;                   // the isolated lines it was measured on
+    double moire = 0;                       // RMS of the 8x8-block means of the displayed error
+    double edge_bias = 0;                   // mean displayed error on edge pixels (> 0: washed out)
+};
+
+// Roping: for each line alone in its box (no other primitive's footprint there), the sum of
+// the displayed intensity above the background across the line, column by column (row by row
+// for steep lines), over the columns that cross the whole cross-section away from the ends,
+// normalised by the line colour's intensity; roping = (max - min) / mean of those sums. A
+// linear display of exact area coverage gives 0 (every column holds width / cos(angle)).
+// Moire: the displayed error (display minus the ideal intensity, the composite read
+// linearly) averaged over 8 x 8 blocks, RMS over the blocks: the eye integrates pixel-scale
+// error, and a block mean keeps the low-frequency beat patterns of many close lines while
+// shrinking uncorrelated per-pixel error eightfold.
+DisplayMeasures display_measures(const std::vector<double>& shown, const std::vector<double>& ideal,
+                                 const Scene& scene, const ref::WindowScene& ws,
+                                 const std::vector<ref::Footprint>& prints,
+                                 const ref::CompositeResult& area, double shown_bg,
+                                 const std::function<double(double)>& show) {
+    DisplayMeasures m;
+    const int W = scene.width, H = scene.height;
+    for (const ref::Footprint& f : prints) {
+        const Primitive& p = scene.primitives[f.source];
+        if (p.type != PrimitiveType::Line || f.w == 0) continue;
+        bool alone = true;
+        for (int y = f.y0; y < f.y0 + f.h && alone; ++y)
+            for (int x = f.x0; x < f.x0 + f.w && alone; ++x)
+                alone = !area.overlap_mask[std::size_t(y) * W + x];
+        const ref::WindowPrimitive* w = nullptr;
+        for (const auto& c : ws.primitives)
+            if (c.source == f.source) w = &c;
+        if (!alone || !w) continue;
+        const auto& q = w->polygon;
+        const glm::dvec2 a = 0.5 * (q[0] + q[3]), b = 0.5 * (q[1] + q[2]);
+        const bool columns = std::abs(b.x - a.x) >= std::abs(b.y - a.y);
+        const double lo = columns ? std::min(a.x, b.x) : std::min(a.y, b.y);
+        const double hi = columns ? std::max(a.x, b.x) : std::max(a.y, b.y);
+        const double reach = p.width + 2; // the ends' footprint, and a pixel more
+        const double full = (show(p.color.r) + show(p.color.g) + show(p.color.b)) / 3 - shown_bg;
+        if (!(std::abs(full) > 1e-6)) continue;
+        std::vector<double> sums;
+        for (int k = int(std::ceil(lo + reach)); k + 1 <= int(std::floor(hi - reach)); ++k) {
+            double sum = 0;
+            const int n = columns ? f.h : f.w;
+            for (int t = 0; t < n; ++t) {
+                const int x = columns ? k : f.x0 + t, y = columns ? f.y0 + t : k;
+                if (x < 0 || y < 0 || x >= W || y >= H) continue;
+                sum += shown[std::size_t(y) * W + x] - shown_bg;
+            }
+            sums.push_back(sum / full);
+        }
+        if (sums.size() < 8) continue;
+        double mean = 0;
+        for (double v : sums)
+            mean += v;
+        mean /= double(sums.size());
+        const auto [mn, mx] = std::minmax_element(sums.begin(), sums.end());
+        const double r = (*mx - *mn) / mean;
+        m.roping_mean += r;
+        m.roping_max = std::max(m.roping_max, r);
+        ++m.roping_lines;
+    }
+    if (m.roping_lines) m.roping_mean /= m.roping_lines;
+    double sq = 0;
+    int blocks = 0;
+    for (int by = 0; by + 8 <= H; by += 8)
+        for (int bx = 0; bx + 8 <= W; bx += 8) {
+            double e = 0;
+            for (int y = by; y < by + 8; ++y)
+                for (int x = bx; x < bx + 8; ++x)
+                    e += shown[std::size_t(y) * W + x] - ideal[std::size_t(y) * W + x];
+            sq += (e / 64) * (e / 64);
+            ++blocks;
+        }
+    m.moire = blocks ? std::sqrt(sq / blocks) : 0.0;
+    double bias = 0;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < shown.size(); ++k)
+        if (area.edge_mask[k]) bias += shown[k] - ideal[k], ++n;
+    m.edge_bias = n ? bias / double(n) : 0.0;
+    return m;
+}
+
+nlohmann::json to_json(const DisplayMeasures& m) {
+    return {{"roping_mean", m.roping_mean},
+            {"roping_max", m.roping_max},
+            {"roping_lines", m.roping_lines},
+            {"moire", m.moire},
+            {"edge_bias", m.edge_bias}};
+}
+
 // The single-sampled image of the scene's triangles, as GL draws them (pixel centres, its fill
 // rule): what the lines are blended onto in the GL image, and so in the prediction.
 Image triangle_base(SampleApp& app, gl::Context& ctx, const Scene& triangles) {
@@ -385,7 +521,8 @@ int main(int argc, char** argv) {
                   "alpha (book 10.4)");
     std::string hint = "nicest", blend = "over", depth_mask = "off", coverage = "auto";
     std::string layout_name = "grid";
-    bool reverse = false, line_sums = false;
+    bool reverse = false, line_sums = false, srgb = false;
+    double display_gamma = 1.0;
     app.cli()
         .add_option("--hint", hint, "GL_LINE_SMOOTH_HINT and GL_POINT_SMOOTH_HINT")
         ->capture_default_str()
@@ -415,12 +552,21 @@ int main(int argc, char** argv) {
         .add_option("--layout", layout_name,
                     "the default scene: grid (widths 0.5-8 x angles 0-90, points), lines (the "
                     "grid's lines of 1-8 px), fan (120 lines from one point), crossings (depth "
-                    "test, opaque squares)")
+                    "test, opaque squares), roping (long slanted lines)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"grid", "lines", "fan", "crossings"}));
+        ->check(CLI::IsMember({"grid", "lines", "fan", "crossings", "roping"}));
     app.cli().add_flag("--line-sums", line_sums,
                        "also draw each line and point alone and report its summed alpha against "
                        "its exact area (--json: per_primitive)");
+    app.cli().add_flag("--srgb", srgb,
+                       "an sRGB framebuffer with GL_FRAMEBUFFER_SRGB: blending in linear space, "
+                       "stored sRGB-encoded (the files hold the encoded values)");
+    app.cli()
+        .add_option("--display-gamma", display_gamma,
+                    "the image files show what a 2.2 display with this gamma correction shows: "
+                    "each stored value v written as v^(1/G) (1: the framebuffer as it is)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.5, 4.0));
     app.cli().footer("Without --scene or --builtin: the --layout scene (grid).");
 
     return app.run(argc, argv, [&](SampleApp& app) {
@@ -487,6 +633,31 @@ int main(int argc, char** argv) {
                                       .depth = true});
         const gl::Functions& gl = ctx->gl();
         const bool add = blend == "add";
+        // --srgb: the target's colour becomes a GL_SRGB8_ALPHA8 texture; with
+        // GL_FRAMEBUFFER_SRGB GL decodes the destination before blending and encodes the
+        // result (clears too), so blending happens in linear space.
+        GLuint srgb_texture = 0;
+        if (srgb) {
+            gl.GenTextures(1, &srgb_texture);
+            gl.BindTexture(GL_TEXTURE_2D, srgb_texture);
+            gl.TexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, scene.width, scene.height, 0, GL_RGBA,
+                          GL_UNSIGNED_BYTE, nullptr);
+            gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+            gl.BindTexture(GL_TEXTURE_2D, 0);
+            target.bind();
+            gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D,
+                                    srgb_texture, 0);
+            if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+                throw Unavailable("--srgb: an GL_SRGB8_ALPHA8 render target is incomplete here");
+            ctx->check();
+        }
+        struct TextureGuard {
+            const gl::Functions& gl;
+            GLuint& id;
+            ~TextureGuard() {
+                if (id) gl.DeleteTextures(1, &id);
+            }
+        } srgb_guard{gl, srgb_texture};
 
         // alpha_is_coverage: the alpha channel takes the fragment's alpha itself (GL_ONE,
         // GL_ZERO), for measuring one primitive's coverage; otherwise it blends like RGB.
@@ -518,10 +689,12 @@ int main(int argc, char** argv) {
         // --- The technique: opaque geometry first, then the smooth strokes blended. ---
         auto render_frame = [&] {
             target.bind();
+            if (srgb) gl.Enable(GL_FRAMEBUFFER_SRGB);
             opaque.clear(scene);
             opaque.draw();
             draw_strokes([&] { use_shader ? shaded->draw() : drawer.draw(strokes.batches); },
                          false);
+            if (srgb) gl.Disable(GL_FRAMEBUFFER_SRGB);
             return target.read_rgba();
         };
         // ------------------------------------------------------------------------------------
@@ -532,6 +705,7 @@ int main(int argc, char** argv) {
             {"hint", hint},         {"blend", blend},
             {"reverse", reverse},   {"depth_mask", depth_mask},
             {"coverage", coverage}, {"coverage_used", use_shader ? "shader" : "driver"}};
+        if (srgb) out.settings["srgb"] = true;
         if (app.options().scene_file.empty() && app.options().builtin.empty())
             out.settings["layout"] = layout_name;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
@@ -547,18 +721,39 @@ int main(int argc, char** argv) {
         ref::CompositeResult area = ref::render_composited(scene, mode, co);
         co.model = ref::LineModel::Beam;
         const Image beam = ref::render_composited(scene, mode, co).image;
-        const ref::ExactResult exact = ref::render_exact(scene, {.threads = app.options().threads});
-        out.reference = area.image;
+        ref::ExactResult exact = ref::render_exact(scene, {.threads = app.options().threads});
+        // --srgb: the framebuffer holds encode(linear composite); judge in the stored values.
+        auto as_stored = [&](Image im) {
+            if (srgb)
+                for (std::size_t k = 0; k < im.rgba.size(); ++k)
+                    if (k % 4 != 3) im.rgba[k] = float(srgb_encode(im.rgba[k]));
+            return im;
+        };
+        const Image beam_stored = as_stored(beam);
+        exact.image = as_stored(exact.image);
+        out.reference = as_stored(area.image);
         out.edge_mask = area.edge_mask;
         out.reference_kind = std::string("composited-area-") + ref::blend_name(mode);
 
         const Judgement jd = app.judge(out);
         std::optional<Image> aliased;
         if (!app.options().aliased_out.empty()) aliased = app.aliased_image(*ctx, scene);
-        app.write_outputs(out, aliased);
+        {
+            // --display-gamma G: the files hold v^(1/G), what the display's correction sends.
+            Outcome shown = out;
+            auto correct = [&](Image& im) {
+                if (display_gamma == 1.0) return;
+                for (std::size_t k = 0; k < im.rgba.size(); ++k)
+                    if (k % 4 != 3) im.rgba[k] = std::pow(im.rgba[k], float(1 / display_gamma));
+            };
+            correct(shown.image);
+            correct(shown.reference);
+            if (aliased) correct(*aliased);
+            app.write_outputs(shown, aliased);
+        }
 
         nlohmann::json j = app.result_json(out, jd, scene, *ctx);
-        const Comparison vs_beam = compare_images(out.image, beam, &area.edge_mask);
+        const Comparison vs_beam = compare_images(out.image, beam_stored, &area.edge_mask);
         const Comparison vs_exact = compare_images(out.image, exact.image, &exact.edge_mask);
         const Comparison model_gap = compare_images(area.image, exact.image, &area.overlap_mask);
         std::size_t overlaps = 0;
@@ -576,6 +771,32 @@ int main(int argc, char** argv) {
             {"crossing_rmse", masked_rmse(out.image, area.image, area.overlap_mask)},
             {"composited_vs_exact_at_crossings", model_gap.edge.rmse},
         };
+        // Gamma: roping, moire and wash-out of what a display shows, per display gamma (or,
+        // for --srgb, the display decoding the sRGB values), against the ideal intensities
+        // (the composite, read linearly).
+        {
+            const ref::CompositeOptions own{.opaque_triangles = true,
+                                            .threads = app.options().threads};
+            const std::vector<ref::Footprint> prints = ref::footprints(ws, scene, own);
+            const std::vector<double> ideal = intensity(area.image, [](double v) { return v; });
+            nlohmann::json g = nlohmann::json::object();
+            auto measure = [&](const std::string& key, const std::function<double(double)>& f) {
+                const glm::dvec4 bg = scene.background;
+                const double shown_bg = (f(bg.r) + f(bg.g) + f(bg.b)) / 3;
+                g[key] = to_json(display_measures(intensity(out.image, f), ideal, scene, ws, prints,
+                                                  area, shown_bg, f));
+            };
+            if (srgb) {
+                measure("srgb", [](double v) { return srgb_decode(v); });
+            } else {
+                for (double G : kDisplayGammas) {
+                    char key[16];
+                    std::snprintf(key, sizeof key, "%.1f", G);
+                    measure(key, [G](double v) { return std::pow(v, kCrtGamma / G); });
+                }
+            }
+            j["gamma"] = g;
+        }
         const double bound = use_shader ? kShaderEdgeRmseBound : kDriverEdgeRmseBound;
         const bool pass = jd.reference.edge.rmse <= bound;
         j["check"] = {{"edge_rmse", jd.reference.edge.rmse},
