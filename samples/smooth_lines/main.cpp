@@ -754,8 +754,17 @@ int main(int argc, char** argv) {
 
         nlohmann::json j = app.result_json(out, jd, scene, *ctx);
         const Comparison vs_beam = compare_images(out.image, beam_stored, &area.edge_mask);
-        const Comparison vs_exact = compare_images(out.image, exact.image, &exact.edge_mask);
-        const Comparison model_gap = compare_images(area.image, exact.image, &area.overlap_mask);
+        // The visible-area image's alpha is the scene's (1 here); GL's alpha channel blends
+        // a x a + (1 - a) x dst like the composite: compare colours only.
+        auto rgb_only = [](Image im) {
+            for (std::size_t k = 3; k < im.rgba.size(); k += 4)
+                im.rgba[k] = 0;
+            return im;
+        };
+        const Comparison vs_exact =
+            compare_images(rgb_only(out.image), rgb_only(exact.image), &exact.edge_mask);
+        const Comparison model_gap =
+            compare_images(rgb_only(out.reference), rgb_only(exact.image), &area.overlap_mask);
         std::size_t overlaps = 0;
         for (auto m : area.overlap_mask)
             overlaps += m;
