@@ -477,6 +477,72 @@ class Cases:
                             ["--pattern", "jittered", "--samples", "256"], 0.066)
 
 
+        self.smooth_lines_cases()
+    def smooth_lines_cases(self):
+        """smooth_lines (issue 11): lines and points where the driver's smoothing and the
+        exact-coverage shader meet the awkward inputs; judged by the sample's own `check`
+        against render_composited (driver <= 0.025 edge RMSE, shader <= 2/255)."""
+        white = [1, 1, 1, 1]
+
+        def lines(w, h, prims, **extra):
+            return self.scene_file(f"smooth_{len(self.results)}", ortho_scene(w, h, prims, **extra))
+
+        def check(case, path, coverage, max_bound=None):
+            """The sample's check passes on edge pixels that exist; with max_bound, also no
+            pixel off by more (for scenes whose lines are hidden: no edge pixels at all)."""
+            exp = f"{coverage}: edge RMSE vs render_composited within the sample's bound"
+            if max_bound is not None:
+                exp = f"{coverage}: every pixel within {max_bound:.4f} of render_composited"
+            res = self.judged_sample(case, exp, "smooth_lines", path,
+                                     ["--coverage", coverage, "--check"])
+            if res is not None:
+                c, m = res["check"], res["metrics"]
+                ok = c["pass"] and (m["edge"]["pixels"] > 0 if max_bound is None
+                                    else m["all"]["max_abs"] <= max_bound)
+                self.record(case, exp, ok, f"edge rmse {c['edge_rmse']:.5f} (bound "
+                                           f"{c['bound']:.4f}) on {m['edge']['pixels']} edge "
+                                           f"pixels, max {m['all']['max_abs']:.4f}")
+
+        # Through the window (y = 16 + 0.3 (x - 24)), its ends a million pixels away.
+        far = lines(48, 32, [{"type": "line",
+                              "vertices": [[-1e6, 16 - 0.3 * (1e6 + 24), 0],
+                                           [1e6, 16 + 0.3 * (1e6 - 24), 0]],
+                              "width": 2, "color": white}])
+        for cov in ["driver", "shader"]:
+            check(f"smooth {cov}: a line from 1e6 px outside crossing the window", far, cov)
+        zero = lines(24, 24, [{"type": "line", "vertices": [[12.3, 12.7, 0], [12.3, 12.7, 0]],
+                               "width": 3, "color": white}])
+        for cov in ["driver", "shader"]:
+            exp = "a zero-length line draws nothing: max <= 1/255 against the background"
+            res = self.judged_sample(f"smooth {cov}: zero-length line", exp, "smooth_lines", zero,
+                                     ["--coverage", cov])
+            if res is not None:
+                m = res["metrics"]["all"]["max_abs"]
+                self.record(f"smooth {cov}: zero-length line", exp, m <= STEP, f"max {m:.5f}")
+        joints = lines(48, 48, [{"type": "line", "vertices": [[6 + 9 * k, 6 + (k % 2) * 30, 0],
+                                                              [15 + 9 * k, 6 + ((k + 1) % 2) * 30, 0]],
+                                 "width": 3, "color": [1, 0.8, 0.3, 0.6]} for k in range(4)])
+        check("smooth shader: polyline joints and colour alpha 0.6 (joints covered twice)",
+              joints, "shader")
+        check("smooth driver: polyline joints and colour alpha 0.6", joints, "driver")
+        # Its upper side crosses the window near y = 30.
+        wide = lines(64, 64, [{"type": "line", "vertices": [[-200, -120, 0], [264, -117, 0]],
+                               "width": 300, "color": white}], background=[0.1, 0.2, 0.3, 1])
+        check("smooth shader: a 300-px line (above GL_SMOOTH_LINE_WIDTH_RANGE)", wide, "shader")
+        res, why = self.sample("smooth_lines", wide, ["--coverage", "driver", "--check"])
+        self.record("smooth driver: a 300-px line", "SKIP naming the smooth width range",
+                    res is None and "smooth ranges" in why, why[-160:] or "ran")
+        tiny = lines(24, 24, [{"type": "point", "position": [4.3 + 3 * k, 12.6, 0],
+                               "size": 0.1 + 0.3 * k, "color": white} for k in range(6)])
+        check("smooth shader: points of 0.1-1.6 px", tiny, "shader")
+        hidden = lines(32, 32, [
+            tri((2, 2, 0.5), (30, 2, 0.5), (30, 30, 0.5)), tri((2, 2, 0.5), (30, 30, 0.5), (2, 30, 0.5)),
+            {"type": "line", "vertices": [[4, 8, 0], [28, 20, 0]], "width": 4, "color": [1, 0, 0, 1]}],
+            depth_test=True)
+        for cov in ["driver", "shader"]:
+            check(f"smooth {cov}: a line wholly behind an opaque square (depth test)", hidden, cov,
+                  max_bound=STEP)
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", required=True)
