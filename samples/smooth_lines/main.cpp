@@ -18,7 +18,7 @@
 #include "gl/framebuffer.h"
 #include "gl/functions.h"
 #include "gl/scene_renderer.h"
-#include "gl/shader.h"
+#include "gl/smooth_strokes.h"
 #include "image/compare.h"
 #include "reference/composite.h"
 #include "reference/reference.h"
@@ -157,43 +157,6 @@ Scene layout(const std::string& name) {
 
 // ---- The driver path: real GL_LINES and GL_POINTS --------------------------------------------
 
-// Window-space vertices (x, y in pixels, z in [0, 1]) to NDC in the vertex shader; the
-// transformation and clipping were done in double by the reference's to_window, so GL sees
-// the very segments and centres the reference integrates.
-const char* kVertex = R"(#version 330
-uniform vec2 u_window;
-in vec3 a_position;
-in vec4 a_color;
-out vec4 v_color;
-void main() {
-    gl_Position = vec4(a_position.xy / u_window * 2.0 - 1.0, a_position.z * 2.0 - 1.0, 1.0);
-    v_color = a_color;
-}
-)";
-const char* kFragment = R"(#version 330
-in vec4 v_color;
-out vec4 frag_color;
-void main() { frag_color = v_color; }
-)";
-
-struct Vertex {
-    float x, y, z, r, g, b, a;
-};
-
-// A run of primitives of one kind and size, drawn by one glDrawArrays.
-struct Batch {
-    GLenum mode;
-    float size;
-    int first, count; // in vertices
-};
-
-// The composited primitives (lines and points) in draw order, in window space.
-struct Strokes {
-    std::vector<Vertex> vertices;
-    std::vector<Batch> batches;
-    std::vector<std::size_t> sources; // scene index of each primitive, in draw order
-};
-
 // The sizes the driver smooths (GL_SMOOTH_LINE_WIDTH_RANGE, GL_SMOOTH_POINT_SIZE_RANGE).
 // Sizes outside are CLAMPED into the range, as GL itself does with a width it cannot draw,
 // with one warning line per run naming the first: refusing them would refuse the default
@@ -229,30 +192,13 @@ SmoothRanges smooth_ranges(gl::Context& ctx, const Scene& scene) {
     return r;
 }
 
-// Clips segment a-b (window pixels) to the window grown by `margin` (Liang-Barsky, double),
-// so that float vertices stay small; false when nothing is left.
-bool clip_to_guard(glm::dvec3& a, glm::dvec3& b, double w, double h, double margin) {
-    double t0 = 0, t1 = 1;
-    const glm::dvec3 d = b - a;
-    const double p[4] = {-d.x, d.x, -d.y, d.y};
-    const double q[4] = {a.x + margin, w + margin - a.x, a.y + margin, h + margin - a.y};
-    for (int k = 0; k < 4; ++k) {
-        if (p[k] == 0) {
-            if (q[k] < 0) return false;
-            continue;
-        }
-        const double t = q[k] / p[k];
-        if (p[k] < 0)
-            t0 = std::max(t0, t);
-        else
-            t1 = std::min(t1, t);
-    }
-    if (t0 > t1) return false;
-    const glm::dvec3 a0 = a;
-    a = a0 + t0 * d;
-    b = a0 + t1 * d;
-    return true;
-}
+// The lines and points in draw order, in window space, for gl::SmoothStrokes: the segments
+// and centres of the reference's window primitives (to_window: transformed and clipped to
+// near..far in double), sizes clamped into the driver's smooth ranges.
+struct Strokes {
+    std::vector<gl::Stroke> strokes;
+    std::vector<std::size_t> sources; // scene index of each stroke
+};
 
 Strokes strokes_of(const Scene& scene, const ref::WindowScene& ws, bool reverse,
                    const SmoothRanges& ranges) {
@@ -263,79 +209,24 @@ Strokes strokes_of(const Scene& scene, const ref::WindowScene& ws, bool reverse,
     if (reverse) std::reverse(order.begin(), order.end());
     for (const ref::WindowPrimitive* w : order) {
         const Primitive& p = scene.primitives[w->source];
-        const glm::vec4 c(p.color);
-        std::vector<glm::dvec3> at;
-        GLenum mode = GL_POINTS;
-        float size = std::clamp(float(p.size), ranges.points[0], ranges.points[1]);
-        if (p.type == PrimitiveType::Line) {
-            mode = GL_LINES;
-            size = std::clamp(float(p.width), ranges.lines[0], ranges.lines[1]);
+        gl::Stroke st;
+        st.color = glm::vec4(p.color);
+        st.is_line = p.type == PrimitiveType::Line;
+        if (st.is_line) {
+            st.size = std::clamp(float(p.width), ranges.lines[0], ranges.lines[1]);
             const auto& q = w->polygon; // {s0 - across, s1 - across, s1 + across, s0 + across}
-            glm::dvec3 a(0.5 * (q[0] + q[3]), 0), b(0.5 * (q[1] + q[2]), 0);
-            a.z = w->depth.at(a.x, a.y);
-            b.z = w->depth.at(b.x, b.y);
-            if (!clip_to_guard(a, b, ws.width, ws.height, 16 + p.width)) continue;
-            at = {a, b};
+            const glm::dvec2 a = 0.5 * (q[0] + q[3]), b = 0.5 * (q[1] + q[2]);
+            st.a = {a, w->depth.at(a.x, a.y)};
+            st.b = {b, w->depth.at(b.x, b.y)};
         } else {
-            at = {glm::dvec3(w->center, w->depth.c)};
+            st.size = std::clamp(float(p.size), ranges.points[0], ranges.points[1]);
+            st.a = {w->center, w->depth.c};
         }
-        if (s.batches.empty() || s.batches.back().mode != mode || s.batches.back().size != size)
-            s.batches.push_back({mode, size, int(s.vertices.size()), 0});
-        for (const glm::dvec3& v : at)
-            s.vertices.push_back({float(v.x), float(v.y), float(v.z), c.r, c.g, c.b, c.a});
-        s.batches.back().count += int(at.size());
+        s.strokes.push_back(st);
         s.sources.push_back(w->source);
     }
     return s;
 }
-
-class StrokeDrawer {
-  public:
-    StrokeDrawer(gl::Context& ctx, const Strokes& strokes, int width, int height) : ctx_(ctx) {
-        const char* attributes[] = {"a_position", "a_color"};
-        program_ = std::make_unique<gl::Program>(ctx, gl::ShaderSources{kVertex, "", kFragment},
-                                                 attributes, 2);
-        program_->use();
-        const gl::Functions& gl = ctx.gl();
-        gl.Uniform2f(program_->uniform("u_window"), float(width), float(height));
-        gl.GenVertexArrays(1, &vao_);
-        gl.GenBuffers(1, &vbo_);
-        gl.BindVertexArray(vao_);
-        gl.BindBuffer(GL_ARRAY_BUFFER, vbo_);
-        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(strokes.vertices.size() * sizeof(Vertex)),
-                      strokes.vertices.data(), GL_STATIC_DRAW);
-        gl.EnableVertexAttribArray(0);
-        gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
-        gl.EnableVertexAttribArray(1);
-        gl.VertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, sizeof(Vertex),
-                               reinterpret_cast<const void*>(3 * sizeof(float)));
-        gl.BindVertexArray(0);
-        ctx.check();
-    }
-    ~StrokeDrawer() {
-        ctx_.gl().DeleteVertexArrays(1, &vao_);
-        ctx_.gl().DeleteBuffers(1, &vbo_);
-    }
-    StrokeDrawer(const StrokeDrawer&) = delete;
-    StrokeDrawer& operator=(const StrokeDrawer&) = delete;
-
-    void draw(const std::vector<Batch>& batches) {
-        const gl::Functions& gl = ctx_.gl();
-        program_->use();
-        gl.BindVertexArray(vao_);
-        for (const Batch& b : batches) {
-            (b.mode == GL_LINES ? gl.LineWidth : gl.PointSize)(b.size);
-            gl.DrawArrays(b.mode, b.first, b.count);
-        }
-        gl.BindVertexArray(0);
-        ctx_.check();
-    }
-
-  private:
-    gl::Context& ctx_;
-    std::unique_ptr<gl::Program> program_;
-    GLuint vao_ = 0, vbo_ = 0;
-};
 
 // --check: the edge RMSE against render_composited may be at most this on the driver path.
 // Measured on llvmpipe (Mesa 22.3.6, osmesa and egl alike, every hint, over and add, in both
@@ -605,7 +496,7 @@ int main(int argc, char** argv) {
         const ref::WindowScene ws = ref::to_window(scene, {0, 0}, 0, app.options().threads);
         const Strokes strokes = strokes_of(scene, ws, reverse, ranges);
         gl::SceneRenderer opaque(*ctx, triangles);
-        StrokeDrawer drawer(*ctx, strokes, scene.width, scene.height);
+        gl::SmoothStrokes drawer(*ctx, strokes.strokes, scene.width, scene.height);
         // The shader path: the same strokes in the same order, through SceneRenderer's
         // coverage shading (object space in; it clips and projects in double as for the
         // triangles), with the depth test GL_LESS as the driver path has it.
@@ -621,7 +512,7 @@ int main(int argc, char** argv) {
         for (std::size_t k = 0; k < scene.primitives.size(); ++k)
             if (scene.primitives[k].type != PrimitiveType::Triangle) stroke_sources.push_back(k);
         if (reverse) std::reverse(stroke_sources.begin(), stroke_sources.end());
-        if (!use_shader) stroke_sources = strokes.sources; // those left after clipping
+        if (!use_shader) stroke_sources = strokes.sources; // to_window drops near/far-clipped
         std::unique_ptr<gl::SceneRenderer> shaded;
         if (use_shader)
             shaded = std::make_unique<gl::SceneRenderer>(*ctx, stroke_scene(stroke_sources),
@@ -692,8 +583,7 @@ int main(int argc, char** argv) {
             if (srgb) gl.Enable(GL_FRAMEBUFFER_SRGB);
             opaque.clear(scene);
             opaque.draw();
-            draw_strokes([&] { use_shader ? shaded->draw() : drawer.draw(strokes.batches); },
-                         false);
+            draw_strokes([&] { use_shader ? shaded->draw() : drawer.draw(); }, false);
             if (srgb) gl.Disable(GL_FRAMEBUFFER_SRGB);
             return target.read_rgba();
         };
@@ -820,11 +710,6 @@ int main(int argc, char** argv) {
                                               .threads = app.options().threads};
             const std::vector<ref::Footprint> prints = ref::footprints(ws, scene, alone);
             nlohmann::json per = nlohmann::json::array();
-            // The driver path's batches, one vertex run per primitive, in draw order.
-            std::vector<Batch> singles;
-            for (const Batch& b : strokes.batches)
-                for (int v = 0; v < b.count; v += b.mode == GL_LINES ? 2 : 1)
-                    singles.push_back({b.mode, b.size, b.first + v, b.mode == GL_LINES ? 2 : 1});
             for (std::size_t k = 0; k < stroke_sources.size(); ++k) {
                 target.bind();
                 gl.ClearColor(0, 0, 0, 0);
@@ -835,7 +720,7 @@ int main(int argc, char** argv) {
                                           gl::Shading::Coverage);
                     draw_strokes([&] { one.draw(); }, true);
                 } else {
-                    draw_strokes([&] { drawer.draw({singles[k]}); }, true);
+                    draw_strokes([&] { drawer.draw_one(k); }, true);
                 }
                 const Image im = target.read_rgba();
                 const Primitive& p = scene.primitives[stroke_sources[k]];
@@ -849,7 +734,7 @@ int main(int argc, char** argv) {
                     if (f.source == stroke_sources[k]) ideal = f.sum();
                 const bool is_line = p.type == PrimitiveType::Line;
                 const double drawn =
-                    use_shader ? (is_line ? p.width : p.size) : double(singles[k].size);
+                    use_shader ? (is_line ? p.width : p.size) : double(strokes.strokes[k].size);
                 per.push_back({{"index", stroke_sources[k]},
                                {"type", is_line ? "line" : "point"},
                                {"size", is_line ? p.width : p.size},
