@@ -33,6 +33,8 @@
 //       and the reference's speed-up from 1 to 2 threads                  target >= 1.8
 //   (d) peak memory (VmHWM, reset before each frame) of an N = 256-pass frame minus that of
 //       an N = 16-pass frame, after one warm-up frame of each size         must not grow
+//   (e) smooth lines on 10,000 lines: smooth / aliased, smooth / 16-pass accumulation,
+//       exact-coverage shader / driver smoothing (measure_smooth_lines)
 // and prints a table and writes JSON {targets: [{id, name, measured, target, compare, unit,
 // pass, detail}], measurements: {...}}. These are report numbers: the exit status says whether
 // the MEASUREMENT worked (0), not whether a target was met.
@@ -44,8 +46,10 @@
 #include "core/timing.h"
 #include "gl/accumulator.h"
 #include "gl/context.h"
+#include "gl/framebuffer.h"
 #include "gl/functions.h"
 #include "gl/scene_renderer.h"
+#include "gl/smooth_strokes.h"
 #include "patterns/patterns.h"
 #include "reference/reference.h"
 #include "scene/builtin.h"
@@ -64,6 +68,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <random>
 #include <sched.h>
 #include <span>
 #include <string>
@@ -705,6 +710,128 @@ void write_json(const Options& o, const Scene& scene, GlBench& bench,
     write_text_atomically(o.json_out, j.dump(2) + "\n");
 }
 
+// ---- (e) smooth lines (issue 11) ------------------------------------------------------------
+// On 10,000 seeded random lines (1024^2 in pixel units, widths 1-3 px, lengths 4-64 px), one
+// frame of each (drawn into a single-sampled RGBA8 target, glFinish inside the clock):
+//   aliased  GL_LINES with glLineWidth, no smoothing, no blending (gl/smooth_strokes.h)
+//   smooth   the same with GL_LINE_SMOOTH and SRC_ALPHA / ONE_MINUS_SRC_ALPHA
+//   shader   the exact-coverage shader (SceneRenderer Shading::Coverage), blended the same way
+//   accum16  16 (--passes) jittered passes of the lines as rectangles, added into the float
+//            accumulator
+// Each ratio is the median of ratios of adjacent runs (paired, as (a)). Goals, chosen: a
+// smooth line may cost twice an aliased one (one alpha and a blend per fragment, a footprint
+// one pixel wider); one smoothed pass must cost under a quarter of 16 passes; the shader path
+// may cost twice the driver's (a geometry stage and an exact area per fragment).
+Scene smooth_lines_scene(int size, int lines) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0, size), len(4, 64), ang(0, 2 * 3.14159265358979),
+        wid(1, 3), col(0.2, 1);
+    Scene s;
+    s.name = "random_lines";
+    s.width = s.height = size;
+    s.projection = {Projection::Kind::Ortho, 0, double(size), 0, double(size), -1, 1};
+    for (int k = 0; k < lines; ++k) {
+        const glm::dvec3 a(u(rng), u(rng), 0);
+        const double l = len(rng), t = ang(rng);
+        Primitive p;
+        p.type = PrimitiveType::Line;
+        p.vertices = {a, a + glm::dvec3(l * std::cos(t), l * std::sin(t), 0)};
+        p.width = wid(rng);
+        p.color = {col(rng), col(rng), col(rng), 1};
+        s.primitives.push_back(p);
+    }
+    return s;
+}
+
+void measure_smooth_lines(const Options& o, nlohmann::json& meas, std::vector<Target>& targets) {
+    // 10,000 lines at the default --size 1024 (the issue's >= 10,000); as many per pixel at
+    // other sizes (the report's quick run: 256^2, 625 lines). --passes for the accumulation.
+    const int kSize = o.size, kPasses = o.passes;
+    const int kLines = std::max(500, int(10000.0 * kSize * kSize / (1024.0 * 1024.0)));
+    const Scene scene = smooth_lines_scene(kSize, kLines);
+    gl::ContextConfig config;
+    config.backend = gl::parse_backend(o.backend);
+    config.width = config.height = kSize;
+    config.device = o.device;
+    const auto ctx = gl::create_context(config);
+    const gl::Functions& gl = ctx->gl();
+    std::vector<gl::Stroke> strokes;
+    for (const Primitive& p : scene.primitives) // pixel units: object = window (z 0 -> 0.5)
+        strokes.push_back({true, glm::dvec3(glm::dvec2(p.vertices[0]), 0.5),
+                           glm::dvec3(glm::dvec2(p.vertices[1]), 0.5), float(p.width),
+                           glm::vec4(p.color)});
+    gl::SmoothStrokes lines(*ctx, strokes, kSize, kSize);
+    gl::SceneRenderer shaded(*ctx, scene, gl::Shading::Coverage);
+    gl::SceneRenderer plain(*ctx, scene);
+    gl::Accumulator acc(*ctx, gl::AccumPath::FloatFbo, kSize, kSize);
+    gl::Framebuffer target(*ctx, {.width = kSize, .height = kSize, .depth = false});
+    const auto passes = weighted_samples(make_pattern("rooks", kPasses), Filter::box());
+    auto done = [&] {
+        gl.Finish();
+        ctx->check();
+    };
+    auto blended = [&](const std::function<void()>& draw) {
+        target.bind();
+        plain.clear(scene);
+        gl.Enable(GL_BLEND);
+        gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        draw();
+        gl.Disable(GL_BLEND);
+        done();
+    };
+    const std::function<void()> frames[] = {
+        [&] {
+            target.bind();
+            plain.clear(scene);
+            lines.draw();
+            done();
+        },
+        [&] {
+            gl.Enable(GL_LINE_SMOOTH);
+            blended([&] { lines.draw(); });
+            gl.Disable(GL_LINE_SMOOTH);
+        },
+        [&] { blended([&] { shaded.draw(); }); },
+        [&] {
+            acc.reset();
+            for (const WeightedSample& w : passes) {
+                acc.begin_pass();
+                plain.clear(scene);
+                plain.draw(jittered_projection(scene.projection,
+                                               shift_for_sample_position(w.position), kSize, kSize)
+                               .matrix());
+                acc.add(w.weight);
+            }
+            acc.flush();
+            done();
+        }};
+    const char* names[] = {"aliased", "smooth", "shader", "accum16"};
+    for (const auto& f : frames)
+        f(); // warm-up: shader compiles, first touch
+    std::vector<double> ms[4], smooth_aliased, smooth_accum, shader_driver;
+    for (int r = 0; r < o.repeat; ++r) {
+        double t[4];
+        for (int k = 0; k < 4; ++k)
+            ms[k].push_back(t[k] = timed(frames[k]).wall_ms);
+        smooth_aliased.push_back(t[1] / t[0]);
+        smooth_accum.push_back(t[1] / t[3]);
+        shader_driver.push_back(t[2] / t[1]);
+    }
+    for (int k = 0; k < 4; ++k)
+        meas["smooth_lines_ms_median"][names[k]] = median(ms[k]);
+    const std::string what =
+        fmt("%d lines, 1-3 px, %dx%d; medians %.1f aliased, %.1f smooth, "
+            "%.1f shader, %.1f accum16 ms",
+            kLines, kSize, kSize, median(ms[0]), median(ms[1]), median(ms[2]), median(ms[3]));
+    targets.push_back({"e.smooth_vs_aliased", "smooth lines / the same lines aliased (driver)",
+                       median(smooth_aliased), 2.0, "<=", "x", what});
+    targets.push_back({"e.smooth_vs_accum16",
+                       fmt("smooth lines / %d-pass accumulation of them", kPasses),
+                       median(smooth_accum), 0.25, "<=", "x", what});
+    targets.push_back({"e.shader_vs_driver", "exact-coverage shader / driver smooth lines",
+                       median(shader_driver), 2.0, "<=", "x", what});
+}
+
 int run(const Options& o) {
     retain_freed_memory(); // else the plain frames' cost depends on what ran first (memory.h)
     if (!o.json_out.empty()) check_writable(o.json_out);
@@ -727,6 +854,7 @@ int run(const Options& o) {
     const auto fastest = measure_overhead(o, bench, variants, meas, targets); // (a)
     measure_bandwidth(o, scene, bench, variants, meas, targets);              // (b)
     add_reference_targets(o, rt, fastest, targets);                           // (c)
+    measure_smooth_lines(o, meas, targets);                                   // (e)
     meas["load_average_end"] = load_average();
     print_report(targets, unavailable, meas);
     if (!o.json_out.empty()) write_json(o, scene, bench, unavailable, meas, targets);
