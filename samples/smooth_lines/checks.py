@@ -147,11 +147,38 @@ def depth_mask(t):
                   f"rmse {gap:.4f}")
 
 
+def color_index(t):
+    """Colour-index emulation (16-entry ramp, no blending) against the RGBA model: fine for
+    lines alone on the background, wrong over polygons and where lines cross (the book)."""
+    res = {}
+    for layout in ["lines", "crossings"]:
+        for ci in [False, True]:
+            r, why = t.run(["--layout", layout, "--coverage", "shader"] +
+                           (["--color-index"] if ci else []))
+            if r is None:
+                t.suite.skip("colour index", why)
+                return
+            res[(layout, ci)] = r
+    alone = res[("lines", True)]["lines_over_background_rmse"]
+    # 4 bits of coverage: a ramp step is 1/15 of the contrast (0.9 here), at most 0.03 off;
+    # measured RMS 0.011 (shader), 0.015 (driver).
+    t.suite.check("colour index: lines alone on the background", alone <= 0.03,
+                  f"rmse {alone:.4f} vs RGBA model (RGBA path "
+                  f"{res[('lines', False)]['lines_over_background_rmse']:.4f})")
+    poly = res[("crossings", True)]["lines_over_triangles_rmse"]
+    rgba = res[("crossings", False)]["lines_over_triangles_rmse"]
+    # Measured 0.19 (shader) against 0.0012 for RGBA: the ramp runs to the background colour,
+    # not to the polygon's.
+    t.suite.check("colour index: lines over polygons fail", poly >= 0.1 and poly > 10 * rgba,
+                  f"rmse {poly:.4f} (RGBA {rgba:.4f})")
+
+
 def checks(t):
     driver_lines(t)
     per_line_coverage(t)
     driver_points(t)
     shader_path(t)
+    color_index(t)
     depth_mask(t)
     with tempfile.TemporaryDirectory(prefix="aa-smooth-") as tmp:
         order(t, tmp)

@@ -412,7 +412,7 @@ int main(int argc, char** argv) {
                   "alpha (book 10.4)");
     std::string hint = "nicest", blend = "over", depth_mask = "off", coverage = "auto";
     std::string layout_name = "grid";
-    bool reverse = false, line_sums = false, srgb = false;
+    bool reverse = false, line_sums = false, srgb = false, color_index = false;
     double display_gamma = 1.0;
     app.cli()
         .add_option("--hint", hint, "GL_LINE_SMOOTH_HINT and GL_POINT_SMOOTH_HINT")
@@ -458,9 +458,14 @@ int main(int argc, char** argv) {
                     "each stored value v written as v^(1/G) (1: the framebuffer as it is)")
         ->capture_default_str()
         ->check(CLI::Range(0.5, 4.0));
+    app.cli().add_flag("--color-index", color_index,
+                       "emulate colour-index antialiasing: no blending, the coverage (4 bits) "
+                       "picks one of 16 ramp entries from the background to the line's colour");
     app.cli().footer("Without --scene or --builtin: the --layout scene (grid).");
 
     return app.run(argc, argv, [&](SampleApp& app) {
+        if (color_index && srgb)
+            throw BadInput("--color-index with --srgb: colour-index mode has no sRGB framebuffer");
         const Scene scene = app.scene([&] { return layout(layout_name); });
         const std::string origin =
             app.options().scene_file.empty() ? scene.name : app.options().scene_file;
@@ -577,12 +582,51 @@ int main(int argc, char** argv) {
             ctx->check();
         };
 
+        // --color-index (book 10.4, emulated: Mesa has no colour-index visuals). In index mode
+        // there is no blending: a fragment's index has its low 4 bits replaced by its coverage,
+        // and the colour map holds, for each line colour, a 16-entry ramp from the background
+        // colour to it. So the last fragment decides the pixel, and its colour is background +
+        // (line - background) x round(15 coverage) / 15, whatever lay underneath. Emulated: the
+        // triangles are drawn and read back; then, colour cleared to 0 (depth kept), the lines
+        // with blending off store (line colour, coverage); the ramp is applied on the CPU where
+        // a line fragment was written (a non-zero colour: line colours must not be black).
+        auto index_frame = [&] {
+            const Image base = target.read_rgba();
+            gl.ClearColor(0, 0, 0, 0);
+            gl.Clear(GL_COLOR_BUFFER_BIT);
+            gl.Enable(GL_DEPTH_TEST);
+            gl.DepthFunc(GL_LESS);
+            gl.DepthMask(depth_mask == "on" ? GL_TRUE : GL_FALSE);
+            if (!use_shader) {
+                gl.Enable(GL_LINE_SMOOTH);
+                gl.Enable(GL_POINT_SMOOTH);
+            }
+            use_shader ? shaded->draw() : drawer.draw();
+            gl.Disable(GL_LINE_SMOOTH);
+            gl.Disable(GL_POINT_SMOOTH);
+            gl.DepthMask(GL_TRUE);
+            gl.Disable(GL_DEPTH_TEST);
+            ctx->check();
+            const Image strokes_only = target.read_rgba();
+            Image im = base;
+            const glm::vec3 bg(scene.background);
+            for (int y = 0; y < im.height; ++y)
+                for (int x = 0; x < im.width; ++x) {
+                    const glm::vec4 l = strokes_only.at(x, y);
+                    if (glm::vec3(l) == glm::vec3(0.0f)) continue; // no line fragment here
+                    const float index = std::round(15.0f * l.a);   // the low 4 bits
+                    im.set(x, y, glm::vec4(bg + (glm::vec3(l) - bg) * (index / 15.0f), 1.0f));
+                }
+            return im;
+        };
+
         // --- The technique: opaque geometry first, then the smooth strokes blended. ---
         auto render_frame = [&] {
             target.bind();
             if (srgb) gl.Enable(GL_FRAMEBUFFER_SRGB);
             opaque.clear(scene);
             opaque.draw();
+            if (color_index) return index_frame();
             draw_strokes([&] { use_shader ? shaded->draw() : drawer.draw(); }, false);
             if (srgb) gl.Disable(GL_FRAMEBUFFER_SRGB);
             return target.read_rgba();
@@ -596,6 +640,7 @@ int main(int argc, char** argv) {
             {"reverse", reverse},   {"depth_mask", depth_mask},
             {"coverage", coverage}, {"coverage_used", use_shader ? "shader" : "driver"}};
         if (srgb) out.settings["srgb"] = true;
+        if (color_index) out.settings["color_index"] = true;
         if (app.options().scene_file.empty() && app.options().builtin.empty())
             out.settings["layout"] = layout_name;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
@@ -695,6 +740,29 @@ int main(int argc, char** argv) {
                 }
             }
             j["gamma"] = g;
+        }
+        // Colour index against the RGBA model: on line pixels over the background (where it
+        // works, the book says) and over the triangles (where it does not).
+        {
+            const ref::CompositeOptions own{.opaque_triangles = true,
+                                            .threads = app.options().threads};
+            std::vector<std::uint8_t> over_bg(area.edge_mask.size(), 0), over_poly = over_bg;
+            for (const ref::Footprint& f : ref::footprints(ws, scene, own))
+                for (int y = f.y0; y < f.y0 + f.h; ++y)
+                    for (int x = f.x0; x < f.x0 + f.w; ++x) {
+                        if (!(f.at(x, y) > 0)) continue;
+                        const std::size_t k = std::size_t(y) * scene.width + x;
+                        // The base is stored in 8 bits: within 0.6/255 of the background.
+                        const glm::dvec4 d =
+                            glm::dvec4(base.at(x, y)) - glm::dvec4(scene.background);
+                        const bool on_bg =
+                            glm::all(glm::lessThan(glm::abs(d), glm::dvec4(0.6 / 255)));
+                        (on_bg ? over_bg : over_poly)[k] = 1;
+                    }
+            j["lines_over_background_rmse"] =
+                masked_rmse(rgb_only(out.image), rgb_only(out.reference), over_bg);
+            j["lines_over_triangles_rmse"] =
+                masked_rmse(rgb_only(out.image), rgb_only(out.reference), over_poly);
         }
         const double bound = use_shader ? kShaderEdgeRmseBound : kDriverEdgeRmseBound;
         const bool pass = jd.reference.edge.rmse <= bound;
