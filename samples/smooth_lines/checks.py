@@ -173,12 +173,46 @@ def color_index(t):
                   f"rmse {poly:.4f} (RGBA {rgba:.4f})")
 
 
+def gamma(t):
+    """Book 10.4: too little display gamma ropes and beats into moire, too much washes out; a
+    2.2 display of linear coverage (or an sRGB framebuffer) does neither."""
+    runs = {}
+    for layout in ["roping", "fan"]:
+        for srgb in [False, True]:
+            r, why = t.run(["--layout", layout, "--coverage", "shader"] +
+                           (["--srgb"] if srgb else []))
+            if r is None:
+                t.suite.skip("gamma", why)
+                return
+            runs[(layout, srgb)] = r["gamma"]
+    rope, fan = runs[("roping", False)], runs[("fan", False)]
+    # Shader coverage on a linear display: only 8-bit rounding ropes (measured 0.0045); at
+    # gamma 1.0 the sums vary by 43%, at 1.6 by 12%.
+    t.suite.check("roping falls with display gamma up to 2.2",
+                  rope["1.0"]["roping_mean"] > rope["1.6"]["roping_mean"] > 0.05 and
+                  rope["2.2"]["roping_mean"] <= 0.01,
+                  ", ".join(f"{g}: {rope[g]['roping_mean']:.4f}" for g in rope))
+    t.suite.check("too large a gamma washes out", fan["2.8"]["edge_bias"] > 0.02 and
+                  fan["1.0"]["edge_bias"] < -0.02,
+                  ", ".join(f"{g}: {fan[g]['edge_bias']:+.4f}" for g in fan))
+    # Moire (8x8-block RMS of the displayed error) on the fan: 0.137 at 1.0, 0.00015 at 2.2.
+    t.suite.check("moire of the fan vanishes at gamma 2.2",
+                  fan["1.0"]["moire"] > 100 * fan["2.2"]["moire"] and fan["2.2"]["moire"] < 0.002,
+                  ", ".join(f"{g}: {fan[g]['moire']:.5f}" for g in fan))
+    srgb_rope = runs[("roping", True)]["srgb"]["roping_mean"]
+    srgb_moire = runs[("fan", True)]["srgb"]["moire"]
+    # sRGB storage rounds in the encoded space: measured 0.0083 roping, 0.0004 moire.
+    t.suite.check("sRGB framebuffer: blending in linear space", srgb_rope <= 0.02 and
+                  srgb_moire <= 0.002, f"roping {srgb_rope:.4f}, moire {srgb_moire:.5f}")
+
+
 def checks(t):
     driver_lines(t)
     per_line_coverage(t)
     driver_points(t)
     shader_path(t)
     color_index(t)
+    gamma(t)
     depth_mask(t)
     with tempfile.TemporaryDirectory(prefix="aa-smooth-") as tmp:
         order(t, tmp)
