@@ -103,7 +103,8 @@ void area_footprint(const WindowScene& scene, const WindowPrimitive& w,
     }
 }
 
-// Depth of a window primitive's plane, and whether a triangle holds window point p.
+// Whether `w` is nearer than every triangle of `hide` holding window point p (GL_LESS; the
+// triangles were drawn first, so they win ties).
 bool in_front_of_all(const WindowPrimitive& w, glm::dvec2 p,
                      const std::vector<const WindowPrimitive*>& hide) {
     const double z = w.depth.at(p.x, p.y);
@@ -121,9 +122,8 @@ bool in_front_of_all(const WindowPrimitive& w, glm::dvec2 p,
 
 // Beam model: the intensity at each pixel centre; hidden centres (depth test against the
 // opaque triangles, sampled at the centre as the beam itself is) get 0.
-void beam_footprint(const WindowScene& scene, const Scene& source, const WindowPrimitive& w,
+void beam_footprint(const Scene& source, const WindowPrimitive& w,
                     const std::vector<const WindowPrimitive*>& hide, Footprint& f) {
-    (void)scene;
     const bool is_line = source.primitives[w.source].type == PrimitiveType::Line;
     const Segment s = is_line ? segment_of(w) : Segment{};
     for (int j = f.y0; j < f.y0 + f.h; ++j)
@@ -228,7 +228,7 @@ std::vector<Footprint> footprints(const WindowScene& scene, const Scene& source,
             const auto hide =
                 occlude ? occluders(scene, source, f) : std::vector<const WindowPrimitive*>{};
             if (margin > 0)
-                beam_footprint(scene, source, w, hide, f);
+                beam_footprint(source, w, hide, f);
             else
                 area_footprint(scene, w, hide, f);
         },
