@@ -248,3 +248,34 @@ TEST_CASE("beam: composited beams clamp at alpha 1 and follow the blend rules") 
     for (float v : im.rgba)
         REQUIRE((v >= 0 && v <= 1));
 }
+
+TEST_CASE("composite: a given base image is what the lines are blended onto") {
+    // opaque_triangles with a base: the triangles are not rendered again; the base shows where
+    // no line is, and a line blends onto it.
+    Scene s = pixel_scene(16, 16);
+    s.primitives.push_back(triangle({0, 0}, {16, 0}, {16, 16}, kGreen));
+    s.primitives.push_back(line({2, 8.5}, {14, 8.5}, 1, kRed));
+    const Image base(16, 16, glm::vec4(0.25f, 0.5f, 0.75f, 1.0f));
+    const Image im =
+        render_composited(s, Blend::Over, {.opaque_triangles = true, .base = &base}).image;
+    CHECK(im.at(3, 3) == base.at(3, 3));
+    CHECK(im.at(5, 8) == glm::vec4(1, 0, 0, 1)); // inside the 1-px line: alpha 1
+}
+
+TEST_CASE("beam: opaque triangles in front hide the beam at the pixel centres they cover") {
+    Scene s = pixel_scene(32, 32);
+    s.depth_test = true;
+    Primitive t1 = triangle({0, 0}, {16, 0}, {16, 32}, kGreen);
+    Primitive t2 = triangle({0, 0}, {16, 32}, {0, 32}, kGreen);
+    for (Primitive* t : {&t1, &t2})
+        for (auto& v : t->vertices)
+            v.z = 0.5; // nearer than the line at z = 0
+    s.primitives = {t1, t2, line({2, 16}, {30, 16}, 1, kRed)};
+    const auto prints =
+        footprints(to_window(s), s, {.model = LineModel::Beam, .opaque_triangles = true});
+    REQUIRE(prints.size() == 1);
+    CHECK(prints[0].at(8, 15) == 0.0); // behind the left half
+    // In the open: the beam's own value at the pixel centre (0.5 px off the line: 0.46).
+    CHECK(prints[0].at(24, 15) == Approx(beam_line({24.5, 15.5}, {2, 16}, {30, 16}, 1)));
+    CHECK(prints[0].at(24, 15) > 0.4);
+}
