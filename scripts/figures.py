@@ -504,6 +504,51 @@ BLOCK_RE = re.compile(r"(<!-- figures:begin ([a-z0-9-]+) -->\n)(.*?)(<!-- figure
                       re.S)
 
 
+# smooth_lines (samples/smooth_lines/README.md): its edge errors and its gamma measures.
+
+def smooth(layout, coverage, *extra):
+    return ["--layout", layout, "--coverage", coverage, *extra]
+
+
+@block("smooth-edge-rmse")
+def smooth_edge_rmse(runs):
+    out = ["| layout | driver, over | driver, add | shader, over | shader, add |",
+           "| --- | ---: | ---: | ---: | ---: |"]
+    names = {"lines": "`lines` (widths 1-8, 0-90°)", "fan": "`fan` (120 lines from a corner)",
+             "crossings": "`crossings` (depth test, squares)",
+             "grid": "`grid` (with 0.5 px and points)"}
+    for layout, label in names.items():
+        cells = [cell(runs.get("smooth_lines", smooth(layout, cov, "--blend", b)), "err")
+                 for cov in ("driver", "shader") for b in ("over", "add")]
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
+    r = runs.get("smooth_lines", smooth("lines", "driver"))
+    if "skipped" not in r:
+        out += ["", f"Renderer: {r['renderer']}, backend {r['backend']}."]
+    return "\n".join(out)
+
+
+@block("smooth-gamma")
+def smooth_gamma(runs):
+    rope = {c: runs.get("smooth_lines", smooth("roping", c))
+            for c in ("shader", "driver")}
+    fan = runs.get("smooth_lines", smooth("fan", "shader"))
+    rope_srgb = runs.get("smooth_lines", smooth("roping", "shader", "--srgb"))
+    fan_srgb = runs.get("smooth_lines", smooth("fan", "shader", "--srgb"))
+    if any("skipped" in r for r in [*rope.values(), fan, rope_srgb, fan_srgb]):
+        return "(skipped: the sample could not run here)"
+    out = ["| display | roping (`roping`, shader) | roping (driver) | moiré (`fan`, shader) | "
+           "edge bias (`fan`) |", "| --- | ---: | ---: | ---: | ---: |"]
+    for g in fan["gamma"]:
+        out.append(f"| gamma {g} | {rope['shader']['gamma'][g]['roping_mean']:.4f} | "
+                   f"{rope['driver']['gamma'][g]['roping_mean']:.4f} | "
+                   f"{fan['gamma'][g]['moire']:.5f} | {fan['gamma'][g]['edge_bias']:+.4f} |")
+    out.append(f"| sRGB framebuffer, sRGB display | "
+               f"{rope_srgb['gamma']['srgb']['roping_mean']:.4f} | | "
+               f"{fan_srgb['gamma']['srgb']['moire']:.5f} | "
+               f"{fan_srgb['gamma']['srgb']['edge_bias']:+.4f} |")
+    return "\n".join(out)
+
+
 def page_blocks(text):
     return [m.group(2) for m in BLOCK_RE.finditer(text)]
 
