@@ -134,15 +134,15 @@ def depth_mask(t):
             return
         res[mask] = r["smooth"]
     off, on = res["off"]["crossing_rmse"], res["on"]["crossing_rmse"]
-    # off: measured 0.0070 (over) / 0.0066 (add) at the 1026 crossing pixels, the driver's
-    # ramp error; on: 0.32 / 0.34, whole lines missing there. 0.02 and 0.1 sit between.
+    # off: measured 0.0074 (over) / 0.0067 (add) at the 1026 crossing pixels, the driver's
+    # ramp error; on: 0.31 / 0.32, whole lines missing there. 0.02 and 0.1 sit between.
     t.suite.check("depth mask off: crossings as composited", off <= 0.02,
                   f"crossing rmse {off:.4f} at {res['off']['crossing_pixels']} pixels")
     t.suite.check("depth mask on: bad crossings", on >= 0.1 and on > 10 * off,
                   f"crossing rmse {on:.4f} (off {off:.4f})")
     gap = res["off"]["composited_vs_exact_at_crossings"]
     # The method's own approximation (composited against the visible area) at crossings:
-    # measured 0.20; it must be visible (> 0.05) for the page's point to hold.
+    # measured 0.17; it must be visible (> 0.05) for the page's point to hold.
     t.suite.check("compositing differs from visible area at crossings", gap > 0.05,
                   f"rmse {gap:.4f}")
 
@@ -167,7 +167,7 @@ def color_index(t):
                   f"{res[('lines', False)]['lines_over_background_rmse']:.4f})")
     poly = res[("crossings", True)]["lines_over_triangles_rmse"]
     rgba = res[("crossings", False)]["lines_over_triangles_rmse"]
-    # Measured 0.19 (shader) against 0.0012 for RGBA: the ramp runs to the background colour,
+    # Measured 0.18 (shader) against 0.0011 for RGBA: the ramp runs to the background colour,
     # not to the polygon's.
     t.suite.check("colour index: lines over polygons fail", poly >= 0.1 and poly > 10 * rgba,
                   f"rmse {poly:.4f} (RGBA {rgba:.4f})")

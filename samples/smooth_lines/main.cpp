@@ -120,7 +120,7 @@ Scene crossings_layout() {
     b.vertices = {{120, 20, 0.5}, {176, 108, 0.5}, {120, 108, 0.5}};
     a.color = b.color = grey;
     s.primitives = {a, b};
-    const glm::dvec4 colours[] = {{1, 0.9, 0.3, 1}, {0.3, 0.9, 1, 1}, {1, 0.4, 0.6, 0.8}};
+    const glm::dvec4 colours[] = {{1, 0.9, 0.3, 1}, {0.3, 0.9, 1, 1}, {1, 0.4, 0.6, 1}};
     for (int k = 0; k < 12; ++k) {
         const double y = 10 + k * 9.3;
         const double z = k % 3 == 2 ? 0.9 : 0.0; // every third line in front of the square
@@ -230,8 +230,8 @@ Strokes strokes_of(const Scene& scene, const ref::WindowScene& ws, bool reverse,
 
 // --check: the edge RMSE against render_composited may be at most this on the driver path.
 // Measured on llvmpipe (Mesa 22.3.6, osmesa and egl alike, every hint, over and add, in both
-// orders): 0.0150 on the `lines` layout, 0.0190 on `fan`, 0.0084 on `crossings`; the bound
-// leaves a third more. --depth-mask on measures 0.11-0.23 and fails, as it should.
+// orders): 0.0150 on the `lines` layout, 0.0190 on `fan`, 0.0089 on `crossings`; the bound
+// leaves a third more. --depth-mask on measures 0.14-0.23 and fails, as it should.
 constexpr double kDriverEdgeRmseBound = 0.025;
 
 // The shader path computes the exact area; what is left is RGBA8 rounding of each blend (half
@@ -414,6 +414,7 @@ int main(int argc, char** argv) {
     std::string layout_name = "grid";
     bool reverse = false, line_sums = false, srgb = false, color_index = false;
     double display_gamma = 1.0;
+    std::string ref_model = "area";
     app.cli()
         .add_option("--hint", hint, "GL_LINE_SMOOTH_HINT and GL_POINT_SMOOTH_HINT")
         ->capture_default_str()
@@ -461,6 +462,12 @@ int main(int argc, char** argv) {
     app.cli().add_flag("--color-index", color_index,
                        "emulate colour-index antialiasing: no blending, the coverage (4 bits) "
                        "picks one of 16 ramp entries from the background to the line's colour");
+    app.cli()
+        .add_option("--ref-model", ref_model,
+                    "the model --ref-out and --diff-out show: area (render_composited, what "
+                    "is judged), beam (the Gaussian beam model), exact (the visible-area image)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"area", "beam", "exact"}));
     app.cli().footer("Without --scene or --builtin: the --layout scene (grid).");
 
     return app.run(argc, argv, [&](SampleApp& app) {
@@ -675,7 +682,16 @@ int main(int argc, char** argv) {
         if (!app.options().aliased_out.empty()) aliased = app.aliased_image(*ctx, scene);
         {
             // --display-gamma G: the files hold v^(1/G), what the display's correction sends.
+            // --ref-model: which model --ref-out and --diff-out show (the judgement stays the
+            // area composite).
             Outcome shown = out;
+            if (ref_model == "beam") shown.reference = beam_stored;
+            if (ref_model == "exact") { // its alpha is the scene's, not blended: colour only
+                shown.reference = exact.image;
+                for (Image* im : {&shown.image, &shown.reference})
+                    for (std::size_t k = 3; k < im->rgba.size(); k += 4)
+                        im->rgba[k] = 1;
+            }
             auto correct = [&](Image& im) {
                 if (display_gamma == 1.0) return;
                 for (std::size_t k = 0; k < im.rgba.size(); ++k)
