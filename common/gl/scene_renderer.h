@@ -29,11 +29,21 @@ inline constexpr double kMaxViewShiftPx = 16.0;
 class Context;
 class Program;
 
+// How draw() shades the primitives.
+enum class Shading {
+    Plain, // as described above: flat colour, point-sampled coverage, blending off
+    // Ideal GL_*_SMOOTH: every primitive is drawn over a footprint that reaches every pixel it
+    // touches, with fragment colour (rgb, a * the exact area of the pixel inside the shape)
+    // (gl/coverage_shader.h). Blending is the caller's: draw() leaves it as set. Meant for
+    // single-sampled targets (the coverage is per pixel).
+    Coverage
+};
+
 class SceneRenderer {
   public:
     // Uploads the vertex data once (VBOs on the current context / `ctx`).
     explicit SceneRenderer(const Scene& scene); // uses Context::current(); throws if none
-    SceneRenderer(Context& ctx, const Scene& scene);
+    SceneRenderer(Context& ctx, const Scene& scene, Shading shading = Shading::Plain);
     ~SceneRenderer();
     SceneRenderer(const SceneRenderer&) = delete;
     SceneRenderer& operator=(const SceneRenderer&) = delete;
@@ -73,6 +83,7 @@ class SceneRenderer {
     bool per_sample_ = false;
     std::vector<Turning> turning_; // primitives with a rotation (usually none)
     double uploaded_time_ = 0.0;   // the time turning_ holds in the buffer
+    Shading shading_ = Shading::Plain;
 };
 
 } // namespace aa::gl
