@@ -2,6 +2,7 @@
 // checked on scenes where the answer is known independently.
 #include <catch2/catch.hpp>
 
+#include "reference/depth_order.h"
 #include "reference/reference.h"
 #include "reference/saturate.h"
 #include "reference/window_geometry.h"
@@ -210,4 +211,58 @@ TEST_CASE("saturate: correlated coverage is the algorithm's own error", "[satura
     const glm::vec4 exact = render_exact(s, 1).image.at(1, 1);
     CHECK(exact.b == Approx(0.5).margin(1e-6)); // painter: B (later) on top in render_exact
     CHECK(exact.g == Approx(0.5).margin(1e-6));
+}
+
+// ---- The front-to-back order (reference/depth_order.h) --------------------------------------
+
+namespace {
+WindowPrimitive at_depth(std::vector<glm::dvec2> v, double a, double b, double c) {
+    WindowPrimitive p = polygon(std::move(v), glm::dvec4(1));
+    p.depth = {a, b, c};
+    return p;
+}
+} // namespace
+
+TEST_CASE("depth order: painter's scenes reverse, depth scenes sort by overlap", "[order]") {
+    WindowScene s = window(64, 64, glm::dvec4(0, 0, 0, 1));
+    s.primitives = {at_depth({{1, 1}, {30, 1}, {15, 30}}, 0, 0, 0.9),    // far
+                    at_depth({{40, 40}, {60, 40}, {50, 60}}, 0, 0, 0.1), // apart from all
+                    at_depth({{10, 5}, {40, 5}, {20, 35}}, 0, 0, 0.2)};  // over the first
+    CHECK(front_to_back_order(s).front_to_back == std::vector<std::size_t>{2, 1, 0});
+    s.depth_test = true;
+    const DepthOrder d = front_to_back_order(s);
+    // 2 is in front of 0 where they overlap; 1 overlaps nothing and keeps its file place among
+    // the ready ones (smallest index first).
+    CHECK(d.front_to_back == std::vector<std::size_t>{1, 2, 0});
+    CHECK(d.overlapping_pairs == 1);
+    CHECK(d.interpenetrating_pairs == 0);
+    // Equal depths: the earlier primitive is in front (GL_LESS keeps it).
+    s.primitives[2].depth = s.primitives[0].depth;
+    CHECK(front_to_back_order(s).front_to_back == std::vector<std::size_t>{0, 1, 2});
+    // Touching along an edge is no overlap: a mesh's neighbours do not constrain each other.
+    s.primitives = {at_depth({{0, 0}, {10, 0}, {0, 10}}, 0, 0, 0.9),
+                    at_depth({{10, 0}, {10, 10}, {0, 10}}, 0, 0, 0.1)};
+    CHECK(front_to_back_order(s).overlapping_pairs == 0);
+}
+
+TEST_CASE("depth order: interpenetration is counted, a cycle refused", "[order]") {
+    WindowScene s = window(64, 64, glm::dvec4(0, 0, 0, 1));
+    s.depth_test = true;
+    // Depth planes crossing at x = 30 inside the overlap.
+    s.primitives = {at_depth({{0, 0}, {60, 0}, {30, 60}}, 0.01, 0, 0.2),
+                    at_depth({{0, 10}, {60, 10}, {30, 50}}, -0.01, 0, 0.8)};
+    CHECK(front_to_back_order(s).interpenetrating_pairs == 1);
+    // Three bars, each over the next: 0 over 1 at the left, 1 over 2 at the top, 2 over 0.
+    s.primitives = {at_depth({{0, 0}, {40, 0}, {40, 8}, {0, 8}}, 0.02, 0, 0.1),      // z 0.1..0.9
+                    at_depth({{32, 0}, {40, 0}, {40, 40}, {32, 40}}, 0, 0.02, 0.05), // low=near
+                    at_depth({{0, 32}, {40, 32}, {40, 40}, {0, 40}}, -0.02, 0, 0.95)};
+    // Pairs: 0/1 overlap at x 32..40, y 0..8: 0 is at 0.74..0.9, 1 at 0.05..0.21: 1 in front.
+    // 1/2 at y 32..40: 1 at 0.69..0.85, 2 at 0.15..0.31: 2 in front. 0/2 do not overlap: no
+    // cycle yet.
+    CHECK_NOTHROW(front_to_back_order(s));
+    // A fourth bar closing the ring: over 2's left end and under 0's left end.
+    s.primitives.push_back(at_depth({{0, 0}, {8, 0}, {8, 40}, {0, 40}}, 0, -0.02, 0.9));
+    // 3/0 at y 0..8: 3 at 0.74..0.9 vs 0 at 0.1..0.26: 0 in front; 3/2 at y 32..40: 3 at
+    // 0.1..0.26 vs 2 at 0.79..0.95: 3 in front. 1 > ... : 0 > 3 > 2 > 1 > 0, a cycle.
+    CHECK_THROWS_WITH(front_to_back_order(s), Catch::Contains("cyclic overlap"));
 }

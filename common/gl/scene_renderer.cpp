@@ -321,7 +321,7 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene, Shading shading)
     ctx.make_current();
     per_sample_ = ctx.gl_at_least(4, 0);
     const std::string h = header(per_sample_);
-    if (shading_ == Shading::Plain) {
+    if (shading_ != Shading::Coverage) {
         triangles_ = std::make_unique<Program>(
             ctx, ShaderSources{h + kVertexCommon + kTriangleVertex, "", h + kFlatFragment},
             kAttributes, 4);

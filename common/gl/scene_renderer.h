@@ -36,7 +36,10 @@ enum class Shading {
     // touches, with fragment colour (rgb, a * the exact area of the pixel inside the shape)
     // (gl/coverage_shader.h). Blending is the caller's: draw() leaves it as set. Meant for
     // single-sampled targets (the coverage is per pixel).
-    Coverage
+    Coverage,
+    // As Plain, but blending is the caller's (GL_POLYGON_SMOOTH and the other smooth flags:
+    // the driver's coverage reaches the blend as fragment alpha).
+    PlainBlended
 };
 
 class SceneRenderer {

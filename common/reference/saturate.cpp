@@ -60,7 +60,7 @@ void blend(CoverageBlend mode, const Quantizer& q, const glm::dvec4& colour, dou
     } else {
         for (int c = 0; c < 3; ++c)
             d[c] = q(as * cs[c] + (1.0 - as) * d[c]);
-        d.a = q(as * as + (1.0 - as) * d.a);
+        d.a = q(as + (1.0 - as) * d.a); // alpha blended with (ONE, ONE_MINUS_SRC_ALPHA)
     }
 }
 

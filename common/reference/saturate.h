@@ -8,7 +8,8 @@
 //     alpha 1 the same way (it fills what coverage is left, 1 - Ad). Primitives are expected
 //     front to back: the first to reach a pixel owns its share.
 //   Over (ordinary compositing, for the seam study): the target is cleared to the background;
-//     each fragment is blended with (GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA), back to front.
+//     each fragment is blended with (GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA) for colour and
+//     (GL_ONE, GL_ONE_MINUS_SRC_ALPHA) for alpha (glBlendFuncSeparate), back to front.
 //
 // "area" is the primitive's own area in the pixel, whatever else covers it (a primitive knows
 // nothing of the others): at overlaps the model is not render_exact, and the difference is the
