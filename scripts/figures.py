@@ -497,6 +497,65 @@ def flicker(runs):
 
 
 # ------------------------------------------------------------------------------------------------
+# polygon_smooth (samples/polygon_smooth/README.md)
+
+PS_DIR = "samples/polygon_smooth"
+
+
+def ps_scene(name):
+    return ["--builtin", name] if "." not in name else ["--scene", f"{PS_DIR}/{name}"]
+
+
+@block("polygon-smooth-errors")
+def polygon_smooth_errors(runs):
+    """Per scene: the shader path's error against the exact image and its agreement with the
+    saturate model, for saturate, over and unsorted saturate."""
+    out = ["| scene | overlaps? | saturate: edge RMSE | vs model | over: edge RMSE | over: "
+           "interior max | unsorted: edge RMSE |",
+           "|---|---|---:|---:|---:|---:|---:|"]
+    rows = [("mesh_small.json", "no (shared edges)"), ("mesh.json", "no (shared edges)"),
+            ("seams.json", "no (one colour)"), ("perspective", "yes (lines, slivers)"),
+            ("random2000", "yes (2000 random)"), ("depth.json", "yes (depth-sorted)"),
+            ("interpenetrate.json", "pierce")]
+    for scene, overlaps in rows:
+        base = ["--coverage", "shader", *ps_scene(scene)]
+        s = runs.get("polygon_smooth", base)
+        o = runs.get("polygon_smooth", base + ["--blend", "over"])
+        u = runs.get("polygon_smooth", base + ["--unsorted"])
+        out.append(f"| {scene} | {overlaps} | {edge_rmse(s):.4f} | {pred(s)} | "
+                   f"{edge_rmse(o):.4f} | {o['metrics']['interior']['max_abs']:.3f} | "
+                   f"{edge_rmse(u):.4f} |")
+    return "\n".join(out)
+
+
+@block("polygon-smooth-time")
+def polygon_smooth_time(runs):
+    """Frame times of the shader path against one aliased pass (multisample --samples 1) and
+    16-pass accumulation, on the two 1024^2 scenes."""
+    out = ["| scene | polygon_smooth (shader) ms | edge RMSE | aliased pass ms | edge RMSE | "
+           "accum_jitter 16 ms | edge RMSE | shader / aliased | shader / accum 16 |",
+           "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    results = []
+    for scene in ("random2000", "mesh.json"):
+        sc = ps_scene(scene)
+        s = runs.get("polygon_smooth", ["--coverage", "shader", *sc], timed=True)
+        a = runs.get("multisample", ["--samples", "1", *sc], timed=True)
+        j = runs.get("accum_jitter", ["--samples", "16", "--pattern", "book", "--accum", "fbo",
+                                      *sc], timed=True)
+        results += [s, a, j]
+        ts, ta, tj = (statistics_median(r["frame_ms_all"]) for r in (s, a, j))
+        out.append(f"| {scene} | {ts:.1f} | {edge_rmse(s):.4f} | {ta:.1f} | {edge_rmse(a):.4f} "
+                   f"| {tj:.1f} | {edge_rmse(j):.4f} | {ts / ta:.1f} × | {ts / tj:.2f} × |")
+    return "\n".join(out) + "\n\n" + timing_caption(runs, results)
+
+
+def statistics_median(v):
+    v = sorted(v)
+    n = len(v)
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+
+
+# ------------------------------------------------------------------------------------------------
 # Pages
 
 

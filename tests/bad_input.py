@@ -220,6 +220,16 @@ CASES = sample_cases("accum_jitter") + [
          words=["--samples"]),
     dict(prog="multisample", name="samples 2^32+4", args=["--samples", "4294967300"],
          words=["--samples"]),
+] + sample_cases("polygon_smooth") + [
+    dict(prog="polygon_smooth", name="unknown blend", args=["--blend", "add"],
+         words=["--blend"]),
+    dict(prog="polygon_smooth", name="unknown coverage", args=["--coverage", "ssaa"],
+         words=["--coverage"]),
+    # A depth-tested scene no front-to-back order exists for (three sticks each over the next).
+    dict(prog="polygon_smooth", name="cyclic overlap",
+         args=["--scene", os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
+             __file__))), "samples", "polygon_smooth", "cyclic.json"), "--out", "x.png"],
+         words=["cyclic overlap", "primitives[0]"]),
 ] + [dict(prog="refrast", **c) for c in [
     dict(name="no arguments", args=[], words=["--scene"]),
     dict(name="missing --out", args=["--scene", "{fx}/good.json"], words=["--out"]),

@@ -359,6 +359,52 @@ class Cases:
             got = (res.get("scene"), json.loads(p.stdout.strip().splitlines()[-1]).get("scene"))
             self.record(case, exp, got == (want, want), f"sample {got[0]!r}, refrast {got[1]!r}")
 
+    def polygon_smooth_cases(self):
+        """polygon_smooth's shader path (exact coverage, SRC_ALPHA_SATURATE front to back) on the
+        geometry of the hard cases: it must match the saturate model (reference/saturate.h)."""
+        exp = "matches the saturate model: <= 2/255 on >= 99% of pixels"
+        args = ["--coverage", "shader"]
+        detail = self.scene_file("ps_detail", ortho_scene(64, 64, detail_scene()))
+        for blend in ["saturate", "over"]:
+            res = self.judged_sample(f"polygon_smooth {blend}: slivers, needles, sub-pixel "
+                                     "triangles", exp, "polygon_smooth", detail,
+                                     args + ["--blend", blend])
+            if res:
+                p = res["prediction"]
+                self.record(f"polygon_smooth {blend}: slivers, needles, sub-pixel triangles",
+                            exp, p["fraction_within"] >= 0.99,
+                            f"{100 * p['fraction_within']:.2f}% within, max {p['max_abs']:.4f}")
+        # Two triangles on pixel corners sharing the diagonal: the diagonal's pixels get two
+        # complementary exact coverages, each rounded to 8 bits (half a step), and two blends
+        # (half a step each): within 2/255 of the exact image.
+        corners = self.scene_file("ps_corners", ortho_scene(32, 32, [
+            tri((4, 4, 0), (28, 4, 0), (28, 28, 0)), tri((4, 4, 0), (28, 28, 0), (4, 28, 0))]))
+        res = self.judged_sample("polygon_smooth: vertices on pixel corners",
+                                 "equals the exact image (max <= 2/255)", "polygon_smooth",
+                                 corners, args)
+        if res:
+            m = res["metrics"]["all"]["max_abs"]
+            self.record("polygon_smooth: vertices on pixel corners",
+                        "equals the exact image (max <= 2/255)", m <= 2 * STEP + 1e-6,
+                        f"max {m:.5f}")
+        # 1e5 from the origin: the renderer recentres in double, so the window positions the
+        # coverage shader sees are those at the origin, to float rounding (6e-5 px at 64 px).
+        images = {}
+        for off in [0.0, 1e5]:
+            path = self.scene_file(f"ps_offset{off:g}",
+                                   ortho_scene(64, 64, shifted(detail_scene(), off, off),
+                                               offset=(off, off)))
+            out = os.path.join(self.tmp, f"ps_offset{off:g}.png")
+            images[off] = (out,) + self.sample("polygon_smooth", path, args, out)
+        exp = "offset 1e5: same image as at the origin (<= 1/255)"
+        (out, res, why), (base, base_res, base_why) = images[1e5], images[0.0]
+        if res is None or base_res is None:
+            self.skip("polygon_smooth: coordinates offset by 1e5", exp, why or base_why)
+        else:
+            ok, j = self.same_images(out, base, 1.5 * STEP)
+            self.record("polygon_smooth: coordinates offset by 1e5", exp, ok,
+                        f"max {j.get('all', {}).get('max_abs', 'n/a')}")
+
     def run_all(self):
         detail = self.scene_file("detail", ortho_scene(64, 64, detail_scene()))
         for pattern, n in [("rooks", 16), ("halton", 16), ("book", 9)]:
@@ -423,6 +469,7 @@ class Cases:
                         f"max {j.get('all', {}).get('max_abs', 'n/a')}")
 
         self.far_and_huge()
+        self.polygon_smooth_cases()
         self.files_meaning()
         self.huge_frame()
         self.cli_facts()

@@ -55,28 +55,6 @@ float aa_edge_term(vec2 a, vec2 b) {
 // Area of polygon v[0..n) (window coordinates, either orientation) inside the pixel whose
 // lower-left corner is `pixel`.
 float aa_polygon_area(vec2 pixel, vec2 v[AA_COVERAGE_MAX_VERTICES], int n) {
-    // Fast paths first: the pixel square wholly inside every edge's half-plane (area 1) or
-    // wholly outside one (area 0). Edge k's inward normal N (unnormalised, counter-clockwise)
-    // and the square's reach along it, 0.5 (|N.x| + |N.y|), need no square root; the test is
-    // then exact up to the float rounding of the area sum itself.
-    float orient = 0.0;
-    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k) {
-        if (k >= n) break;
-        vec2 a = v[k] - v[0], b = v[(k + 1) % n] - v[0];
-        orient += a.x * b.y - a.y * b.x;
-    }
-    float side = orient < 0.0 ? -1.0 : 1.0;
-    vec2 centre = pixel + 0.5;
-    bool inside = true;
-    for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k) {
-        if (k >= n) break;
-        vec2 a = v[k], b = v[(k + 1) % n];
-        vec2 normal = side * vec2(a.y - b.y, b.x - a.x);
-        float e = dot(normal, centre - a), reach = 0.5 * (abs(normal.x) + abs(normal.y));
-        if (e <= -reach) return 0.0;
-        inside = inside && e >= reach;
-    }
-    if (inside) return 1.0;
     float sum = 0.0;
     vec2 prev = v[n - 1] - pixel;
     for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k) {

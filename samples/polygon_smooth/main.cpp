@@ -214,6 +214,7 @@ int main(int argc, char** argv) {
                 background.use();
                 gl.Uniform4f(background.uniform("u_color"), bg.r, bg.g, bg.b, 1.0f);
                 pass.draw();
+                gl.UseProgram(0); // no program of ours stays current past its owner
             }
             gl.Disable(GL_BLEND);
             ctx->check();

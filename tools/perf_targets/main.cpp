@@ -33,6 +33,8 @@
 //       and the reference's speed-up from 1 to 2 threads                  target >= 1.8
 //   (d) peak memory (VmHWM, reset before each frame) of an N = 256-pass frame minus that of
 //       an N = 16-pass frame, after one warm-up frame of each size         must not grow
+//   (e) polygon_smooth's shader path (exact coverage, SRC_ALPHA_SATURATE, one pass) / one
+//       aliased pass, on the benchmark scene and on a mesh of as many triangles  target <= 2
 // and prints a table and writes JSON {targets: [{id, name, measured, target, compare, unit,
 // pass, detail}], measurements: {...}}. These are report numbers: the exit status says whether
 // the MEASUREMENT worked (0), not whether a target was met.
@@ -44,8 +46,11 @@
 #include "core/timing.h"
 #include "gl/accumulator.h"
 #include "gl/context.h"
+#include "gl/framebuffer.h"
+#include "gl/fullscreen_pass.h"
 #include "gl/functions.h"
 #include "gl/scene_renderer.h"
+#include "gl/shader.h"
 #include "patterns/patterns.h"
 #include "reference/reference.h"
 #include "scene/builtin.h"
@@ -666,6 +671,105 @@ void add_reference_targets(const Options& o, const ReferenceTimes& rt,
              o.ref_repeat, ex1, ex2, cpus < 2 ? " (only 1 CPU: no speed-up possible)" : "")});
 }
 
+// (e) polygon_smooth's shader path (exact coverage, SRC_ALPHA_SATURATE front to back, the
+// background last) / one aliased pass of the same scene into the same RGBA8 target: the median
+// of the ratios of adjacent runs, as (a). On the benchmark scene, whose triangles overlap, and
+// on a mesh of about as many triangles that share edges and never overlap (a jittered grid of
+// 32 x 32 cells at the same size, two triangles each, every triangle its own colour).
+Scene mesh_scene(int size) {
+    Scene s;
+    s.name = "mesh";
+    s.width = s.height = size;
+    s.background = {0.05, 0.05, 0.05, 1.0};
+    s.projection = {Projection::Kind::Ortho, 0.0, double(size), 0.0, double(size), -1, 1};
+    const int cells = 32;
+    const double lo = 0.05 * size + 0.37, step = (0.9 * size - 0.58) / cells;
+    std::uint64_t state = 13;
+    auto uniform = [&] { // splitmix64
+        std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return double((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+    };
+    std::vector<glm::dvec3> v;
+    for (int j = 0; j <= cells; ++j)
+        for (int i = 0; i <= cells; ++i) {
+            const bool inner = i > 0 && i < cells && j > 0 && j < cells;
+            v.push_back({lo + step * (i + (inner ? 0.6 * uniform() - 0.3 : 0.0)),
+                         lo + step * (j + (inner ? 0.6 * uniform() - 0.3 : 0.0)), 0.0});
+        }
+    auto at = [&](int i, int j) { return v[std::size_t(j * (cells + 1) + i)]; };
+    for (int j = 0; j < cells; ++j)
+        for (int i = 0; i < cells; ++i)
+            for (const auto& [b, c] : {std::pair{at(i + 1, j), at(i + 1, j + 1)},
+                                       std::pair{at(i + 1, j + 1), at(i, j + 1)}}) {
+                Primitive p;
+                p.vertices = {at(i, j), b, c};
+                p.color = {0.2 + 0.8 * uniform(), 0.2 + 0.8 * uniform(), 0.2 + 0.8 * uniform(),
+                           1.0};
+                s.primitives.push_back(p);
+            }
+    return s;
+}
+
+void measure_polygon_smooth(const Options& o, const Scene& benchmark, GlBench& bench,
+                            nlohmann::json& meas, std::vector<Target>& targets) {
+    gl::Context& ctx = bench.context();
+    const gl::Functions& gl = ctx.gl();
+    for (const Scene& scene : {benchmark, mesh_scene(benchmark.width)}) {
+        Scene front_to_back = scene; // painter's scenes: the file order reversed
+        std::reverse(front_to_back.primitives.begin(), front_to_back.primitives.end());
+        gl::Framebuffer target(ctx, {.width = scene.width,
+                                     .height = scene.height,
+                                     .color = gl::ColorFormat::RGBA8,
+                                     .depth = false});
+        gl::SceneRenderer aliased(ctx, scene);
+        gl::SceneRenderer smooth(ctx, front_to_back, gl::Shading::Coverage);
+        gl::FullscreenPass pass(ctx);
+        gl::Program background(ctx, {gl::FullscreenPass::vertex_shader(), "",
+                                     "#version 330\nuniform vec4 u_color;\nout vec4 c;\n"
+                                     "void main() { c = u_color; }\n"});
+        const glm::vec4 bg(scene.background);
+        auto aliased_frame = [&] {
+            target.bind();
+            aliased.clear(scene);
+            aliased.draw();
+            gl.Finish();
+        };
+        auto smooth_frame = [&] {
+            target.bind();
+            gl.ClearColor(0, 0, 0, 0);
+            gl.Clear(GL_COLOR_BUFFER_BIT);
+            gl.Enable(GL_BLEND);
+            gl.BlendFunc(GL_SRC_ALPHA_SATURATE, GL_ONE);
+            smooth.draw();
+            background.use();
+            gl.Uniform4f(background.uniform("u_color"), bg.r, bg.g, bg.b, 1.0f);
+            pass.draw();
+            gl.UseProgram(0); // no program of ours stays current past its owner
+            gl.Disable(GL_BLEND);
+            gl.Finish();
+        };
+        aliased_frame(), smooth_frame(); // warm-up: shader compiles, first touches
+        std::vector<double> ratios, aliased_ms, smooth_ms;
+        for (int r = 0; r < o.repeat; ++r) {
+            const double a = timed(aliased_frame).wall_ms, b = timed(smooth_frame).wall_ms;
+            aliased_ms.push_back(a), smooth_ms.push_back(b), ratios.push_back(b / a);
+        }
+        ctx.check();
+        const std::string id = scene.name == "mesh" ? "mesh" : "random";
+        meas["polygon_smooth"][id] = {
+            {"aliased_ms", aliased_ms}, {"shader_ms", smooth_ms}, {"ratios", ratios}};
+        targets.push_back(
+            {"e." + id,
+             fmt("polygon_smooth shader path / one aliased pass (%s)", scene.name.c_str()),
+             median(ratios), 2.0, "<=", "x",
+             fmt("%dx%d, %d triangles: median %.1f ms vs %.1f ms (paired, %d repeats)", scene.width,
+                 scene.height, int(scene.primitives.size()), median(smooth_ms), median(aliased_ms),
+                 o.repeat)});
+    }
+}
+
 void print_report(const std::vector<Target>& targets,
                   const std::map<std::string, std::string>& unavailable,
                   const nlohmann::json& meas) {
@@ -727,6 +831,7 @@ int run(const Options& o) {
     const auto fastest = measure_overhead(o, bench, variants, meas, targets); // (a)
     measure_bandwidth(o, scene, bench, variants, meas, targets);              // (b)
     add_reference_targets(o, rt, fastest, targets);                           // (c)
+    measure_polygon_smooth(o, scene, bench, meas, targets);                   // (e)
     meas["load_average_end"] = load_average();
     print_report(targets, unavailable, meas);
     if (!o.json_out.empty()) write_json(o, scene, bench, unavailable, meas, targets);
