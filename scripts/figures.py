@@ -528,6 +528,20 @@ def polygon_smooth_errors(runs):
     return "\n".join(out)
 
 
+@block("polygon-smooth-outline")
+def polygon_smooth_outline(runs):
+    """The outlined variant against aliased and saturate, edge RMSE against exact."""
+    out = ["| scene | aliased | outlined (aliased + 1 px antialiased edges) | saturate |",
+           "|---|---:|---:|---:|"]
+    for scene in ("perspective", "mesh_small.json", "wedges"):
+        sc = ps_scene(scene)
+        a = runs.get("multisample", ["--samples", "1", *sc])
+        o = runs.get("polygon_smooth", ["--outline", *sc])
+        s = runs.get("polygon_smooth", ["--coverage", "shader", *sc])
+        out.append(f"| {scene} | {edge_rmse(a):.4f} | {edge_rmse(o):.4f} | {edge_rmse(s):.4f} |")
+    return "\n".join(out)
+
+
 @block("polygon-smooth-time")
 def polygon_smooth_time(runs):
     """Frame times of the shader path against one aliased pass (multisample --samples 1) and
@@ -544,8 +558,12 @@ def polygon_smooth_time(runs):
                                       *sc], timed=True)
         results += [s, a, j]
         ts, ta, tj = (statistics_median(r["frame_ms_all"]) for r in (s, a, j))
-        out.append(f"| {scene} | {ts:.1f} | {edge_rmse(s):.4f} | {ta:.1f} | {edge_rmse(a):.4f} "
-                   f"| {tj:.1f} | {edge_rmse(j):.4f} | {ts / ta:.1f} × | {ts / tj:.2f} × |")
+
+        def ms(r, t):
+            return f"{t:.1f} ({min(r['frame_ms_all']):.1f}–{max(r['frame_ms_all']):.1f})"
+        out.append(f"| {scene} | {ms(s, ts)} | {edge_rmse(s):.4f} | {ms(a, ta)} | "
+                   f"{edge_rmse(a):.4f} | {ms(j, tj)} | {edge_rmse(j):.4f} | {ts / ta:.1f} × | "
+                   f"{ts / tj:.2f} × |")
     return "\n".join(out) + "\n\n" + timing_caption(runs, results)
 
 

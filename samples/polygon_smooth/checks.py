@@ -94,6 +94,17 @@ def checks(t):
             t.suite.check("driver: runs where the probe sees coverage", p.returncode == 0,
                           f"exit {p.returncode}")
 
+    # The outlined variant runs and shows its mismatch: the 1-pixel lines centred on the edges
+    # widen every polygon by half a pixel and are drawn over everything (measured edge RMSE
+    # 0.26 on perspective against saturate's 0.018).
+    o, why = t.run(["--outline"])
+    if o is None or srt is None:
+        t.suite.skip("outline", why)
+    else:
+        e, es = o["metrics"]["edge"]["rmse"], srt["metrics"]["edge"]["rmse"]
+        t.suite.check("outline: its mismatch is measured", e > 2 * es,
+                      f"edge rmse outlined {e:.4f}, saturate {es:.4f}")
+
     # A scene that cannot be sorted: one line naming the cycle, exit 2, nothing written.
     out = os.path.join(HERE, "cyclic_should_not_exist.png")
     p = subprocess.run([t.binary, "--backend", t.backend, "--scene", scene("cyclic"), "--out",

@@ -12,6 +12,7 @@
 //           measures no fractional pixel: llvmpipe accepts the flag and ignores it);
 //   msaa    the fraction of the pixel's samples the polygon covers, bits of gl_SampleMaskIn / N
 //           (not in this version: SKIP saying so);
+// --outline is the book's other variant: aliased polygons outlined with antialiased lines.
 //   shader  the exact area of the pixel inside the polygon (gl/coverage_shader.h) over a
 //           conservatively enlarged footprint;
 //   auto    driver where the probe measures fractional coverage, else shader.
@@ -113,6 +114,59 @@ out vec4 frag_color;
 void main() { frag_color = u_color; }
 )";
 
+// The book's other variant: the polygons drawn aliased in the file's order (with the scene's
+// own depth test), then every triangle's edges drawn over them as 1-pixel antialiased lines
+// (exact coverage, OVER blending, in the file's order, no depth test), and the scene's lines
+// and points drawn antialiased the same way. No destination alpha, no sort.
+Scene outline_scene(const Scene& scene) {
+    Scene s = scene;
+    s.primitives.clear();
+    s.depth_test = false;
+    for (const Primitive& p : scene.primitives) {
+        if (p.type != PrimitiveType::Triangle) {
+            s.primitives.push_back(p);
+            continue;
+        }
+        for (int k = 0; k < 3; ++k) {
+            Primitive edge = p;
+            edge.type = PrimitiveType::Line;
+            edge.vertices = {p.vertices[std::size_t(k)], p.vertices[std::size_t((k + 1) % 3)]};
+            edge.width = 1.0;
+            s.primitives.push_back(edge);
+        }
+    }
+    return s;
+}
+
+int run_outline(SampleApp& app, const Scene& scene) {
+    const FrameNeeds needs{scene.width, scene.height, 4.0 + 4.0 + 16.0, 0, 0};
+    auto ctx = app.context(scene, needs);
+    gl::Framebuffer target(*ctx, {.width = scene.width,
+                                  .height = scene.height,
+                                  .color = gl::ColorFormat::RGBA8,
+                                  .depth = scene.depth_test});
+    gl::SceneRenderer fill(*ctx, scene);
+    gl::SceneRenderer outlines(*ctx, outline_scene(scene), gl::Shading::Coverage);
+    const gl::Functions& gl = ctx->gl();
+    auto render_frame = [&] {
+        target.bind();
+        fill.clear(scene);
+        fill.draw(); // aliased
+        gl.Enable(GL_BLEND);
+        gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+        outlines.draw();
+        gl.Disable(GL_BLEND);
+        ctx->check();
+        return target.read_rgba();
+    };
+    Outcome out;
+    out.technique = "polygon_smooth";
+    out.settings = {{"outline", true}, {"order", "file"}, {"outline_width_px", 1.0}};
+    out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
+    app.set_reference(out, scene, Filter::box()); // no model of this variant: no prediction
+    return app.finish(out, scene, *ctx);
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -135,15 +189,14 @@ int main(int argc, char** argv) {
     app.cli().add_flag("--unsorted", unsorted,
                        "draw in the file's order instead of sorting (shows what the sort is for)");
     app.cli().add_flag("--outline", outline,
-                       "the variant of aliased polygons outlined with antialiased lines "
-                       "(not in this version)");
+                       "the variant of aliased polygons outlined with 1-pixel antialiased "
+                       "lines (OVER, file order; --blend, --coverage, --unsorted do not apply)");
 
     app.cli().footer("Without --scene or --builtin: the built-in scene 'perspective'.");
     return app.run(argc, argv, [&](SampleApp& app) {
         const Scene scene = app.scene([] { return builtin_scene("perspective"); });
         const bool saturate = blend_name == "saturate";
-        if (outline)
-            throw Unavailable("--outline: the outlined-polygon variant is not in this version");
+        if (outline) return run_outline(app, scene);
         if (coverage_name == "msaa")
             throw Unavailable("--coverage msaa: coverage from gl_SampleMaskIn is not in this "
                               "version");
