@@ -219,3 +219,46 @@ TEST_CASE("the coverage shader's areas are the exact areas", "[gl][coverage]") {
     CHECK(r.max_error_triangles <= c.bound_triangles);
     CHECK(r.max_error <= c.bound_all);
 }
+
+TEST_CASE("interior and band partition the footprint", "[gl][coverage]") {
+    // Drawn additively, the flat interiors (coverage 1) and the bands (exact coverage) must
+    // give the exact areas as the whole footprint does: a pixel in both would count twice, a
+    // pixel in neither would lose its coverage. Bounds as the whole-footprint case (1024 px).
+    std::vector<int> kinds;
+    const Scene scene = tiled_scene(1024, 256, 0.0, kinds);
+    auto ctx = make_context(8, 8);
+    Framebuffer target(*ctx, {.width = scene.width,
+                              .height = scene.height,
+                              .color = ColorFormat::RGBA32F,
+                              .depth = false});
+    target.bind();
+    const Functions& gl = ctx->gl();
+    gl.ClearColor(0, 0, 0, 0);
+    gl.Clear(GL_COLOR_BUFFER_BIT);
+    gl.Disable(GL_DEPTH_TEST);
+    gl.Enable(GL_BLEND);
+    gl.BlendFunc(GL_SRC_ALPHA, GL_ONE);
+    SceneRenderer interiors(*ctx, scene, Shading::CoverageInterior);
+    interiors.draw();
+    ctx->check();
+    const Image inner = target.read_rgba();
+    SceneRenderer bands(*ctx, scene, Shading::CoverageBand);
+    bands.draw();
+    ctx->check();
+    const Image got = target.read_rgba();
+    const Image want = ref::render_exact(scene).image;
+    double worst = 0;
+    int interior_pixels = 0;
+    for (int y = 0; y < scene.height; ++y)
+        for (int x = 0; x < scene.width; ++x) {
+            worst = std::max(worst, std::abs(double(got.at(x, y).r) - want.at(x, y).r));
+            if (inner.at(x, y).r > 0) {
+                ++interior_pixels;
+                INFO("interior pixel " << x << "," << y << " has exact coverage "
+                                       << want.at(x, y).r);
+                REQUIRE(want.at(x, y).r == Approx(1.0).margin(1e-6)); // wholly covered
+            }
+        }
+    CHECK(worst <= 1.5e-4);
+    CHECK(interior_pixels > 500); // the split happens (the random triangles have interiors)
+}

@@ -116,6 +116,32 @@ float aa_disc_area(vec2 pixel, vec2 centre, float radius) {
     return clamp(sum, 0.0, 1.0);
 }
 
+// The same for the geometry stage's polygons with a fixed number of edges: f_vertex is padded
+// with f_vertex[0], so the edges past f_count have no length. No loop, no indexing by a
+// variable: what llvmpipe, which runs every branch and gathers every variable index, does
+// fastest (measured: the loop form with the disc's branch took 3x as long).
+float aa_polygon_area5(vec2 pixel) {
+    vec2 a = f_vertex[0] - pixel, b = f_vertex[1] - pixel, c = f_vertex[2] - pixel,
+         d = f_vertex[3] - pixel, e = f_vertex[4] - pixel;
+    float sum = aa_edge_term(a, b) + aa_edge_term(b, c) + aa_edge_term(c, d) +
+                aa_edge_term(d, e) + aa_edge_term(e, a);
+    return clamp(abs(sum), 0.0, 1.0);
+}
+float aa_polygon_area4(vec2 pixel) {
+    vec2 a = f_vertex[0] - pixel, b = f_vertex[1] - pixel, c = f_vertex[2] - pixel,
+         d = f_vertex[3] - pixel;
+    float sum = aa_edge_term(a, b) + aa_edge_term(b, c) + aa_edge_term(c, d) + aa_edge_term(d, a);
+    return clamp(abs(sum), 0.0, 1.0);
+}
+
+// The coverage of this fragment's pixel by the primitive of the shape the geometry stage drew.
+float aa_shape_coverage(int shape) {
+    vec2 pixel = floor(gl_FragCoord.xy);
+    if (shape == 0) return aa_polygon_area5(pixel);
+    if (shape == 1) return aa_polygon_area4(pixel);
+    return aa_disc_area(pixel, f_disc.xy, f_disc.z);
+}
+
 // The coverage of this fragment's pixel by the primitive the geometry stage described.
 float aa_fragment_coverage() {
     vec2 pixel = floor(gl_FragCoord.xy);
@@ -134,6 +160,16 @@ flat out vec4 f_color;
 flat out int f_count;
 flat out vec2 f_vertex[AA_COVERAGE_MAX_VERTICES];
 flat out vec3 f_disc;
+
+// Part::Interior and Part::Band: every primitive at the depth of its rank in the draw (the
+// caller's u_rank_base + gl_PrimitiveIDIn, of u_rank_total), so a depth buffer can keep the
+// order across passes.
+uniform int u_rank_base;
+uniform int u_rank_total;
+float aa_rank_depth() {
+    return -1.0 + 2.0 * float(u_rank_base + gl_PrimitiveIDIn + 1) / float(u_rank_total + 2);
+}
+invariant gl_Position;
 
 // What every emitted vertex carries (GLSL leaves outputs undefined after EmitVertex).
 vec4 g_color;
@@ -170,13 +206,60 @@ vec2 aa_corner(int q) {
     return vec2(q == 0 || q == 3 ? 1.0 : -1.0, q < 2 ? 1.0 : -1.0);
 }
 
+// ---- Interior and band: the same footprint in two parts (Part::Interior, Part::Band) ----
+// The interior: the centres of the pixels whose square lies wholly inside the triangle, i.e.
+// the triangle with each edge moved inward by the square's reach along its normal,
+// 0.5 (|u.x| + |u.y|) for the unit normal u, plus AA_INNER_MARGIN (more than the footprint's
+// margin times sqrt 2, so each inner vertex lies outside the footprint's square round its
+// outer vertex and the band's fans below stay inside the band). Those pixels have coverage 1:
+// a flat shader draws them. The band is the footprint minus the interior: per vertex k a fan
+// from the inner vertex I_k over the square corners added at vertex k, per edge a trapezoid
+// between its outer and inner offsets.
+const float AA_INNER_MARGIN = 1.0 / 32.0;
+
+// The inner triangle of g_vertex[0..3) (counter-clockwise), relative to g_vertex[0]; false
+// when it is empty (or too thin to be worth drawing apart).
+bool aa_inner_triangle(out vec2 inner[3]) {
+    if (g_count != 3 || g_color.a < 1.0) return false; // a translucent one hides nothing
+    vec2 u[3];
+    float c[3];
+    for (int k = 0; k < 3; ++k) {
+        vec2 a = g_vertex[k] - g_vertex[0], d = g_vertex[(k + 1) % 3] - g_vertex[k];
+        float len = length(d);
+        if (!(len > 0.0)) return false;
+        u[k] = vec2(-d.y, d.x) / len; // inward (counter-clockwise polygon)
+        c[k] = dot(u[k], a) + 0.5 * (abs(u[k].x) + abs(u[k].y)) + AA_INNER_MARGIN;
+    }
+    for (int k = 0; k < 3; ++k) { // I_k: where the inner lines of edges k-1 and k meet
+        int j = (k + 2) % 3;
+        float det = u[j].x * u[k].y - u[j].y * u[k].x;
+        if (!(det > 1e-6)) return false;
+        inner[k] = vec2(c[j] * u[k].y - c[k] * u[j].y, u[j].x * c[k] - u[k].x * c[j]) / det;
+    }
+    for (int k = 0; k < 3; ++k) { // each inner edge runs the way its outer edge does
+        vec2 di = inner[(k + 1) % 3] - inner[k], d = g_vertex[(k + 1) % 3] - g_vertex[k];
+        if (!(dot(di, d) > 0.0)) return false;
+    }
+    vec2 e1 = inner[1] - inner[0], e2 = inner[2] - inner[0];
+    return e1.x * e2.y - e1.y * e2.x > 1e-3; // px^2 (twice the area)
+}
+
+void aa_emit_triangle(vec2 a, vec2 b, vec2 c, float z) {
+    aa_emit(a, z);
+    aa_emit(b, z);
+    aa_emit(c, z);
+    EndPrimitive();
+}
+
 // Emits the footprint of the convex counter-clockwise polygon g_vertex[0..g_count) with depth
 // ndc_z = plane.x * (x - x0) + plane.y * (y - y0) + plane.z, (x0, y0) = g_vertex[0]: the
 // Minkowski sum with the square of half-side AA_FOOTPRINT_HALF. At each vertex the square's
 // corners are added whose outward directions lie between the normals of the two edges there.
+const int kMaxHull = AA_COVERAGE_MAX_VERTICES + 4;
+vec2 hull[kMaxHull];
+int hull_first[AA_COVERAGE_MAX_VERTICES], hull_count[AA_COVERAGE_MAX_VERTICES];
+
 void aa_emit_polygon_footprint(vec3 plane) {
-    const int kMaxHull = AA_COVERAGE_MAX_VERTICES + 4;
-    vec2 hull[kMaxHull];
     int m = 0;
     int n = g_count;
     for (int k = 0; k < AA_COVERAGE_MAX_VERTICES; ++k) {
@@ -188,9 +271,28 @@ void aa_emit_polygon_footprint(vec3 plane) {
         // a turn slightly backwards (a rounding-level reflex vertex): no corner added.
         int steps = (q_out - q_in + 4) % 4;
         if (steps == 3) steps = 0;
+        hull_first[k] = m;
         for (int s = 0; s <= steps; ++s)
             if (m < kMaxHull) hull[m++] = cur + AA_FOOTPRINT_HALF * aa_corner((q_in + s) % 4);
+        hull_count[k] = m - hull_first[k];
     }
+#if AA_PART == 2
+    // The band of a triangle with an interior: fans and trapezoids (see aa_inner_triangle).
+    vec2 inner[3];
+    if (aa_inner_triangle(inner)) {
+        for (int k = 0; k < 3; ++k) {
+            int kn = (k + 1) % 3;
+            vec2 ik = g_vertex[0] + inner[k], in_ = g_vertex[0] + inner[kn];
+            for (int j = 0; j + 1 < hull_count[k]; ++j)
+                aa_emit_triangle(ik, hull[hull_first[k] + j], hull[hull_first[k] + j + 1],
+                                 plane.z);
+            vec2 last = hull[hull_first[k] + hull_count[k] - 1], next = hull[hull_first[kn]];
+            aa_emit_triangle(last, next, in_, plane.z);
+            aa_emit_triangle(last, in_, ik, plane.z);
+        }
+        return;
+    }
+#endif
     // A convex polygon as a strip: 0, 1, m-1, 2, m-2, ...
     vec2 origin = g_vertex[0];
     int lo = 1, hi = m - 1;
@@ -236,18 +338,29 @@ void aa_emit_polygon(vec2 w[AA_COVERAGE_MAX_VERTICES], float z[AA_COVERAGE_MAX_V
     if (g_count > 1 && g_vertex[g_count - 1] == g_vertex[0]) --g_count;
     if (g_count < 3) return;
     for (int k = g_count; k < AA_COVERAGE_MAX_VERTICES; ++k)
-        g_vertex[k] = vec2(0.0);
+        g_vertex[k] = g_vertex[0]; // edges of no length (aa_polygon_area5)
     // Depth relative to the first kept vertex.
     int first = twice_area > 0.0 ? 0 : n - 1;
     vec2 grad = best_area > 0.0 ? -best.xy / best.z : vec2(0.0);
     float z0 = z[first] + dot(grad, g_vertex[0] - w[first]);
+#if AA_PART == 0
     aa_emit_polygon_footprint(vec3(grad, z0));
+#elif AA_PART == 1
+    vec2 inner[3];
+    if (aa_inner_triangle(inner)) {
+        float z = aa_rank_depth();
+        aa_emit_triangle(g_vertex[0] + inner[0], g_vertex[0] + inner[1], g_vertex[0] + inner[2],
+                         z);
+    }
+#else
+    aa_emit_polygon_footprint(vec3(0.0, 0.0, aa_rank_depth()));
+#endif
 }
 )";
 
 const char* kTriangleGeometry = R"(
 layout(triangles) in;
-layout(triangle_strip, max_vertices = 9) out;
+layout(triangle_strip, max_vertices = AA_MAX_EMIT) out;
 
 // Sutherland-Hodgman against one of the planes w + z >= 0 (near, side = 1) and w - z >= 0
 // (far, side = -1), in clip space, as GL clips.
@@ -325,6 +438,7 @@ const char* kPointGeometry = R"(
 layout(points) in;
 layout(triangle_strip, max_vertices = 4) out;
 void main() {
+    if (AA_PART == 1) return; // a disc has no interior part here: all of it is band
     vec4 p = gl_in[0].gl_Position;
     if (p.w <= 0.0 || p.z < -p.w || p.z > p.w) return; // GL culls points outside near/far
     float r = 0.5 * v_param[0];
@@ -338,15 +452,25 @@ void main() {
     float half_side = r + AA_FOOTPRINT_HALF;
     for (int i = 0; i < 4; ++i)
         aa_emit(centre + half_side * vec2((i & 1) == 0 ? -1.0 : 1.0, i < 2 ? -1.0 : 1.0),
-                p.z / p.w);
+                AA_PART == 0 ? p.z / p.w : aa_rank_depth());
     EndPrimitive();
 }
+)";
+
+const char* kInteriorFragmentMain = R"(
+flat in vec4 f_color;
+out vec4 frag_color;
+void main() { frag_color = f_color; } // coverage 1
 )";
 
 const char* kFragmentMain = R"(
 out vec4 frag_color;
 void main() {
+#ifdef AA_SHAPE
+    float c = aa_shape_coverage(AA_SHAPE);
+#else
     float c = aa_fragment_coverage();
+#endif
     if (c <= 0.0) discard;
     frag_color = vec4(f_color.rgb, f_color.a * c);
 }
@@ -364,19 +488,37 @@ const std::string& functions_glsl() {
 }
 
 const std::string& geometry_shader(Shape shape) {
-    static const std::string common = std::string(version()) + constants() + kGeometryCommon;
-    static const std::string triangles = common + kTriangleGeometry;
-    static const std::string lines = common + kLineGeometry;
-    static const std::string points = common + kPointGeometry;
-    switch (shape) {
-    case Shape::Triangles:
-        return triangles;
-    case Shape::Lines:
-        return lines;
-    case Shape::Points:
-        break;
+    return geometry_shader(shape, Part::Whole);
+}
+
+const std::string& geometry_shader(Shape shape, Part part) {
+    static std::string cache[3][3]; // [part][shape], made on first use (GL is one thread here)
+    const int p = int(part), k = int(shape);
+    if (cache[p][k].empty()) {
+        const char* max_emit = part == Part::Band ? "30" : "9";
+        const std::string common = std::string(version()) + constants() + "#define AA_PART " +
+                                   std::to_string(p) + "\n#define AA_MAX_EMIT " + max_emit + "\n" +
+                                   kGeometryCommon;
+        const char* body = shape == Shape::Triangles ? kTriangleGeometry
+                           : shape == Shape::Lines   ? kLineGeometry
+                                                     : kPointGeometry;
+        cache[p][k] = common + body;
     }
-    return points;
+    return cache[p][k];
+}
+
+const std::string& fragment_shader(Shape shape) {
+    static std::string cache[3];
+    std::string& s = cache[int(shape)];
+    if (s.empty())
+        s = std::string(version()) + "#define AA_SHAPE " + std::to_string(int(shape)) + "\n" +
+            functions_glsl() + kFragmentMain;
+    return s;
+}
+
+const std::string& interior_fragment_shader() {
+    static const std::string s = std::string(version()) + kInteriorFragmentMain;
+    return s;
 }
 
 const std::string& fragment_shader() {

@@ -45,7 +45,8 @@
 //   fragment stage: functions_glsl() declares the inputs
 //       flat in vec4 f_color;                                 // the primitive's colour
 //       flat in int  f_count;                                 // polygon vertex count, 0: disc
-//       flat in vec2 f_vertex[AA_COVERAGE_MAX_VERTICES];     // window space, counter-clockwise
+//       flat in vec2 f_vertex[AA_COVERAGE_MAX_VERTICES];     // window space, counter-clockwise;
+//                                                             // from f_count on: f_vertex[0]
 //       flat in vec3 f_disc;                                  // centre.xy, radius (window px)
 //     and the functions
 //       float aa_polygon_area(vec2 pixel, vec2 v[AA_COVERAGE_MAX_VERTICES], int n);
@@ -72,6 +73,21 @@ inline constexpr double kFootprintHalfSide = 0.5 + 1.0 / 64.0;
 
 enum class Shape { Triangles, Lines, Points };
 
+// The footprint in two parts, so that the expensive fragment stage runs only along the edges:
+//   Interior: the triangle shrunk so that every pixel whose centre it contains lies wholly
+//     inside the triangle (coverage 1): drawn with interior_fragment_shader(), flat colour.
+//     Only opaque triangles (colour alpha 1) have one; lines, points and clipped polygons don't.
+//   Band: the footprint minus the interior (all of it where there is no interior), drawn with
+//     fragment_shader().
+// The pixel centres of interior and band partition the footprint's (shared vertices, the same
+// float arithmetic, the rasteriser's fill rule). Both put every primitive at the depth of its
+// rank in the draw, (u_rank_base + gl_PrimitiveIDIn + 1) / (u_rank_total + 2) in window depth
+// (uniforms int u_rank_base, u_rank_total: the caller's count of the primitives drawn before
+// this draw call, and of all), so that a depth buffer can keep the draw order across passes.
+enum class Part { Whole, Interior, Band };
+const std::string& geometry_shader(Shape shape, Part part);
+const std::string& interior_fragment_shader();
+
 // "#version 330\n"
 const char* version();
 
@@ -84,5 +100,8 @@ const std::string& geometry_shader(Shape shape);
 
 // The complete fragment stage of ideal smoothing: frag_color = (rgb, a * coverage).
 const std::string& fragment_shader();
+// The same for one input type's geometry stage only (faster: no loop, no other shape's code;
+// llvmpipe runs every branch). The GLSL function behind it is aa_shape_coverage(int shape).
+const std::string& fragment_shader(Shape shape);
 
 } // namespace aa::gl::coverage

@@ -321,7 +321,7 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene, Shading shading)
     ctx.make_current();
     per_sample_ = ctx.gl_at_least(4, 0);
     const std::string h = header(per_sample_);
-    if (shading_ != Shading::Coverage) {
+    if (shading_ == Shading::Plain || shading_ == Shading::PlainBlended) {
         triangles_ = std::make_unique<Program>(
             ctx, ShaderSources{h + kVertexCommon + kTriangleVertex, "", h + kFlatFragment},
             kAttributes, 4);
@@ -338,10 +338,15 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene, Shading shading)
         using coverage::Shape;
         const std::string v = std::string(coverage::version()) + "#define SAMPLE\n" +
                               kVertexCommon + kToGeometryVertex;
+        const coverage::Part part = shading_ == Shading::CoverageInterior ? coverage::Part::Interior
+                                    : shading_ == Shading::CoverageBand   ? coverage::Part::Band
+                                                                          : coverage::Part::Whole;
         auto make = [&](Shape shape) {
+            const std::string& fragment = part == coverage::Part::Interior
+                                              ? coverage::interior_fragment_shader()
+                                              : coverage::fragment_shader(shape);
             return std::make_unique<Program>(
-                ctx,
-                ShaderSources{v, coverage::geometry_shader(shape), coverage::fragment_shader()},
+                ctx, ShaderSources{v, coverage::geometry_shader(shape, part), fragment},
                 kAttributes, 4);
         };
         triangles_ = make(Shape::Triangles);
@@ -399,7 +404,10 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
     gl.GetIntegerv(GL_DEPTH_FUNC, &depth_func);
     gl.GetIntegerv(GL_CURRENT_PROGRAM, &program);
     gl.GetIntegerv(GL_VERTEX_ARRAY_BINDING, &vao);
-    if (scene_.depth_test) {
+    const bool ranked = shading_ == Shading::CoverageInterior || shading_ == Shading::CoverageBand;
+    if (ranked) {
+        // depth state is the caller's
+    } else if (scene_.depth_test) {
         gl.Enable(GL_DEPTH_TEST);
         gl.DepthFunc(GL_LESS);
     } else {
@@ -415,13 +423,22 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
         gl.Uniform2f(p->uniform("u_viewport"), float(viewport[2]), float(viewport[3]));
         gl.Uniform2f(p->uniform("u_viewport_origin"), float(viewport[0]), float(viewport[1]));
     }
+    int total = 0; // primitives, as the geometry stages count them (ranks, coverage modes)
+    for (const Run& run : runs_)
+        total += run.count / vertices_of(run.type);
     Program* in_use = nullptr;
+    int drawn = 0;
     for (const Run& run : runs_) {
         Program* p = run.type == PrimitiveType::Triangle ? triangles_.get()
                      : run.type == PrimitiveType::Line   ? lines_.get()
                                                          : points_.get();
         if (p != in_use) p->use(), in_use = p;
+        if (ranked) {
+            gl.Uniform1i(p->uniform("u_rank_base"), drawn);
+            gl.Uniform1i(p->uniform("u_rank_total"), total);
+        }
         gl.DrawArrays(mode_of(run.type), run.first, run.count);
+        drawn += run.count / vertices_of(run.type);
     }
 
     gl.BindVertexArray(GLuint(vao));

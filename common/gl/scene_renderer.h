@@ -39,7 +39,17 @@ enum class Shading {
     Coverage,
     // As Plain, but blending is the caller's (GL_POLYGON_SMOOTH and the other smooth flags:
     // the driver's coverage reaches the blend as fragment alpha).
-    PlainBlended
+    PlainBlended,
+    // The two parts of Coverage (gl/coverage_shader.h, Part): the wholly covered interiors of
+    // opaque triangles in flat colour, and the rest with exact coverage. Each primitive at the
+    // depth of its rank in the draw (first drawn nearest); depth test, depth writes and
+    // blending are the caller's. Drawing interiors (depth only, GL_LESS), then bands (GL_LESS),
+    // then interiors again (GL_EQUAL) with SRC_ALPHA_SATURATE gives Coverage's image with the
+    // expensive stage on the edges alone: for GPUs. On llvmpipe it is slower than Coverage
+    // (measured 59-96 against 30-50 ms a 1024^2 frame): it shades 4x4 blocks, and the thin
+    // bands touch nearly as many of them as the whole primitives do.
+    CoverageInterior,
+    CoverageBand
 };
 
 class SceneRenderer {
