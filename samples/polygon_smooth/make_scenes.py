@@ -102,7 +102,8 @@ def main():
         s0 = (p[0] - 12 * u[0], p[1] - 12 * u[1])
         tip = (q[0] + 12 * u[0], q[1] + 12 * u[1])
         nrm = (-u[1] * 5, u[0] * 5)
-        sticks.append(tri((s0[0] + nrm[0], s0[1] + nrm[1], 0.6), (s0[0] - nrm[0], s0[1] - nrm[1], 0.6),
+        sticks.append(tri((s0[0] + nrm[0], s0[1] + nrm[1], 0.6),
+                          (s0[0] - nrm[0], s0[1] - nrm[1], 0.6),
                           (tip[0], tip[1], -0.6), (0.3 + 0.3 * k, 0.9 - 0.3 * k, 0.5, 1)))
     write("cyclic", scene("cyclic", 100, 96, sticks, depth_test=True))
 
