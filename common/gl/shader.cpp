@@ -74,6 +74,12 @@ Program::~Program() {
     if (!program_) return;
     try {
         ctx_.make_current();
+        // A program deleted while current stays alive until it is unbound; code that saved
+        // GL_CURRENT_PROGRAM meanwhile (SceneRenderer::draw) would then restore a name that
+        // no longer exists (GL_INVALID_VALUE, seen in perf_targets). Unbind it first.
+        GLint current = 0;
+        ctx_.gl().GetIntegerv(GL_CURRENT_PROGRAM, &current);
+        if (GLuint(current) == program_) ctx_.gl().UseProgram(0);
         ctx_.gl().DeleteProgram(program_);
     } catch (...) {
     }
