@@ -253,6 +253,10 @@ CASES = sample_cases("accum_jitter") + [
     dict(prog="multisample", name="grating with passes", args=["--grating", "1.3", "--passes", "2"],
          words=["--grating"]),
     dict(prog="multisample", name="grating period 0", args=["--grating", "0"], words=["--grating"]),
+    dict(prog="multisample", name="shader sample mask without sprite",
+         args=["--shader-sample-mask", "3"], words=["--shader-sample-mask", "--sprite"]),
+    dict(prog="multisample", name="sprite with passes", args=["--sprite", "--passes", "2"],
+         words=["--sprite"]),
     # Accumulated passes are resolved by blit: a shader resolve with them is refused.
     dict(prog="multisample", name="passes with shader resolve",
          args=["--passes", "2", "--resolve", "box"], words=["--passes", "--resolve"]),

@@ -13,6 +13,7 @@ add_library(aa_gl STATIC
   fullscreen_pass.cpp
   msaa_resolve.cpp
   grating_surface.cpp
+  sprite_surface.cpp
   proc_address.cpp
   caps.cpp
   coverage_shader.cpp

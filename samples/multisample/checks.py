@@ -128,6 +128,7 @@ def checks(t):
     interpenetrating(t, n, accum)
     pixel_aligned_content(t, accum)
     interior_aliasing(t, n)
+    sprite_coverage(t, n)
 
 
 def box_equals_blit(t, n):
@@ -329,3 +330,30 @@ def interior_aliasing(t, n):
                       f"interior rmse 1 sample {one:.4f}, {n} samples {plain:.4f}")
         t.suite.check(f"grating {period} px: sample shading does", shaded < plain / 4,
                       f"interior rmse {n} samples {plain:.4f}, with sample shading {shaded:.4f}")
+
+
+def sprite_coverage(t, n):
+    """The soft-edged sprite (--sprite: alpha from 1 to 0 across a wide band). The shader's own
+    gl_SampleMask is predicted exactly (written samples white with the sprite's alpha, the others
+    the clear colour). Alpha-to-coverage turns the alpha into k of N samples per pixel: on black
+    (alpha_ramp.json's background) the output is k/N and the reference is alpha, so every pixel
+    must be a whole k with |k - alpha N| <= 1, and the mean |k - alpha N| at most 1/2 plus an
+    8-bit step (a rounding rule; llvmpipe rounds, measured on the bars)."""
+    for mask in [1, 5, (1 << n) - 1]:
+        prediction(t, f"sprite, shader sample mask {mask:#x} vs emulation",
+                   ["--sprite", "--samples", str(n), "--shader-sample-mask", str(mask)])
+    name = "sprite alpha to coverage"
+    with tempfile.TemporaryDirectory(prefix="aa-multisample-") as tmp:
+        out, ref = os.path.join(tmp, "a2c.png"), os.path.join(tmp, "ref.png")
+        res, why = t.run(["--sprite", "--alpha-to-coverage", "--samples", str(n), "--scene",
+                          os.path.join(HERE, "alpha_ramp.json"), "--out", out, "--ref-out", ref])
+        if res is None:
+            t.suite.skip(name, why)
+            return
+        k = image_pixels.read_uint8(out)[0][:, :, 0].astype(float) * n / 255.0
+        alpha = image_pixels.read_uint8(ref)[0][:, :, 0].astype(float) / 255.0
+    whole = float(abs(k - k.round()).max())
+    off = abs(k.round() - alpha * n)
+    ok = whole < 0.02 and off.max() <= 1 + n / 255.0 and off.mean() <= 0.5 + n / 255.0
+    t.suite.check(name, ok, f"{len(set(k.round().flat))} levels, largest |k - alpha N| "
+                            f"{off.max():.3f}, mean {off.mean():.3f} ({n} samples)")

@@ -25,12 +25,14 @@
 #include "gl/grating_surface.h"
 #include "gl/msaa_resolve.h"
 #include "gl/scene_renderer.h"
+#include "gl/sprite_surface.h"
 #include "patterns/edge_measure.h"
 #include "reference/procedural.h"
 #include "reference/reference.h"
 #include "scene/builtin.h"
 #include "scene/jitter.h"
 
+#include <algorithm>
 #include <numeric>
 #include <optional>
 
@@ -232,6 +234,8 @@ int main(int argc, char** argv) {
     std::string smooth = "off";
     std::optional<double> grating_period;
     bool sample_shading = false;
+    bool sprite_demo = false;
+    std::optional<unsigned> shader_mask;
     app.cli()
         .add_option("--samples", samples,
                     "samples per pixel asked of the driver (it may grant another count; "
@@ -272,6 +276,13 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0.5, 1e6));
     app.cli().add_flag("--sample-shading", sample_shading,
                        "GL_SAMPLE_SHADING with glMinSampleShading(1): shade once per sample");
+    app.cli().add_flag("--sprite", sprite_demo,
+                       "draw a soft-edged round sprite (alpha 1 to 0 across a wide band) over the "
+                       "window instead of the scene: the coverage demos' surface");
+    app.cli()
+        .add_option("--shader-sample-mask", shader_mask,
+                    "with --sprite: its fragment shader writes gl_SampleMask[0] = MASK")
+        ->check(CLI::Range(1u, 0x7fffffffu));
     app.cli().add_flag("--alpha-to-coverage", controls.alpha_to_coverage,
                        "GL_SAMPLE_ALPHA_TO_COVERAGE during the draw (no prediction)");
 
@@ -299,6 +310,18 @@ int main(int argc, char** argv) {
         if (grating_period && (shader_resolve || passes > 1 || controls.any()))
             throw BadInput("--grating: the interior-aliasing study is drawn once and resolved by "
                            "blit (no --resolve filter, --passes or coverage controls)");
+        if (shader_mask && !sprite_demo)
+            throw BadInput("--shader-sample-mask: the mask is written by the sprite's shader "
+                           "(add --sprite)");
+        if (sprite_demo && (grating_period || shader_resolve || passes > 1))
+            throw BadInput("--sprite: the coverage demo is drawn once and resolved by blit (no "
+                           "--grating, --resolve filter or --passes)");
+        if ((shader_mask && controls.any()) || (sprite_demo && controls.sample_mask))
+            throw BadInput("--shader-sample-mask with --sample-mask, --sample-coverage or "
+                           "--alpha-to-coverage: one coverage control at a time");
+        if (shader_mask && samples < 2)
+            throw BadInput("--shader-sample-mask acts on the samples of a multisampled target: "
+                           "--samples 1 asks for none");
         const int apron = gl::msaa_resolve_apron(filter);
         const int target_w = scene.width + 2 * apron, target_h = scene.height + 2 * apron;
 
@@ -345,6 +368,12 @@ int main(int argc, char** argv) {
         const ref::Grating grating = ref::Grating::stripes(grating_period.value_or(1.0), 30.0);
         std::optional<gl::GratingSurface> surface;
         if (grating_period) surface.emplace(*ctx, grating);
+        // The sprite of the coverage demos: centred, alpha 1/2 at 0.3 of the smaller side, the
+        // soft band 0.3 of it wide, so alpha ramps over tens of pixels.
+        const double side = std::min(scene.width, scene.height);
+        const gl::Sprite sprite{{scene.width / 2.0, scene.height / 2.0}, 0.3 * side, 0.3 * side};
+        std::optional<gl::SpriteSurface> sprite_surface;
+        if (sprite_demo) sprite_surface.emplace(*ctx, sprite, shader_mask);
         const PassOffsets jitter = pass_offsets(positions, passes);
         std::optional<gl::Accumulator> accum;
         if (passes > 1) accum.emplace(*ctx, gl::AccumPath::FloatFbo, scene.width, scene.height);
@@ -365,6 +394,8 @@ int main(int argc, char** argv) {
             }
             if (surface)
                 surface->draw(msaa.width(), msaa.height());
+            else if (sprite_surface)
+                sprite_surface->draw(msaa.width(), msaa.height());
             else
                 renderer.draw(projection.matrix());
             gl.Disable(GL_SAMPLE_SHADING);
@@ -442,6 +473,8 @@ int main(int argc, char** argv) {
         if (smooth != "off") out.settings["smooth_flags"] = smooth;
         if (sample_shading) out.settings["sample_shading"] = true;
         if (grating_period) out.settings["grating_period"] = *grating_period;
+        if (sprite_demo) out.settings["sprite"] = true;
+        if (shader_mask) out.settings["shader_sample_mask"] = *shader_mask;
         out.samples_per_pixel = granted * passes;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
 
@@ -458,6 +491,37 @@ int main(int argc, char** argv) {
                 shaded_at.assign(positions.begin(), positions.end());
             out.prediction =
                 ref::render_grating_sampled(grating, scene.width, scene.height, shaded_at, true);
+            return app.finish(out, scene, *ctx);
+        }
+        if (sprite_demo) {
+            // The ideal: the sprite blended OVER the background with its alpha (what blending,
+            // which alpha-to-coverage stands in for, would show), alpha channel as OVER leaves
+            // it. The prediction, where one exists: w of the N samples written (all, or the
+            // shader mask's), each with white and the sprite's alpha at the pixel centre in
+            // RGBA8, the others keeping the clear colour.
+            const glm::dvec4 bg = scene.background;
+            int written = granted;
+            if (shader_mask) {
+                written = 0;
+                for (int k = 0; k < granted; ++k)
+                    written += (*shader_mask >> k) & 1;
+            }
+            out.reference = Image(scene.width, scene.height);
+            Image predicted(scene.width, scene.height);
+            for (int j = 0; j < scene.height; ++j)
+                for (int i = 0; i < scene.width; ++i) {
+                    const double a = sprite.alpha({i + 0.5, j + 0.5});
+                    const glm::dvec3 over = a + (1 - a) * glm::dvec3(bg);
+                    out.reference.set(i, j, glm::vec4(glm::dvec4(over, a * a + (1 - a) * bg.a)));
+                    const double w = double(written) / granted, aq = quantize8(float(a));
+                    glm::dvec4 q;
+                    for (int c = 0; c < 4; ++c)
+                        q[c] = quantize8(float(bg[c]));
+                    predicted.set(i, j, glm::vec4(w * glm::dvec4(1, 1, 1, aq) + (1 - w) * q));
+                }
+            out.reference_kind = "sprite-over";
+            out.edge_mask.assign(std::size_t(scene.width) * scene.height, 0);
+            if (controls.predictable()) out.prediction = std::move(predicted);
             return app.finish(out, scene, *ctx);
         }
         app.set_reference(out, scene, filter);
