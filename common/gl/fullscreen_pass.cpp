@@ -34,6 +34,19 @@ void main() {
 )";
 }
 
+const char* FullscreenPass::window_vertex_shader() {
+    // The same corners, each at window position (corner + 1) / 2 * size.
+    return R"(#version 400
+uniform vec2 size;
+noperspective out vec2 window_pos;
+void main() {
+    vec2 p = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
+    gl_Position = vec4(p, 0.0, 1.0);
+    window_pos = (p + 1.0) * 0.5 * size;
+}
+)";
+}
+
 FullscreenPass::FullscreenPass(Context& ctx) : ctx_(ctx), vao_(ctx) {}
 
 void FullscreenPass::draw() {

@@ -27,6 +27,11 @@ class FullscreenPass {
   public:
     // The vertex stage of every program drawn by a pass (GLSL 3.30).
     static const char* vertex_shader();
+    // The same triangle with the window position for the fragment stage (GLSL 4.00): the
+    // program sets `uniform vec2 size` to the viewport's size and reads
+    // `noperspective in vec2 window_pos`, interpolated where GL shades (the pixel centre, or
+    // each sample's position with sample shading): for procedural surfaces.
+    static const char* window_vertex_shader();
 
     explicit FullscreenPass(Context& ctx);
     // Draws the triangle with the program in use; the pass's vertex array stays bound.

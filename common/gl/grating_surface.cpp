@@ -7,18 +7,7 @@ namespace aa::gl {
 
 namespace {
 
-// The triangle (0, 0), (2, 0), (0, 2) in units of the viewport covers it; its window position
-// is the corner times the viewport's size, interpolated without perspective.
-const char* kVertex = R"(#version 330
-uniform vec2 size;
-noperspective out vec2 window_pos;
-void main() {
-    vec2 corner = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
-    gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
-    window_pos = corner * size;
-})";
-
-const char* kFragment = R"(#version 330
+const char* kFragment = R"(#version 400
 uniform vec2 k;
 uniform float phase;
 noperspective in vec2 window_pos;
@@ -31,7 +20,8 @@ void main() {
 } // namespace
 
 GratingSurface::GratingSurface(Context& ctx, const ref::Grating& grating)
-    : ctx_(ctx), program_(ctx, {kVertex, "", kFragment}), vao_(ctx) {
+    : ctx_(ctx), program_(ctx, {FullscreenPass::window_vertex_shader(), "", kFragment}),
+      pass_(ctx) {
     program_.use();
     ctx.gl().Uniform2f(program_.uniform("k"), float(grating.k.x), float(grating.k.y));
     program_.set("phase", float(grating.phase));
@@ -41,9 +31,7 @@ GratingSurface::GratingSurface(Context& ctx, const ref::Grating& grating)
 void GratingSurface::draw(int width, int height) {
     program_.use();
     ctx_.gl().Uniform2f(program_.uniform("size"), float(width), float(height));
-    vao_.bind();
-    ctx_.gl().DrawArrays(GL_TRIANGLES, 0, 3);
-    ctx_.check();
+    pass_.draw();
 }
 
 } // namespace aa::gl

@@ -23,7 +23,7 @@ class GratingSurface {
   private:
     Context& ctx_;
     Program program_;
-    VertexArray vao_;
+    FullscreenPass pass_;
 };
 
 } // namespace aa::gl

@@ -32,7 +32,7 @@ class SpriteSurface {
   private:
     Context& ctx_;
     Program program_;
-    VertexArray vao_;
+    FullscreenPass pass_;
 };
 
 } // namespace aa::gl
