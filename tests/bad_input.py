@@ -292,6 +292,8 @@ CASES = sample_cases("accum_jitter") + [
     dict(prog="motion_blur", name="motion empty", args=["--scene", "{fx}/motion_empty.json"],
          words=["motion", "translate", "rotate"]),
 ] + sample_cases("polygon_smooth") + [
+    dict(prog="polygon_smooth", name="check with msaa coverage",
+         args=["--coverage", "msaa", "--check"], words=["--check", "msaa"]),
     dict(prog="polygon_smooth", name="unknown blend", args=["--blend", "add"],
          words=["--blend"]),
     dict(prog="polygon_smooth", name="unknown coverage", args=["--coverage", "ssaa"],

@@ -113,3 +113,33 @@ def checks(t):
     t.suite.check("cyclic overlap: one-line error, exit 2",
                   p.returncode == 2 and len(lines) == 1 and "cyclic overlap" in lines[0]
                   and not os.path.exists(out), f"exit {p.returncode}: {p.stderr.strip()}")
+
+    msaa_path(t)
+
+
+def msaa_path(t):
+    """--coverage msaa (the coverage mask as alpha, k/N of the driver's samples): its edge RMSE
+    against the exact image must lie strictly between one aliased sample's and 16 accumulated
+    passes' (issue 13), on the seams mesh, the depth scene and the default. Measured on llvmpipe
+    (4 samples): seams 0.1717 > 0.0431 > 0.0307, depth 0.1123 > 0.0401 > 0.0114, and on the
+    one-colour seams mesh no seam: interior pixels within 2/255 of the colour, as with exact
+    coverage, because shared edges split the samples exactly."""
+    d = os.path.dirname(t.binary)
+    one = type(t)(t.suite, os.path.join(d, "multisample"), t.backend)
+    acc = type(t)(t.suite, os.path.join(d, "accum_jitter"), t.backend)
+    for name, args in [("seams", ["--scene", scene("seams")]), ("depth", ["--scene", scene("depth")]),
+                       ("perspective", [])]:
+        m, why = t.run(["--coverage", "msaa"] + args)
+        a, why1 = one.run(["--samples", "1"] + args)
+        b, why16 = acc.run(["--pattern", "book", "--samples", "16", "--accum", "fbo"] + args)
+        if m is None or a is None or b is None:
+            t.suite.skip(f"msaa coverage {name}", why or why1 or why16)
+            continue
+        e1, em, e16 = (r["metrics"]["edge"]["rmse"] for r in (a, m, b))
+        t.suite.check(f"msaa coverage {name}: between 1 sample and 16 passes", e1 > em > e16,
+                      f"edge rmse 1 sample {e1:.4f}, msaa ({m['settings']['msaa_samples']} "
+                      f"samples) {em:.4f}, 16 passes {e16:.4f}")
+        if name == "seams":
+            interior = m["metrics"]["interior"]["max_abs"]
+            t.suite.check("msaa coverage seams: no seam", interior <= 2 * STEP,
+                          f"interior max error {interior:.4f}")

@@ -10,8 +10,9 @@
 // Where the coverage comes from (--coverage):
 //   driver  GL_POLYGON_SMOOTH with GL_NICEST, as the book has it (SKIP when the caps probe
 //           measures no fractional pixel: llvmpipe accepts the flag and ignores it);
-//   msaa    the fraction of the pixel's samples the polygon covers, bits of gl_SampleMaskIn / N
-//           (not in this version: SKIP saying so);
+//   msaa    the fraction of the pixel's N samples the polygon covers, as alpha: each polygon's
+//           coverage rasterised alone into an N-sample target, resolved to k/N, then blended
+//           with that alpha (MaskCoverage below);
 // --outline is the book's other variant: aliased polygons outlined with antialiased lines.
 //   shader  the exact area of the pixel inside the polygon (gl/coverage_shader.h) over a
 //           conservatively enlarged footprint;
@@ -29,7 +30,9 @@
 #include "reference/saturate.h"
 #include "scene/builtin.h"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -107,7 +110,147 @@ DrawOrder draw_order(const Scene& scene, bool saturate, bool unsorted) {
     return d;
 }
 
+// --coverage msaa: the book's remark that implementations "translate the coverage mask into an
+// alpha coverage value", done in the open. Blending happens per sample in a multisampled
+// target, so the mask's share cannot reach a single-sampled blend from one draw (writing one
+// sample per pixel through gl_SampleMask fails: the mask is ANDed with the fragment's own
+// coverage, tried). Instead, per polygon, scissored to its bounding box: (1) the polygon alone
+// in white into an N-sample target cleared to 0, (2) a blit resolves it to k/N per pixel,
+// (3) a pass over the box blends colour with alpha = colour alpha x k/N into the RGBA8 target.
+// Correct by construction, and slow: three passes per polygon. Discs are drawn in step (1) as
+// 64-gons (their edge within 1.2e-3 r px of the circle, far below one sample's 1/N).
+class MaskCoverage {
+  public:
+    MaskCoverage(gl::Context& ctx, const ref::WindowScene& window, int samples)
+        : ctx_(ctx), width_(window.width), height_(window.height),
+          cover_(ctx, {.width = width_, .height = height_, .samples = samples, .depth = false}),
+          resolved_(ctx,
+                    {.width = width_, .height = height_, .depth = false, .color_texture = true}),
+          fill_(ctx, {kFillVertex, "", kFillFragment}, kFillAttributes, 1),
+          blend_(ctx, {gl::FullscreenPass::vertex_shader(), "", kCoverageBlendFragment}), vao_(ctx),
+          pass_(ctx) {
+        std::vector<float> xy;
+        for (const ref::WindowPrimitive& p : window.primitives) {
+            std::vector<glm::dvec2> poly = p.polygon;
+            if (p.shape == ref::WindowPrimitive::Shape::Disc) {
+                poly.clear();
+                for (int k = 0; k < 64; ++k) {
+                    const double a = 2 * 3.14159265358979323846 * k / 64;
+                    poly.push_back(p.center + p.radius * glm::dvec2(std::cos(a), std::sin(a)));
+                }
+            }
+            Item item{int(xy.size() / 2), 0, p.color, {width_, height_}, {0, 0}};
+            for (std::size_t k = 1; k + 1 < poly.size(); ++k) // a fan of the convex polygon
+                for (const glm::dvec2& v : {poly[0], poly[k], poly[k + 1]}) {
+                    xy.push_back(float(v.x)), xy.push_back(float(v.y));
+                    item.count += 1;
+                }
+            for (const glm::dvec2& v : poly) {
+                item.lo = glm::min(item.lo, glm::ivec2(glm::floor(v)) - 1);
+                item.hi = glm::max(item.hi, glm::ivec2(glm::ceil(v)) + 1);
+            }
+            item.lo = glm::max(item.lo, glm::ivec2(0));
+            item.hi = glm::min(item.hi, glm::ivec2(width_, height_));
+            if (item.count > 0 && item.hi.x > item.lo.x && item.hi.y > item.lo.y)
+                items_.push_back(item);
+        }
+        const gl::Functions& gl = ctx.gl();
+        gl.GenBuffers(1, &vbo_);
+        vao_.bind();
+        gl.BindBuffer(GL_ARRAY_BUFFER, vbo_);
+        gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(xy.size() * sizeof(float)), xy.data(),
+                      GL_STATIC_DRAW);
+        gl.VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+        gl.EnableVertexAttribArray(0);
+        gl.BindVertexArray(0);
+        fill_.use();
+        gl.Uniform2f(fill_.uniform("u_size"), float(width_), float(height_));
+        blend_.set("u_coverage", 0);
+        gl.UseProgram(0);
+        ctx.check();
+    }
+    ~MaskCoverage() {
+        if (vbo_) ctx_.gl().DeleteBuffers(1, &vbo_);
+    }
+    MaskCoverage(const MaskCoverage&) = delete;
+    MaskCoverage& operator=(const MaskCoverage&) = delete;
+
+    int samples() const { return cover_.samples(); }
+
+    // Blends every polygon, in order, into `target` (bound state as render_frame leaves it:
+    // the blend function is the caller's).
+    void draw(gl::Framebuffer& target) {
+        const gl::Functions& gl = ctx_.gl();
+        gl.Enable(GL_SCISSOR_TEST);
+        for (const Item& it : items_) {
+            gl.Scissor(it.lo.x, it.lo.y, it.hi.x - it.lo.x, it.hi.y - it.lo.y);
+            cover_.bind(); // (1) the polygon's samples
+            gl.Disable(GL_BLEND);
+            gl.Enable(GL_MULTISAMPLE);
+            gl.ClearColor(0, 0, 0, 0);
+            gl.Clear(GL_COLOR_BUFFER_BIT);
+            fill_.use();
+            vao_.bind();
+            gl.DrawArrays(GL_TRIANGLES, it.first, it.count);
+            gl.BindFramebuffer(GL_READ_FRAMEBUFFER, cover_.id()); // (2) k/N per pixel
+            gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, resolved_.id());
+            gl.BlitFramebuffer(it.lo.x, it.lo.y, it.hi.x, it.hi.y, it.lo.x, it.lo.y, it.hi.x,
+                               it.hi.y, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+            target.bind(); // (3) colour with alpha = colour alpha x k/N, blended
+            gl.Enable(GL_BLEND);
+            blend_.use();
+            gl.Uniform4f(blend_.uniform("u_color"), float(it.color.r), float(it.color.g),
+                         float(it.color.b), float(it.color.a));
+            gl.ActiveTexture(GL_TEXTURE0);
+            gl.BindTexture(GL_TEXTURE_2D, resolved_.color_texture());
+            pass_.draw();
+        }
+        gl.Disable(GL_SCISSOR_TEST);
+        gl.BindTexture(GL_TEXTURE_2D, 0);
+        gl.UseProgram(0);
+        ctx_.check();
+    }
+
+  private:
+    struct Item {
+        int first, count;
+        glm::dvec4 color;
+        glm::ivec2 lo, hi; // scissor box, pixels
+    };
+    static constexpr const char* kFillAttributes[] = {"a_xy"};
+    static constexpr const char* kFillVertex = R"(#version 330
+uniform vec2 u_size;
+in vec2 a_xy; // window position, pixels
+void main() { gl_Position = vec4(a_xy / u_size * 2.0 - 1.0, 0.0, 1.0); }
+)";
+    static constexpr const char* kFillFragment = R"(#version 330
+out vec4 frag_color;
+void main() { frag_color = vec4(1.0); }
+)";
+    static constexpr const char* kCoverageBlendFragment = R"(#version 330
+uniform sampler2D u_coverage;
+uniform vec4 u_color;
+out vec4 frag_color;
+void main() {
+    float k = texelFetch(u_coverage, ivec2(gl_FragCoord.xy), 0).r;
+    frag_color = vec4(u_color.rgb, u_color.a * k);
+}
+)";
+
+    gl::Context& ctx_;
+    int width_, height_;
+    gl::Framebuffer cover_, resolved_;
+    gl::Program fill_, blend_;
+    gl::VertexArray vao_;
+    gl::FullscreenPass pass_;
+    unsigned vbo_ = 0;
+    std::vector<Item> items_;
+};
+
 // The background as the last polygon: the whole window in its colour, alpha 1.
+// --coverage msaa asks for this many samples (the driver may grant fewer: llvmpipe 4).
+constexpr int kMaskSamples = 8;
+
 const char* kBackgroundFragment = R"(#version 330
 uniform vec4 u_color;
 out vec4 frag_color;
@@ -197,14 +340,17 @@ int main(int argc, char** argv) {
         const Scene scene = app.scene([] { return builtin_scene("perspective"); });
         const bool saturate = blend_name == "saturate";
         if (outline) return run_outline(app, scene);
-        if (coverage_name == "msaa")
-            throw Unavailable("--coverage msaa: coverage from gl_SampleMaskIn is not in this "
-                              "version");
+        const bool msaa = coverage_name == "msaa";
+        if (msaa && app.options().check)
+            throw BadInput("--check with --coverage msaa: the saturate model has exact areas, "
+                           "not k/N of the driver's samples, so nothing predicts this path");
         // The order first: a scene it cannot sort is bad input, before any GL work.
         const DrawOrder order = draw_order(scene, saturate, unsorted);
 
         // GL memory per pixel (from the formats): the RGBA8 target and its float read-back.
-        const FrameNeeds needs{scene.width, scene.height, 4.0 + 16.0, 0, 0};
+        // msaa: its N-sample coverage target (4 B a sample, N <= kMaskSamples) and resolve.
+        const FrameNeeds needs{scene.width, scene.height,
+                               4.0 + 16.0 + (msaa ? 4.0 * kMaskSamples + 4.0 : 0.0), 0, 0};
         auto ctx = app.context(scene, needs);
 
         nlohmann::json probe_json;
@@ -220,6 +366,12 @@ int main(int argc, char** argv) {
             coverage_used = fractional ? "driver" : "shader";
         }
         const bool driver = coverage_used == "driver";
+        std::optional<MaskCoverage> mask;
+        if (msaa) {
+            const int n = std::min(kMaskSamples, gl::max_samples(*ctx));
+            if (n < 2) throw Unavailable("--coverage msaa: GL_MAX_SAMPLES is " + std::to_string(n));
+            mask.emplace(*ctx, order.window, n);
+        }
 
         gl::Framebuffer target(*ctx, {.width = scene.width,
                                       .height = scene.height,
@@ -261,7 +413,10 @@ int main(int argc, char** argv) {
                 gl.Enable(GL_POLYGON_SMOOTH);
                 gl.Hint(GL_POLYGON_SMOOTH_HINT, GL_NICEST);
             }
-            renderer.draw();
+            if (mask)
+                mask->draw(target);
+            else
+                renderer.draw();
             if (driver) gl.Disable(GL_POLYGON_SMOOTH);
             if (saturate) { // the background takes what coverage is left
                 background.use();
@@ -287,13 +442,14 @@ int main(int argc, char** argv) {
                         {"overlapping_pairs", order.depth.overlapping_pairs},
                         {"interpenetrating_pairs", order.depth.interpenetrating_pairs}};
         if (!probe_json.is_null()) out.settings["driver_probe"] = probe_json;
+        if (mask) out.settings["msaa_samples"] = mask->samples();
         out.samples_per_pixel = 1;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
 
         // The ideal image (exact box), and what a correct GL gives with exact coverage, this
         // order and this blend into RGBA8: the saturate model (reference/saturate.h).
         app.set_reference(out, scene, Filter::box());
-        if (!driver)
+        if (!driver && !msaa) // (msaa: k/N coverage, which the saturate model does not model)
             out.prediction =
                 ref::render_saturate(order.window, {.blend = saturate ? ref::CoverageBlend::Saturate
                                                                       : ref::CoverageBlend::Over,
