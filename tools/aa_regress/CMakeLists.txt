@@ -4,8 +4,7 @@
 include(${PROJECT_SOURCE_DIR}/samples/discover.cmake)
 aa_discover_samples(${PROJECT_SOURCE_DIR}/samples _aa_regress_techniques)
 find_package(ZLIB REQUIRED) # the CRC of the provenance chunk in baseline PNGs
-add_executable(aa_regress main.cpp regress.cpp config.cpp baseline.cpp faults.cpp report.cpp
-                          served.cpp)
+add_executable(aa_regress main.cpp regress.cpp config.cpp baseline.cpp faults.cpp report.cpp)
 target_link_libraries(aa_regress PRIVATE aa_reference aa_image aa_scene aa_core CLI11::CLI11
                       nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
 target_include_directories(aa_regress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

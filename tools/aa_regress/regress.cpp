@@ -3,11 +3,11 @@
 #include "baseline.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/serve_client.h"
 #include "faults.h"
 #include "image/compare.h"
 #include "reference/reference.h"
 #include "report.h"
-#include "served.h"
 
 #include <algorithm>
 #include <atomic>
@@ -30,6 +30,8 @@ namespace aa::regress {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using serve::RunResult;
+using serve::ServedProgram;
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "served.h"
+#include "core/serve_client.h"
 
 #include <cerrno>
 #include <chrono>
@@ -18,7 +18,7 @@
 
 extern char** environ;
 
-namespace aa::regress {
+namespace aa::serve {
 
 namespace {
 
@@ -43,10 +43,13 @@ std::string read_all(int fd) {
 
 } // namespace
 
-RunResult ServedProgram::run(const std::vector<std::string>& args, double timeout_s) {
-    if (!serving_enabled()) return run_alone(args);
+RunResult ServedProgram::run(const std::vector<std::string>& args, double timeout_s,
+                             const std::string& cwd) {
+    if (!serving_enabled()) return run_alone(args, cwd);
     if (!to_server_) start();
-    const std::string line = nlohmann::json{{"args", args}, {"timeout_s", timeout_s}}.dump() + "\n";
+    nlohmann::json request{{"args", args}, {"timeout_s", timeout_s}};
+    if (!cwd.empty()) request["cwd"] = cwd;
+    const std::string line = request.dump() + "\n";
     std::string text;
     if (std::fputs(line.c_str(), to_server_) >= 0 && std::fflush(to_server_) == 0) {
         char* reply = nullptr;
@@ -68,7 +71,8 @@ RunResult ServedProgram::run(const std::vector<std::string>& args, double timeou
 
 // Without a server: posix_spawn with stdout and stderr captured (the child's whole start-up,
 // the image module included, paid for this one run).
-RunResult ServedProgram::run_alone(const std::vector<std::string>& args) const {
+RunResult ServedProgram::run_alone(const std::vector<std::string>& args,
+                                   const std::string& cwd) const {
     int out[2], err[2];
     if (pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0)
         throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
@@ -77,13 +81,17 @@ RunResult ServedProgram::run_alone(const std::vector<std::string>& args) const {
     posix_spawn_file_actions_adddup2(&fa, out[1], STDOUT_FILENO);
     posix_spawn_file_actions_adddup2(&fa, err[1], STDERR_FILENO);
     posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    std::vector<char*> argv{const_cast<char*>(path_.c_str())};
+    if (!cwd.empty()) posix_spawn_file_actions_addchdir_np(&fa, cwd.c_str());
+    // A relative path names the program from here, not from `cwd`.
+    const std::string exe =
+        cwd.empty() ? path_ : std::filesystem::absolute(path_).lexically_normal().string();
+    std::vector<char*> argv{const_cast<char*>(exe.c_str())};
     for (const std::string& a : args)
         argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     const auto t0 = std::chrono::steady_clock::now();
     pid_t pid = -1;
-    const int rc = posix_spawn(&pid, path_.c_str(), &fa, nullptr, argv.data(), environ);
+    const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
     close(out[1]);
     close(err[1]);
@@ -165,4 +173,4 @@ void ServedProgram::stop() {
     pid_ = -1;
 }
 
-} // namespace aa::regress
+} // namespace aa::serve
