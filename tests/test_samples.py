@@ -83,6 +83,28 @@ class Target:
         return prediction_case(self.suite, self.binary, name, ["--backend", self.backend] + args,
                                samples)
 
+    def sibling(self, program):
+        """Another program of the same bin folder, on the same backend and suite."""
+        return Target(self.suite, os.path.join(os.path.dirname(self.binary), program),
+                      self.backend)
+
+    def between_one_and_sixteen(self, name, scene_args, args):
+        """This program's run on `scene_args + args`: its edge RMSE against the exact box
+        reference must lie strictly between one aliased sample's (multisample --samples 1) and
+        that of 16 accumulated passes of the book's pattern (accum_jitter, float FBO), the
+        yardstick of issues 10 and 13. Returns this program's result (None when skipped)."""
+        res, why = self.run(scene_args + args)
+        one, why1 = self.sibling("multisample").run(scene_args + ["--samples", "1"])
+        acc, why16 = self.sibling("accum_jitter").run(
+            scene_args + ["--pattern", "book", "--samples", "16", "--accum", "fbo"])
+        if res is None or one is None or acc is None:
+            self.suite.skip(name, why or why1 or why16)
+            return None
+        e1, e, e16 = (r["metrics"]["edge"]["rmse"] for r in (one, res, acc))
+        self.suite.check(name, e1 > e > e16, f"edge rmse 1 sample {e1:.4f}, "
+                                             f"{' '.join(args)} {e:.4f}, 16 passes {e16:.4f}")
+        return res
+
 
 def load_checks(sample):
     decl = sample_folders.discover()[sample]

@@ -75,19 +75,10 @@ def checks(t):
 
     # Against the exact reference: strictly between one sample and accum_jitter's 16 passes
     # (the book's 16-sample pattern) on the same scene. Edge RMSE, as accum_jitter's checks.
-    accum = type(t)(t.suite, os.path.join(os.path.dirname(t.binary), "accum_jitter"), t.backend)
+    accum = t.sibling("accum_jitter")
     for scene in SCENES:
-        one, why1 = t.run(["--builtin", scene, "--samples", "1"])
-        msaa, why4 = t.run(["--builtin", scene, "--samples", "4"])
-        acc, why16 = accum.run(["--builtin", scene, "--pattern", "book", "--samples", "16",
-                                "--accum", "fbo"])
-        if one is None or msaa is None or acc is None:
-            t.suite.skip(f"between 1 and 16 {scene}", why1 or why4 or why16)
-            continue
-        e1, e4, e16 = (r["metrics"]["edge"]["rmse"] for r in (one, msaa, acc))
-        t.suite.check(f"between 1 and 16 {scene}", e1 > e4 > e16,
-                      f"edge rmse 1 sample {e1:.4f}, msaa {granted(msaa)} {e4:.4f}, "
-                      f"accum 16 {e16:.4f}")
+        t.between_one_and_sixteen(f"between 1 and 16 {scene}", ["--builtin", scene],
+                                  ["--samples", "4"])
 
     # A count above GL_MAX_SAMPLES is a capability the driver lacks: SKIP (77), one line that
     # names the flag and the limit (tests/bad_input.py holds the exit-2 cases).
@@ -125,7 +116,7 @@ def checks(t):
     accumulated_passes(t, n)
     coverage_controls(t, n)
     smooth_flags(t, n)
-    interpenetrating(t, n, accum)
+    interpenetrating(t, n)
     pixel_aligned_content(t, accum)
     interior_aliasing(t, n)
     sprite_coverage(t, n)
@@ -258,7 +249,7 @@ def smooth_flags(t, n):
                [("during", ["--smooth-flags", "during"]), ("before", ["--smooth-flags", "before"])])
 
 
-def interpenetrating(t, n, accum):
+def interpenetrating(t, n):
     """Two triangles passing through each other, depth-tested: the visible boundary is where their
     depths are equal, and multisampling decides it per sample. Against the emulation (per-sample
     depth on each triangle's plane) and between 1 sample and 16 accumulated passes on the exact
@@ -266,15 +257,7 @@ def interpenetrating(t, n, accum):
     scene = ["--scene", os.path.join(HERE, "interpenetrating.json")]
     for k in [1, n]:
         prediction(t, f"interpenetrating samples {k} vs emulation", scene + ["--samples", str(k)])
-    one, why1 = t.run(scene + ["--samples", "1"])
-    msaa, why4 = t.run(scene + ["--samples", str(n)])
-    acc, why16 = accum.run(scene + ["--pattern", "book", "--samples", "16", "--accum", "fbo"])
-    if one is None or msaa is None or acc is None:
-        t.suite.skip("between 1 and 16 interpenetrating", why1 or why4 or why16)
-        return
-    e1, e4, e16 = (r["metrics"]["edge"]["rmse"] for r in (one, msaa, acc))
-    t.suite.check("between 1 and 16 interpenetrating", e1 > e4 > e16,
-                  f"edge rmse 1 sample {e1:.4f}, msaa {granted(msaa)} {e4:.4f}, accum 16 {e16:.4f}")
+    t.between_one_and_sixteen("between 1 and 16 interpenetrating", scene, ["--samples", str(n)])
 
 
 def pixel_aligned_content(t, accum):

@@ -110,6 +110,7 @@ std::vector<glm::dvec2> union_of(const std::vector<glm::vec2>& driver,
 }
 
 PassOffsets pass_offsets(const std::vector<glm::vec2>& driver, int passes) {
+    if (passes == 1) return {{{0.0, 0.0}}, union_of(driver, {{0.0, 0.0}}), {}}; // nothing to place
     const int n = std::max<int>(1, int(driver.size()));
     const int cells = n * passes; // candidates per axis
     const double step = 1.0 / cells;
@@ -145,7 +146,7 @@ PassOffsets pass_offsets(const std::vector<glm::vec2>& driver, int passes) {
             }
         chosen[slot] = best_o;
     };
-    for (int sweep = 0; sweep < kRefineSweeps && passes > 1; ++sweep)
+    for (int sweep = 0; sweep < kRefineSweeps; ++sweep)
         for (std::size_t k = 0; k < chosen.size(); ++k)
             best_for(k);
     PassOffsets result{chosen, union_of(driver, chosen), {}};

@@ -124,21 +124,12 @@ def msaa_path(t):
     (4 samples): seams 0.1717 > 0.0431 > 0.0307, depth 0.1123 > 0.0401 > 0.0114, and on the
     one-colour seams mesh no seam: interior pixels within 2/255 of the colour, as with exact
     coverage, because shared edges split the samples exactly."""
-    d = os.path.dirname(t.binary)
-    one = type(t)(t.suite, os.path.join(d, "multisample"), t.backend)
-    acc = type(t)(t.suite, os.path.join(d, "accum_jitter"), t.backend)
     for name, args in [("seams", ["--scene", scene("seams")]), ("depth", ["--scene", scene("depth")]),
                        ("perspective", [])]:
-        m, why = t.run(["--coverage", "msaa"] + args)
-        a, why1 = one.run(["--samples", "1"] + args)
-        b, why16 = acc.run(["--pattern", "book", "--samples", "16", "--accum", "fbo"] + args)
-        if m is None or a is None or b is None:
-            t.suite.skip(f"msaa coverage {name}", why or why1 or why16)
+        m = t.between_one_and_sixteen(f"msaa coverage {name}: between 1 sample and 16 passes",
+                                      args, ["--coverage", "msaa"])
+        if m is None:
             continue
-        e1, em, e16 = (r["metrics"]["edge"]["rmse"] for r in (a, m, b))
-        t.suite.check(f"msaa coverage {name}: between 1 sample and 16 passes", e1 > em > e16,
-                      f"edge rmse 1 sample {e1:.4f}, msaa ({m['settings']['msaa_samples']} "
-                      f"samples) {em:.4f}, 16 passes {e16:.4f}")
         if name == "seams":
             interior = m["metrics"]["interior"]["max_abs"]
             t.suite.check("msaa coverage seams: no seam", interior <= 2 * STEP,
