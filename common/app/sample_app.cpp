@@ -221,6 +221,14 @@ Image SampleApp::aliased_image(gl::Context& ctx, const Scene& scene) const {
     return target.read_rgba();
 }
 
+Image SampleApp::predicted_aliased(gl::Context& ctx, const Scene& scene) const {
+    if (auto eo = emulation(ctx, gl::DrawTarget::Fbo, ref::Geometry::Fixed)) {
+        const ref::Sample centre{{0.5, 0.5}, 1.0, 0.0};
+        return ref::render_emulated(scene, std::span(&centre, 1), *eo);
+    }
+    return ref::render_exact(scene, {.threads = opt_.threads}).image;
+}
+
 void SampleApp::write_outputs(const Outcome& o, const std::optional<Image>& aliased) const {
     OutputFiles files;
     for (const auto& [flag, path] : output_flags(opt_))

@@ -136,6 +136,10 @@ class SampleApp {
     // The aliased image every sample writes for --aliased-out: the scene drawn once with its
     // own projection, one sample at each pixel centre, into an RGBA8 target of the scene's size.
     Image aliased_image(gl::Context& ctx, const Scene& scene) const;
+    // What that aliased image must be (the emulation with one sample at each pixel centre and
+    // this driver's edge rule, gl/caps.h), or the exact image where no rule is known: the
+    // opaque base that coverage-as-alpha samples (smooth_lines, texture_brush) blend onto.
+    Image predicted_aliased(gl::Context& ctx, const Scene& scene) const;
     // Writes every requested image (--out, --ref-out, --diff-out, --prediction-out and
     // `aliased` for --aliased-out), all or nothing.
     void write_outputs(const Outcome& outcome, const std::optional<Image>& aliased) const;

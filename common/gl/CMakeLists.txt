@@ -17,7 +17,8 @@ add_library(aa_gl STATIC
   proc_address.cpp
   caps.cpp
   coverage_shader.cpp
-  smooth_strokes.cpp)
+  smooth_strokes.cpp
+  brush_strokes.cpp)
 target_link_libraries(aa_gl PUBLIC aa_scene aa_image aa_core glm::glm nlohmann_json::nlohmann_json
                       OpenGL::EGL OpenGL::OpenGL ${CMAKE_DL_LIBS})
 if(OSMESA_FOUND)

@@ -38,11 +38,30 @@
 #ifndef GL_POINT_SPRITE
 #define GL_POINT_SPRITE 0x8861
 #endif
+// Fixed-function texturing and client arrays (texture_brush's legacy path).
+#ifndef GL_TEXTURE_ENV
+#define GL_TEXTURE_ENV 0x2300
+#define GL_TEXTURE_ENV_MODE 0x2200
+#define GL_MODULATE 0x2100
+#define GL_ALPHA8 0x803C
+#define GL_VERTEX_ARRAY 0x8074
+#define GL_COLOR_ARRAY 0x8076
+#define GL_TEXTURE_COORD_ARRAY 0x8078
+#define GL_MODELVIEW 0x1700
+#define GL_PROJECTION 0x1701
+#endif
 
 namespace aa::gl {
 
 using PFNGLACCUMPROC_AA = void(APIENTRYP)(GLenum op, GLfloat value);
 using PFNGLCLEARACCUMPROC_AA = void(APIENTRYP)(GLfloat r, GLfloat g, GLfloat b, GLfloat a);
+using PFNGLTEXENVIPROC_AA = void(APIENTRYP)(GLenum target, GLenum pname, GLint param);
+using PFNGLCLIENTSTATEPROC_AA = void(APIENTRYP)(GLenum array);
+using PFNGLARRAYPOINTERPROC_AA = void(APIENTRYP)(GLint size, GLenum type, GLsizei stride,
+                                                 const void* pointer);
+using PFNGLMATRIXMODEPROC_AA = void(APIENTRYP)(GLenum mode);
+using PFNGLLOADMATRIXFPROC_AA = void(APIENTRYP)(const GLfloat* m);
+using PFNGLLOADIDENTITYPROC_AA = void(APIENTRYP)();
 
 // X(pointer type, name without the "gl" prefix). Every entry must exist in GL 3.3 core or in
 // the compatibility profile of every context we create (both backends give 4.5 compat here).
@@ -140,7 +159,16 @@ using PFNGLCLEARACCUMPROC_AA = void(APIENTRYP)(GLfloat r, GLfloat g, GLfloat b, 
     X(PFNGLDEBUGMESSAGECONTROLPROC, DebugMessageControl)                                           \
     X(PFNGLMINSAMPLESHADINGPROC, MinSampleShading) /* GL 4.0 */                                    \
     X(PFNGLACCUMPROC_AA, Accum)                    /* compatibility profile only */                \
-    X(PFNGLCLEARACCUMPROC_AA, ClearAccum)
+    X(PFNGLCLEARACCUMPROC_AA, ClearAccum)                                                          \
+    X(PFNGLTEXENVIPROC_AA, TexEnvi)                                                                \
+    X(PFNGLCLIENTSTATEPROC_AA, EnableClientState)                                                  \
+    X(PFNGLCLIENTSTATEPROC_AA, DisableClientState)                                                 \
+    X(PFNGLARRAYPOINTERPROC_AA, VertexPointer)                                                     \
+    X(PFNGLARRAYPOINTERPROC_AA, TexCoordPointer)                                                   \
+    X(PFNGLARRAYPOINTERPROC_AA, ColorPointer)                                                      \
+    X(PFNGLMATRIXMODEPROC_AA, MatrixMode)                                                          \
+    X(PFNGLLOADMATRIXFPROC_AA, LoadMatrixf)                                                        \
+    X(PFNGLLOADIDENTITYPROC_AA, LoadIdentity)
 
 struct Functions {
 #define AA_GL_DECLARE(type, name) type name = nullptr;

@@ -30,8 +30,8 @@ struct Vertex {
     float x, y, z, r, g, b, a;
 };
 
-// Clips segment a-b to the window grown by `margin` (Liang-Barsky, in double); false when
-// nothing is left.
+} // namespace
+
 bool clip_to_guard(glm::dvec3& a, glm::dvec3& b, double w, double h, double margin) {
     double t0 = 0, t1 = 1;
     const glm::dvec3 d = b - a;
@@ -54,8 +54,6 @@ bool clip_to_guard(glm::dvec3& a, glm::dvec3& b, double w, double h, double marg
     b = a0 + t1 * d;
     return true;
 }
-
-} // namespace
 
 SmoothStrokes::SmoothStrokes(Context& ctx, std::span<const Stroke> strokes, int width, int height)
     : ctx_(ctx), strokes_(strokes.begin(), strokes.end()) {

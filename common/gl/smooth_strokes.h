@@ -30,6 +30,10 @@ struct Stroke {
     glm::vec4 color{1.0f};
 };
 
+// Clips segment a-b to the window w x h grown by `margin` (Liang-Barsky, in double); false when
+// nothing is left.
+bool clip_to_guard(glm::dvec3& a, glm::dvec3& b, double w, double h, double margin);
+
 class SmoothStrokes {
   public:
     SmoothStrokes(Context& ctx, std::span<const Stroke> strokes, int width, int height);

@@ -394,16 +394,6 @@ nlohmann::json to_json(const DisplayMeasures& m) {
             {"edge_bias", m.edge_bias}};
 }
 
-// The single-sampled image of the scene's triangles, as GL draws them (pixel centres, its fill
-// rule): what the lines are blended onto in the GL image, and so in the prediction.
-Image triangle_base(SampleApp& app, gl::Context& ctx, const Scene& triangles) {
-    if (auto eo = app.emulation(ctx, gl::DrawTarget::Fbo, ref::Geometry::Fixed)) {
-        const ref::Sample centre{{0.5, 0.5}, 1.0, 0.0};
-        return ref::render_emulated(triangles, std::span(&centre, 1), *eo);
-    }
-    return ref::render_exact(triangles, {.threads = app.options().threads}).image;
-}
-
 } // namespace
 
 int main(int argc, char** argv) {
@@ -655,7 +645,7 @@ int main(int argc, char** argv) {
         // The prediction: each primitive's exact own coverage as alpha, blended the same way
         // onto the GL's own triangles (emulated), and the two other models for comparison.
         const ref::Blend mode = add ? ref::Blend::Add : ref::Blend::Over;
-        const Image base = triangle_base(app, *ctx, triangles);
+        const Image base = app.predicted_aliased(*ctx, triangles);
         ref::CompositeOptions co{.reverse = reverse,
                                  .opaque_triangles = true,
                                  .base = &base,

@@ -1,0 +1,87 @@
+// Points and lines drawn as textured quads with an alpha brush texture (book 10.5), for the
+// texture_brush sample and perf_targets.
+//
+// A point of size s is a quad of 2s x 2s pixels centred on it, texture coordinates [0, 1]^2
+// over the point brush (reference/brush.h: the shape fills the inner half). A line of width w
+// is up to three quads along the segment, each 2w pixels across, centred on and aligned with
+// it: the start cap (the line-end brush centred on the first endpoint, s from 0 to 1 along
+// the line), the middle (s fixed at 1: the brush's last column, the line's filtered cross-
+// section, stretched), and the end cap (the brush mirrored). A line shorter than 2w gets the
+// two caps only, each cut at the middle. The fragment's colour is the vertex colour with its
+// alpha multiplied by the texture's (GL_MODULATE on an alpha texture).
+//
+// Two pipelines draw the same vertices: Fixed, glTexEnv(GL_MODULATE) with client arrays and the
+// fixed-function transform (compatibility profile, the book's way), and Shader, the equivalent
+// GLSL program. Input in WINDOW space as gl::Stroke (smooth_strokes.h); lines are clipped to
+// the window grown by their cap's reach, in double. Blending and depth state are the caller's.
+#pragma once
+
+#include "gl/smooth_strokes.h" // Stroke
+#include "scene/scene.h"       // LineCap
+
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace aa::gl {
+
+class Context;
+class Program;
+
+enum class BrushPipeline { Fixed, Shader };
+enum class BrushFilter { Nearest, Linear, Trilinear };
+
+// One texture's levels, level 0 first (reference::BrushLevel's layout: n x n, row 0 bottom).
+struct BrushTexture {
+    std::vector<int> sizes;
+    std::vector<std::vector<float>> levels;
+};
+
+struct BrushSet {
+    BrushTexture point;   // for the points
+    BrushTexture ends[3]; // for the lines, by LineCap (the ones the strokes use; others empty)
+};
+
+struct BrushStroke {
+    Stroke stroke;
+    LineCap caps = LineCap::Butt;
+};
+
+class BrushStrokes {
+  public:
+    // mipmaps: upload every level of the textures and use a mipmapped minification filter
+    // (Nearest: GL_NEAREST_MIPMAP_NEAREST, Linear: GL_LINEAR_MIPMAP_NEAREST, Trilinear:
+    // GL_LINEAR_MIPMAP_LINEAR); without, level 0 alone with GL_NEAREST / GL_LINEAR (Trilinear
+    // needs mipmaps). Throws Unavailable when the fixed-function entry points are missing.
+    BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes, const BrushSet& brushes,
+                 BrushFilter filter, bool mipmaps, BrushPipeline pipeline, int width, int height);
+    ~BrushStrokes();
+    BrushStrokes(const BrushStrokes&) = delete;
+    BrushStrokes& operator=(const BrushStrokes&) = delete;
+
+    void draw();                 // every stroke, in order
+    void draw_one(std::size_t k); // stroke k alone (nothing if it was clipped away)
+    std::size_t size() const { return first_.size(); }
+    std::size_t vertex_count() const { return vertices_; }
+
+  private:
+    struct Batch {
+        int texture; // 0: point brush, 1 + cap: line-end brush
+        int first, count;
+    };
+    void draw(const std::vector<Batch>& batches);
+
+    Context& ctx_;
+    BrushPipeline pipeline_;
+    int width_, height_;
+    std::unique_ptr<Program> program_;
+    unsigned vao_ = 0, vbo_ = 0;
+    unsigned textures_[4] = {0, 0, 0, 0};
+    std::vector<Batch> batches_;
+    std::vector<Batch> one_; // per stroke; count 0 when clipped away
+    std::vector<int> first_;
+    std::size_t vertices_ = 0;
+};
+
+} // namespace aa::gl
