@@ -3,6 +3,7 @@
 // primitive alone (or it and the opaque triangles that may hide it): no second area code.
 #include "reference/composite.h"
 
+#include "core/errors.h"
 #include "core/parallel.h"
 #include "reference/coverage.h"
 #include "reference/window_geometry.h"
@@ -11,6 +12,8 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <span>
+#include <string>
 
 namespace aa::ref {
 namespace {
@@ -46,15 +49,52 @@ void set_box(Footprint& f, const Bounds& b, double margin, int width, int height
     f.coverage.assign(std::size_t(f.w) * f.h, 0.0);
 }
 
-// The ideal segment and width of a line's window rectangle (to_window builds it as
-// {s0 - across, s1 - across, s1 + across, s0 + across}).
+// The ideal segment and width of a line (to_window keeps them in every part of it), and how
+// far the beam reaches past each end (beam_extension).
 struct Segment {
     glm::dvec2 a, b;
     double width;
 };
 Segment segment_of(const WindowPrimitive& w) {
-    const auto& q = w.polygon;
-    return {0.5 * (q[0] + q[3]), 0.5 * (q[1] + q[2]), glm::length(q[3] - q[0])};
+    return {w.segment_a, w.segment_b, w.line_width};
+}
+
+// The beam model's caps: the beam is swept along the segment lengthened by this much at each
+// end, so that its summed intensity (width x swept length) equals the area model's area:
+// butt 0, square width/2 (w (L + w)), round pi width/8 (w L + pi w^2 / 4). A swept Gaussian's
+// ends are round and soft whatever the cap: only the energy, not the shape, tells them apart.
+double beam_extension(LineCap caps, double width) {
+    switch (caps) {
+    case LineCap::Butt:
+        return 0.0;
+    case LineCap::Square:
+        return 0.5 * width;
+    case LineCap::Round:
+        return std::numbers::pi * width / 8.0;
+    }
+    return 0.0;
+}
+
+// One source's parts in a WindowScene: [first, first + count) (count > 1 for round caps).
+struct Parts {
+    const WindowPrimitive* first;
+    std::size_t count;
+    std::span<const WindowPrimitive> all() const { return {first, count}; }
+};
+
+Bounds bounds_of(std::span<const WindowPrimitive> parts) {
+    Bounds b{INFINITY, -INFINITY, INFINITY, -INFINITY};
+    for (const WindowPrimitive& w : parts) {
+        const Bounds c = ref::bounds_of(w);
+        b = {std::min(b.xmin, c.xmin), std::max(b.xmax, c.xmax), std::min(b.ymin, c.ymin),
+             std::max(b.ymax, c.ymax)};
+    }
+    return b;
+}
+
+bool is_empty(const WindowPrimitive& w) {
+    return w.shape == WindowPrimitive::Shape::Disc ? !(w.radius > 0)
+                                                   : !(signed_area(w.polygon) > 0);
 }
 
 // The opaque triangles that may hide `w` under the depth test: those whose bounds meet its box.
@@ -70,9 +110,10 @@ std::vector<const WindowPrimitive*> occluders(const WindowScene& scene, const Sc
     return out;
 }
 
-// Area model: the exact area of `w` in each pixel of the box, from the exact engine on a scene
-// of the occluders (earlier, so they win depth ties as GL_LESS lets them) and `w` last.
-void area_footprint(const WindowScene& scene, const WindowPrimitive& w,
+// Area model: the exact area of the union of `parts` in each pixel of the box, from the exact
+// engine on a scene of the occluders (earlier, so they win depth ties as GL_LESS lets them) and
+// the parts last: the visible areas of the parts are disjoint, so their sum is the union's.
+void area_footprint(const WindowScene& scene, std::span<const WindowPrimitive> parts,
                     const std::vector<const WindowPrimitive*>& hide, Footprint& f) {
     WindowScene sub;
     sub.width = scene.width;
@@ -80,25 +121,26 @@ void area_footprint(const WindowScene& scene, const WindowPrimitive& w,
     sub.depth_test = !hide.empty();
     for (const WindowPrimitive* t : hide)
         sub.primitives.push_back(*t);
-    sub.primitives.push_back(w);
-    const int self = int(sub.primitives.size()) - 1;
+    const int self = int(sub.primitives.size()); // the parts are self, self + 1, ...
+    for (const WindowPrimitive& w : parts)
+        sub.primitives.push_back(w);
     const detail::Coverage coverage(sub, f.x0, f.x0 + f.w, f.y0, f.y0 + f.h);
     detail::RowScratch rs;
     detail::PixelScratch ps;
-    detail::VisibleParts parts;
+    detail::VisibleParts visible;
     for (int j = f.y0; j < f.y0 + f.h; ++j) {
         coverage.classify_row(j, rs);
         for (int x = 0; x < f.w; ++x) {
             double& out = f.coverage[std::size_t(j - f.y0) * f.w + x];
             const int sole = coverage.sole_cover(x, rs);
             if (sole != coverage.kNeedsWork) {
-                out = sole == self ? 1.0 : 0.0;
+                out = sole >= self ? 1.0 : 0.0;
                 continue;
             }
-            coverage.visible(x, j, rs, nullptr, ps, parts);
+            coverage.visible(x, j, rs, nullptr, ps, visible);
             out = 0;
-            for (std::size_t k = 0; k < parts.who.size(); ++k)
-                if (parts.who[k] == self) out += parts.values[k];
+            for (std::size_t k = 0; k < visible.who.size(); ++k)
+                if (visible.who[k] >= self) out += visible.values[k];
         }
     }
 }
@@ -124,8 +166,14 @@ bool in_front_of_all(const WindowPrimitive& w, glm::dvec2 p,
 // opaque triangles, sampled at the centre as the beam itself is) get 0.
 void beam_footprint(const Scene& source, const WindowPrimitive& w,
                     const std::vector<const WindowPrimitive*>& hide, Footprint& f) {
-    const bool is_line = source.primitives[w.source].type == PrimitiveType::Line;
-    const Segment s = is_line ? segment_of(w) : Segment{};
+    const Primitive& p = source.primitives[w.source];
+    const bool is_line = p.type == PrimitiveType::Line;
+    Segment s = is_line ? segment_of(w) : Segment{};
+    if (is_line && p.caps != LineCap::Butt) {
+        const glm::dvec2 reach = glm::normalize(s.b - s.a) * beam_extension(p.caps, s.width);
+        s.a -= reach;
+        s.b += reach;
+    }
     for (int j = f.y0; j < f.y0 + f.h; ++j)
         for (int i = f.x0; i < f.x0 + f.w; ++i) {
             const glm::dvec2 c(i + 0.5, j + 0.5);
@@ -201,21 +249,25 @@ double beam_ripple_bound(double sigma) {
 
 std::vector<Footprint> footprints(const WindowScene& scene, const Scene& source,
                                   const CompositeOptions& options) {
-    std::vector<const WindowPrimitive*> composited;
-    for (const WindowPrimitive& w : scene.primitives)
-        if (!(options.opaque_triangles && is_triangle(source, w))) composited.push_back(&w);
+    // One entry per source: its first part and how many follow it.
+    std::vector<Parts> composited;
+    for (std::size_t k = 0; k < scene.primitives.size(); ++k) {
+        const WindowPrimitive& w = scene.primitives[k];
+        if (w.continues && !composited.empty() && composited.back().first->source == w.source)
+            ++composited.back().count;
+        else if (!(options.opaque_triangles && is_triangle(source, w)))
+            composited.push_back({&w, 1});
+    }
     const bool occlude = options.opaque_triangles && scene.depth_test;
     std::vector<Footprint> out(composited.size());
     parallel_for(
         int(composited.size()),
         [&](int k) {
-            const WindowPrimitive& w = *composited[k];
+            const Parts parts = composited[k];
+            const WindowPrimitive& w = *parts.first;
             Footprint& f = out[k];
             f.source = w.source;
-            const bool empty = w.shape == WindowPrimitive::Shape::Disc
-                                   ? !(w.radius > 0)
-                                   : !(signed_area(w.polygon) > 0);
-            if (empty) return;
+            if (std::all_of(parts.all().begin(), parts.all().end(), is_empty)) return;
             double margin = 0;
             if (options.model == LineModel::Beam && !is_triangle(source, w)) {
                 const double sigma = w.shape == WindowPrimitive::Shape::Disc
@@ -223,14 +275,14 @@ std::vector<Footprint> footprints(const WindowScene& scene, const Scene& source,
                                          : beam_sigma_line(segment_of(w).width);
                 margin = kBeamRadiusSigmas * sigma;
             }
-            set_box(f, bounds_of(w), margin, scene.width, scene.height);
+            set_box(f, bounds_of(parts.all()), margin, scene.width, scene.height);
             if (f.w == 0) return;
             const auto hide =
                 occlude ? occluders(scene, source, f) : std::vector<const WindowPrimitive*>{};
             if (margin > 0)
                 beam_footprint(source, w, hide, f);
             else
-                area_footprint(scene, w, hide, f);
+                area_footprint(scene, parts.all(), hide, f);
         },
         options.threads);
     return out;
@@ -238,8 +290,20 @@ std::vector<Footprint> footprints(const WindowScene& scene, const Scene& source,
 
 CompositeResult render_composited(const Scene& scene, Blend mode, const CompositeOptions& options) {
     const WindowScene ws = to_window(scene, {0.0, 0.0}, 0.0, options.threads);
-    std::vector<Footprint> prints = footprints(ws, scene, options);
+    return composite_footprints(scene, footprints(ws, scene, options), mode, options);
+}
+
+CompositeResult composite_footprints(const Scene& scene, std::vector<Footprint> prints, Blend mode,
+                                     const CompositeOptions& options) {
     if (options.reverse) std::reverse(prints.begin(), prints.end());
+    for (const Footprint& f : prints)
+        if (f.source >= scene.primitives.size() || f.w < 0 || f.h < 0 ||
+            f.coverage.size() != std::size_t(f.w) * std::size_t(f.h) ||
+            (f.w > 0 && f.h > 0 &&
+             (f.x0 < 0 || f.y0 < 0 || f.x0 + f.w > scene.width || f.y0 + f.h > scene.height)))
+            throw BadInput("composite_footprints: footprint of primitives[" +
+                           std::to_string(f.source) +
+                           "] does not fit the scene (source, box or coverage size)");
 
     // What lies under the composited primitives.
     const std::size_t n = std::size_t(scene.width) * scene.height;

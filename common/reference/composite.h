@@ -10,6 +10,11 @@
 // approximation the book describes (background leaking through a shared edge under `over`,
 // double brightness at an `add` crossing).
 //
+// Caps (Primitive::caps): the area model covers the exact capped shape (the longer rectangle,
+// or the union of the rectangle and the two end discs); the beam model sweeps its spot along
+// the segment lengthened so that the summed intensity equals that area (composite.cpp,
+// beam_extension): a Gaussian's ends are soft and round whatever the cap.
+//
 // Two line models (the book's two):
 //   Area  the line is its width-wide rectangle (a point its disc); alpha = exact area of the
 //         pixel inside it.
@@ -85,7 +90,8 @@ struct CompositeResult {
     std::vector<std::uint8_t> overlap_mask;
 };
 
-// The composited primitives' own coverage in window space, in scene order (occlusion by other
+// The composited primitives' own coverage in window space, in scene order, one Footprint per
+// source (a round-capped line's coverage is that of the union of its parts; occlusion by other
 // primitives ignored, except by the opaque triangles of CompositeOptions::opaque_triangles
 // under scene.depth_test); with opaque_triangles the triangles themselves are left out.
 // `source` is the Scene the WindowScene came from (it tells lines from triangles).
@@ -96,8 +102,17 @@ std::vector<Footprint> footprints(const WindowScene& scene, const Scene& source,
 // composited primitive's footprint, alpha = min(1, coverage) x colour alpha, blended in draw
 // order with `mode`. `add` is summed in a fixed order (ascending contribution per pixel), so it
 // is bit-identical for either draw order, as the exact sum is; `over` depends on the order.
+// = composite_footprints(scene, footprints(to_window(scene), scene, options), mode, options).
 CompositeResult render_composited(const Scene& scene, Blend mode,
                                   const CompositeOptions& options = {});
+
+// The compositing half of render_composited, for footprints the caller computed itself (a
+// brush shape that is not the primitive's disc or rectangle): `prints` in draw order (reversed
+// first when options.reverse), each one's colour that of scene.primitives[source]; the base
+// as render_composited's (options.opaque_triangles, options.base); options.model is not used.
+// BadInput when a footprint's source or box does not fit the scene.
+CompositeResult composite_footprints(const Scene& scene, std::vector<Footprint> prints, Blend mode,
+                                     const CompositeOptions& options = {});
 
 // ---- The beam model's profile -------------------------------------------------------------
 

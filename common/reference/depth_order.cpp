@@ -100,6 +100,7 @@ void for_each_box_pair(const std::vector<Bounds>& boxes, int width, int height,
 } // namespace
 
 DepthOrder front_to_back_order(const WindowScene& scene) {
+    refuse_parts(scene, "front-to-back order");
     DepthOrder order;
     const std::size_t n = scene.primitives.size();
     if (!scene.depth_test) {

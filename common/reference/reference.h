@@ -35,7 +35,9 @@ struct DepthPlane {
 };
 
 // A primitive after transformation, clipping, division and viewport: a convex polygon
-// (triangles, and the rectangles of wide lines) or a disc (points).
+// (triangles, and the rectangles of wide lines) or a disc (points). A line with round caps is
+// three parts: its butt rectangle, then the discs of diameter width at its two ends, each a
+// WindowPrimitive of the same source with `continues` set.
 struct WindowPrimitive {
     enum class Shape { Polygon, Disc };
     Shape shape = Shape::Polygon;
@@ -45,6 +47,11 @@ struct WindowPrimitive {
     DepthPlane depth;
     glm::dvec4 color{1.0};
     std::size_t source = 0; // index into Scene::primitives
+    bool continues = false; // another part of the previous primitive (same source): the
+                            // primitive is the union of its parts
+    // Lines (every part): the clipped window segment, without caps, and the line's width.
+    glm::dvec2 segment_a{0.0}, segment_b{0.0};
+    double line_width = 0.0;
 };
 
 struct WindowScene {
@@ -60,7 +67,11 @@ struct WindowScene {
 // position afterwards (a jittered projection); `time` in [0, 1] moves each vertex to
 // Primitive::at_time(v, time) in object space (its rotation, then its translation).
 //   triangles -> the clipped convex polygon (counter-clockwise; zero-area ones kept)
-//   lines     -> the clipped segment's width-wide rectangle (no caps); zero length -> dropped
+//   lines     -> the clipped segment's width-wide rectangle; zero length -> dropped. Square
+//                caps lengthen it by width/2 at each end; round caps add two discs (radius
+//                width/2, centred on the window endpoints, depth the line's there) as
+//                `continues` parts. Clipping at near/far cuts the segment first: the caps sit
+//                on the clipped ends, as GL's would.
 //   points    -> the size-wide disc; dropped when the centre lies outside near..far
 // `threads` as parallel_for's (1: the calling thread only; 0: all cores); the result is the
 // same for any count.

@@ -78,6 +78,7 @@ double primitive_area(const WindowScene& scene, std::size_t p, int i, int j) {
 }
 
 Image render_saturate(const WindowScene& scene, const SaturateOptions& options) {
+    refuse_parts(scene, "saturate model");
     const int W = scene.width, H = scene.height;
     Image image(W, H);
     if (W <= 0 || H <= 0) return image;

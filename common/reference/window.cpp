@@ -107,8 +107,10 @@ bool triangle_to_window(const EyePolygon& eye, const ClipPlanes& planes, const V
 
 // A clipped line: the rectangle of half-width w/2 on each side of the projected segment. Depth
 // varies along the segment and is constant across it, as GL's wide lines interpolate it.
-bool line_to_window(glm::dvec4 a, glm::dvec4 b, double width, const ClipPlanes& planes,
-                    const Viewport& vp, WindowPrimitive& out) {
+// Square caps: the rectangle reaches width/2 past each end. Round caps: the discs are left to
+// the caller (round_cap_parts). The segment and width are kept in `out` for every cap.
+bool line_to_window(glm::dvec4 a, glm::dvec4 b, double width, LineCap caps,
+                    const ClipPlanes& planes, const Viewport& vp, WindowPrimitive& out) {
     if (!clip_segment(a, b, planes.near_row) || !clip_segment(a, b, planes.far_row)) return false;
     const glm::dvec3 p0 = vp(a), p1 = vp(b);
     if (!finite(p0) || !finite(p1)) return false;
@@ -119,13 +121,37 @@ bool line_to_window(glm::dvec4 a, glm::dvec4 b, double width, const ClipPlanes& 
     const glm::dvec2 across = glm::dvec2(-along.y, along.x) * (0.5 * width);
     const glm::dvec2 s0(p0), s1(p1);
     out.shape = WindowPrimitive::Shape::Polygon;
-    out.polygon = {s0 - across, s1 - across, s1 + across, s0 + across}; // counter-clockwise
+    if (caps == LineCap::Square) {
+        const glm::dvec2 reach = along * (0.5 * width);
+        out.polygon = {s0 - reach - across, s1 + reach - across, s1 + reach + across,
+                       s0 - reach + across};
+    } else {
+        out.polygon = {s0 - across, s1 - across, s1 + across, s0 + across}; // counter-clockwise
+    }
+    out.segment_a = s0;
+    out.segment_b = s1;
+    out.line_width = width;
     // z = z0 + (z1 - z0) * ((x, y) - p0) . along / length
     const double dz = (p1.z - p0.z) / length;
     out.depth.a = dz * along.x;
     out.depth.b = dz * along.y;
     out.depth.c = p0.z - out.depth.a * p0.x - out.depth.b * p0.y;
     return true;
+}
+
+// The two end discs of a round-capped line `line` (line_to_window's output): radius width/2,
+// centred on the window endpoints, at the line's depth there (constant, as a point's).
+void round_cap_parts(const WindowPrimitive& line, std::vector<WindowPrimitive>& out) {
+    for (const glm::dvec2 end : {line.segment_a, line.segment_b}) {
+        WindowPrimitive disc = line;
+        disc.shape = WindowPrimitive::Shape::Disc;
+        disc.polygon.clear();
+        disc.center = end;
+        disc.radius = 0.5 * line.line_width;
+        disc.depth = {0.0, 0.0, line.depth.at(end.x, end.y)};
+        disc.continues = true;
+        out.push_back(std::move(disc));
+    }
 }
 
 // A point: GL drops it when its centre is clipped; otherwise the disc of diameter `size`.
@@ -209,6 +235,7 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
     // scene order, so the result does not depend on the thread count.
     const std::size_t n = scene.primitives.size();
     std::vector<WindowPrimitive> slots(n);
+    std::vector<std::vector<WindowPrimitive>> more_parts(n); // round caps' discs
     std::vector<std::uint8_t> kept(n, 0);
     constexpr std::size_t kChunk = 256;
     parallel_for(
@@ -227,7 +254,7 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
                     kept[k] = triangle_to_window(eye, planes, vp, s, wp);
                     break;
                 case PrimitiveType::Line:
-                    kept[k] = line_to_window(eye[0], eye[1], prim.width, planes, vp, wp);
+                    kept[k] = line_to_window(eye[0], eye[1], prim.width, prim.caps, planes, vp, wp);
                     break;
                 case PrimitiveType::Point:
                     kept[k] = point_to_window(eye[0], prim.size, planes, vp, wp);
@@ -235,12 +262,18 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
                 }
                 wp.color = prim.color;
                 wp.source = k;
+                if (kept[k] && prim.type == PrimitiveType::Line && prim.caps == LineCap::Round)
+                    round_cap_parts(wp, more_parts[k]);
             }
         },
         threads);
     out.primitives.reserve(n);
-    for (std::size_t k = 0; k < n; ++k)
-        if (kept[k]) out.primitives.push_back(std::move(slots[k]));
+    for (std::size_t k = 0; k < n; ++k) {
+        if (!kept[k]) continue;
+        out.primitives.push_back(std::move(slots[k]));
+        for (WindowPrimitive& part : more_parts[k])
+            out.primitives.push_back(std::move(part));
+    }
     return out;
 }
 

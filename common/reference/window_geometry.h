@@ -1,11 +1,13 @@
 // Internal to aa_reference: small geometric helpers on window-space primitives.
 #pragma once
 
+#include "core/errors.h"
 #include "reference/reference.h"
 
 #include <algorithm>
 #include <cmath>
 #include <span>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -66,6 +68,18 @@ inline Bounds bounds_of(const WindowPrimitive& p) {
         b.ymax = std::max(b.ymax, v.y);
     }
     return b;
+}
+
+// For models that treat each window primitive as one shape of its own (the saturate blend of
+// each primitive's own area, the front-to-back sort): a round-capped line is a union of parts
+// (WindowPrimitive::continues), which such a model would blend or sort apart, double-counting
+// where the parts overlap. Throws Unavailable naming the model and the line.
+inline void refuse_parts(const WindowScene& scene, const char* model) {
+    for (const WindowPrimitive& w : scene.primitives)
+        if (w.continues)
+            throw Unavailable(std::string(model) + ": primitives[" + std::to_string(w.source) +
+                              "] has round caps (a union of a rectangle and two discs), which " +
+                              "this model cannot treat as one shape");
 }
 
 // A double pixel coordinate as an int index, clamped to [lo, hi] first (coordinates of huge or

@@ -205,12 +205,21 @@ void read_motion(const Reader& r, const json& m, const std::string& where, Primi
     if (p.motion_rotate.degrees == 0.0) p.motion_rotate = {};
 }
 
+LineCap read_caps(const Reader& r, const json& v, const std::string& where) {
+    for (LineCap c : {LineCap::Butt, LineCap::Square, LineCap::Round})
+        if (v.is_string() && v.get<std::string>() == cap_name(c)) return c;
+    r.fail(where, "expected \"butt\", \"square\" or \"round\", got " + Reader::shown(v));
+}
+
 Primitive read_primitive(const Reader& r, const json& v, const std::string& where) {
     r.expect_object(v, where);
     const json& type = r.field(v, where, "type");
     if (!type.is_string()) r.fail(where + ".type", "expected a string, got " + Reader::shown(type));
     Primitive p;
     const std::string t = type.get<std::string>();
+    // Said before the unknown-field check, so that the message says why.
+    if (t != "line" && v.contains("caps"))
+        r.fail(where + ".caps", "caps apply to lines only, not to a " + t);
     if (t == "triangle") {
         r.only_keys(v, where, {"type", "vertices", "color", "motion", "name", "comment"});
         p.type = PrimitiveType::Triangle;
@@ -218,12 +227,14 @@ Primitive read_primitive(const Reader& r, const json& v, const std::string& wher
         for (int k = 0; k < 3; ++k)
             p.vertices.push_back(r.vec3(vs[k], where + ".vertices[" + std::to_string(k) + "]"));
     } else if (t == "line") {
-        r.only_keys(v, where, {"type", "vertices", "width", "color", "motion", "name", "comment"});
+        r.only_keys(v, where,
+                    {"type", "vertices", "width", "caps", "color", "motion", "name", "comment"});
         p.type = PrimitiveType::Line;
         const json& vs = r.array(r.field(v, where, "vertices"), where + ".vertices", 2);
         for (int k = 0; k < 2; ++k)
             p.vertices.push_back(r.vec3(vs[k], where + ".vertices[" + std::to_string(k) + "]"));
         if (v.contains("width")) p.width = r.number_in(v["width"], where + ".width", 1e-6, 1024);
+        if (v.contains("caps")) p.caps = read_caps(r, v["caps"], where + ".caps");
     } else if (t == "point") {
         r.only_keys(v, where, {"type", "position", "size", "color", "motion", "name", "comment"});
         p.type = PrimitiveType::Point;
@@ -519,6 +530,18 @@ Scene load_scene(const std::filesystem::path& path) {
     return s;
 }
 
+const char* cap_name(LineCap c) {
+    switch (c) {
+    case LineCap::Butt:
+        return "butt";
+    case LineCap::Square:
+        return "square";
+    case LineCap::Round:
+        return "round";
+    }
+    return "butt";
+}
+
 json scene_to_json(const Scene& s) {
     auto v3 = [](const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); };
     auto v4 = [](const glm::dvec4& v) { return json::array({v.x, v.y, v.z, v.w}); };
@@ -549,6 +572,7 @@ json scene_to_json(const Scene& s) {
             o["type"] = "line";
             o["vertices"] = json::array({v3(q.vertices[0]), v3(q.vertices[1])});
             o["width"] = q.width;
+            if (q.caps != LineCap::Butt) o["caps"] = cap_name(q.caps);
             break;
         case PrimitiveType::Point:
             o["type"] = "point";

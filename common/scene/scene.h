@@ -16,13 +16,20 @@ namespace aa {
 
 enum class PrimitiveType { Triangle, Line, Point };
 
+// How a line ends (book 10.5: the brush's square and round ends). Butt: the width-wide
+// rectangle between the two projected endpoints; Square: that rectangle lengthened by width/2
+// at each end; Round: the butt rectangle and a half-disc of diameter width beyond each end.
+enum class LineCap { Butt, Square, Round };
+const char* cap_name(LineCap c); // "butt", "square", "round" (the scene file's words)
+
 struct Primitive {
     PrimitiveType type = PrimitiveType::Triangle;
     // Object-space vertices: 3 for a triangle, 2 for a line, 1 for a point.
     std::vector<glm::dvec3> vertices;
     double width = 1.0; // line width in pixels: the ideal line is the width-wide rectangle
-                        // between the two projected endpoints (no end caps)
-    double size = 1.0;  // point diameter in pixels: the ideal point is that disc
+                        // between the two projected endpoints, with `caps` at its ends
+    LineCap caps = LineCap::Butt; // lines only
+    double size = 1.0;            // point diameter in pixels: the ideal point is that disc
     glm::dvec4 color{1.0};
     // Motion over the shutter interval: at time t in [0, 1] each vertex is first turned by
     // t * degrees about the line through rotate.center along rotate.axis (right-handed, as

@@ -204,8 +204,9 @@ Strokes strokes_of(const Scene& scene, const ref::WindowScene& ws, bool reverse,
                    const SmoothRanges& ranges) {
     Strokes s;
     std::vector<const ref::WindowPrimitive*> order;
-    for (const auto& w : ws.primitives)
-        if (scene.primitives[w.source].type != PrimitiveType::Triangle) order.push_back(&w);
+    for (const auto& w : ws.primitives) // a round cap's discs (continues) are not strokes
+        if (scene.primitives[w.source].type != PrimitiveType::Triangle && !w.continues)
+            order.push_back(&w);
     if (reverse) std::reverse(order.begin(), order.end());
     for (const ref::WindowPrimitive* w : order) {
         const Primitive& p = scene.primitives[w->source];
@@ -214,8 +215,7 @@ Strokes strokes_of(const Scene& scene, const ref::WindowScene& ws, bool reverse,
         st.is_line = p.type == PrimitiveType::Line;
         if (st.is_line) {
             st.size = std::clamp(float(p.width), ranges.lines[0], ranges.lines[1]);
-            const auto& q = w->polygon; // {s0 - across, s1 - across, s1 + across, s0 + across}
-            const glm::dvec2 a = 0.5 * (q[0] + q[3]), b = 0.5 * (q[1] + q[2]);
+            const glm::dvec2 a = w->segment_a, b = w->segment_b;
             st.a = {a, w->depth.at(a.x, a.y)};
             st.b = {b, w->depth.at(b.x, b.y)};
         } else {
@@ -241,7 +241,12 @@ constexpr double kShaderEdgeRmseBound = 2.0 / 255.0;
 // Why the driver path cannot be checked on this scene ("" when it can): the caps probe's
 // measured smoothing (not the driver's word) and the smooth size ranges.
 std::string driver_check_blocker(const gl::Caps& caps, bool has_lines, bool has_points,
-                                 const SmoothRanges& ranges) {
+                                 const SmoothRanges& ranges, const Scene& scene) {
+    for (std::size_t k = 0; k < scene.primitives.size(); ++k)
+        if (scene.primitives[k].caps != LineCap::Butt)
+            return "primitives[" + std::to_string(k) + "] has " +
+                   cap_name(scene.primitives[k].caps) +
+                   " caps, which GL_LINES do not draw: no driver check";
     if (has_lines && !caps.line_smooth.fractional())
         return "GL_LINE_SMOOTH gives no fractional coverage on this driver (caps probe)";
     if (has_points && !caps.point_smooth.fractional())
@@ -333,10 +338,9 @@ DisplayMeasures display_measures(const std::vector<double>& shown, const std::ve
                 alone = !area.overlap_mask[std::size_t(y) * W + x];
         const ref::WindowPrimitive* w = nullptr;
         for (const auto& c : ws.primitives)
-            if (c.source == f.source) w = &c;
+            if (c.source == f.source && !c.continues) w = &c;
         if (!alone || !w) continue;
-        const auto& q = w->polygon;
-        const glm::dvec2 a = 0.5 * (q[0] + q[3]), b = 0.5 * (q[1] + q[2]);
+        const glm::dvec2 a = w->segment_a, b = w->segment_b;
         const bool columns = std::abs(b.x - a.x) >= std::abs(b.y - a.y);
         const double lo = columns ? std::min(a.x, b.x) : std::min(a.y, b.y);
         const double hi = columns ? std::max(a.x, b.x) : std::max(a.y, b.y);
@@ -494,7 +498,7 @@ int main(int argc, char** argv) {
         // auto: the driver where the probe measured smooth coverage for what the scene has
         // and every size is in its range; else the exact-coverage shader (gl/coverage_shader.h).
         const std::string driver_blocker =
-            driver_check_blocker(caps, has_lines, has_points, ranges);
+            driver_check_blocker(caps, has_lines, has_points, ranges, scene);
         const bool use_shader =
             coverage == "shader" || (coverage == "auto" && !driver_blocker.empty());
         const std::string blocker = use_shader ? "" : driver_blocker;
