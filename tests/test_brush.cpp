@@ -25,8 +25,8 @@ double texels_per_unit2(int n) {
 } // namespace
 
 TEST_CASE("brush: each shape's texture sums to its area, at every level", "[brush]") {
-    for (BrushShape shape : {BrushShape::Disc, BrushShape::Square, BrushShape::Star,
-                             BrushShape::Ring}) {
+    for (BrushShape shape :
+         {BrushShape::Disc, BrushShape::Square, BrushShape::Star, BrushShape::Ring}) {
         for (int n : {8, 64, 256}) {
             const auto levels = brush_levels(shape, false, LineCap::Butt, n, true, 1);
             REQUIRE(levels.size() == std::size_t(std::log2(n)) + 1);
@@ -47,9 +47,9 @@ TEST_CASE("brush: a level is the 2 x 2 mean of the level above (box filters nest
             double worst = 0;
             for (int j = 0; j < coarse.size; ++j)
                 for (int i = 0; i < coarse.size; ++i) {
-                    const double mean = 0.25 * (fine.at(2 * i, 2 * j) + fine.at(2 * i + 1, 2 * j) +
-                                                fine.at(2 * i, 2 * j + 1) +
-                                                fine.at(2 * i + 1, 2 * j + 1));
+                    const double mean =
+                        0.25 * (fine.at(2 * i, 2 * j) + fine.at(2 * i + 1, 2 * j) +
+                                fine.at(2 * i, 2 * j + 1) + fine.at(2 * i + 1, 2 * j + 1));
                     worst = std::max(worst, std::abs(mean - coarse.at(i, j)));
                 }
             INFO(brush_name(shape) << " level " << k);
@@ -59,8 +59,8 @@ TEST_CASE("brush: a level is the 2 x 2 mean of the level above (box filters nest
 }
 
 TEST_CASE("brush: the disc is symmetric under mirrors and 90-degree turns", "[brush]") {
-    for (BrushShape shape : {BrushShape::Disc, BrushShape::Gaussian, BrushShape::Square,
-                             BrushShape::Ring}) {
+    for (BrushShape shape :
+         {BrushShape::Disc, BrushShape::Gaussian, BrushShape::Square, BrushShape::Ring}) {
         const BrushLevel l = brush_levels(shape, false, LineCap::Butt, 16, false, 1)[0];
         const int n = l.size;
         double worst = 0;
@@ -111,7 +111,8 @@ TEST_CASE("brush: the Gaussian brush keeps the disc's area", "[brush]") {
     // The Gaussian-filtered disc sampled at texel centres: its sum differs from the area by the
     // lattice ripple of the filtered edge. Measured at most 2e-4 relative (n 16-128); 1e-3.
     for (int n : {16, 64, 128}) {
-        const BrushLevel l = brush_levels(BrushShape::Gaussian, false, LineCap::Butt, n, false, 1)[0];
+        const BrushLevel l =
+            brush_levels(BrushShape::Gaussian, false, LineCap::Butt, n, false, 1)[0];
         const double want = std::numbers::pi / 4 * texels_per_unit2(n);
         INFO("n " << n << " sum " << l.sum() << " area " << want);
         CHECK(std::abs(l.sum() / want - 1) <= 1e-3);
@@ -119,8 +120,8 @@ TEST_CASE("brush: the Gaussian brush keeps the disc's area", "[brush]") {
 }
 
 TEST_CASE("brush: the exact coverage of a shaped point sums to its area", "[brush]") {
-    for (BrushShape shape : {BrushShape::Disc, BrushShape::Square, BrushShape::Star,
-                             BrushShape::Ring})
+    for (BrushShape shape :
+         {BrushShape::Disc, BrushShape::Square, BrushShape::Star, BrushShape::Ring})
         for (double size : {0.5, 3.0, 17.3}) {
             const ShapeCoverage c = point_shape_coverage(shape, {20.37, 21.81}, size, 64, 64);
             double sum = 0;

@@ -42,9 +42,16 @@ struct Vertex {
 // Two triangles of the quad p00 p10 p11 p01 (counter-clockwise), each corner with (s, t).
 void quad(std::vector<Vertex>& out, const glm::dvec3 p[4], const glm::dvec2 st[4], glm::vec4 c) {
     for (int k : {0, 1, 2, 0, 2, 3})
-        out.push_back({float(p[k].x), float(p[k].y), float(p[k].z), float(st[k].x),
-                       float(st[k].y), c.r, c.g, c.b, c.a});
+        out.push_back({float(p[k].x), float(p[k].y), float(p[k].z), float(st[k].x), float(st[k].y),
+                       c.r, c.g, c.b, c.a});
 }
+
+// Texture coordinates map the brush's [-1, 1] to [-size, size] pixels about the centre (a
+// point's size, a line's width); the quads reach kReachPx further, outside the texture, where
+// the border (alpha 0) is sampled: the box-filtered shape reaches up to a pixel beyond itself
+// and linear reconstruction half a texel more, which a quad cut at the texture's edge would
+// clip when a texel is a pixel or larger (small primitives, coarse mipmap levels).
+constexpr double kReachPx = 1.0;
 
 // A line of width w from a to b: its caps and middle (brush_strokes.h), in window space.
 void line_quads(std::vector<Vertex>& out, glm::dvec3 a, glm::dvec3 b, double w, glm::vec4 c) {
@@ -52,21 +59,23 @@ void line_quads(std::vector<Vertex>& out, glm::dvec3 a, glm::dvec3 b, double w, 
     const double L = glm::length(d);
     if (!(L > 0)) return;
     const glm::dvec2 along = d / L, across(-along.y, along.x);
-    const double h = w; // the brush spans 2 line widths: w on either side of its centre
+    const double h = w + kReachPx; // the quads' half-extent from the segment and its ends
+    auto tex = [&](double px) { return 0.5 + px / (2 * w); }; // pixels from the centre -> s, t
     auto at = [&](double u, double v) {
         const glm::dvec2 p = glm::dvec2(a) + u * along + v * across;
         return glm::dvec3(p, a.z + (b.z - a.z) * (u / L));
     };
     auto span = [&](double u0, double u1, double s0, double s1) {
         const glm::dvec3 p[4] = {at(u0, -h), at(u1, -h), at(u1, h), at(u0, h)};
-        const glm::dvec2 st[4] = {{s0, 0}, {s1, 0}, {s1, 1}, {s0, 1}};
+        const glm::dvec2 st[4] = {{s0, tex(-h)}, {s1, tex(-h)}, {s1, tex(h)}, {s0, tex(h)}};
         quad(out, p, st, c);
     };
-    const double cut = std::min(h, 0.5 * L); // where a cap quad stops
-    const double s_cut = (cut + h) / (2 * h);
-    span(-h, cut, 0.0, s_cut);                 // start cap
-    if (L > 2 * h) span(h, L - h, 1.0, 1.0);   // middle: the last column, stretched
-    span(L - cut, L + h, s_cut, 0.0);          // end cap, mirrored
+    // The caps reach w / 2 into the line; the middle samples s = 3/4 (half a width in: the
+    // band alone at every level of two texels or more).
+    const double cut = std::min(0.5 * w, 0.5 * L);
+    span(-h, cut, tex(-h), tex(cut));                  // start cap
+    if (L > w) span(0.5 * w, L - 0.5 * w, 0.75, 0.75); // middle, stretched
+    span(L - cut, L + h, tex(cut), tex(-h));           // end cap, mirrored
 }
 
 GLenum min_filter(BrushFilter f, bool mipmaps) {
@@ -103,21 +112,21 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
         glm::dvec3 a = s.a, b = s.b;
         // A point's quad reaches `size` from its centre, a line's caps `width` beyond its ends:
         // cut 16 px beyond that, so that no cut end's cap can reach the window.
-        const double margin = 16.0 + 2.0 * s.size;
-        const bool out_of_reach =
-            s.is_line ? !clip_to_guard(a, b, width, height, margin)
-                      : (a.x < -margin || a.y < -margin || a.x > width + margin ||
-                         a.y > height + margin);
+        const double margin = 16.0 + 2.0 * s.size + kReachPx;
+        const bool out_of_reach = s.is_line ? !clip_to_guard(a, b, width, height, margin)
+                                            : (a.x < -margin || a.y < -margin ||
+                                               a.x > width + margin || a.y > height + margin);
         const int texture = s.is_line ? 1 + int(bs.caps) : 0;
         const int first = int(vertices.size());
         if (!out_of_reach) {
             if (s.is_line) {
                 line_quads(vertices, a, b, s.size, s.color);
             } else {
-                const double h = s.size;
+                const double h = s.size + kReachPx, t0 = 0.5 - h / (2 * s.size),
+                             t1 = 0.5 + h / (2 * s.size);
                 const glm::dvec3 p[4] = {a + glm::dvec3(-h, -h, 0), a + glm::dvec3(h, -h, 0),
                                          a + glm::dvec3(h, h, 0), a + glm::dvec3(-h, h, 0)};
-                const glm::dvec2 st[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+                const glm::dvec2 st[4] = {{t0, t0}, {t1, t0}, {t1, t1}, {t0, t1}};
                 quad(vertices, p, st, s.color);
             }
         }
@@ -147,7 +156,8 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
             const int n = tex.sizes[level];
             std::vector<std::uint8_t> bytes(std::size_t(n) * n);
             for (std::size_t i = 0; i < bytes.size(); ++i)
-                bytes[i] = std::uint8_t(std::lround(std::clamp(tex.levels[level][i], 0.f, 1.f) * 255));
+                bytes[i] =
+                    std::uint8_t(std::lround(std::clamp(tex.levels[level][i], 0.f, 1.f) * 255));
             gl.TexImage2D(GL_TEXTURE_2D, level, GL_ALPHA8, n, n, 0, GL_ALPHA, GL_UNSIGNED_BYTE,
                           bytes.data());
         }
@@ -156,8 +166,9 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GLint(min_filter(filter, mipmaps)));
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER,
                          filter == BrushFilter::Nearest ? GL_NEAREST : GL_LINEAR);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        // Outside the texture: the border, whose colour is (0, 0, 0, 0) by default.
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
     }
     gl.BindTexture(GL_TEXTURE_2D, 0);
     gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
@@ -171,8 +182,8 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
     auto offset = [](int floats) { return reinterpret_cast<const void*>(floats * sizeof(float)); };
     if (pipeline == BrushPipeline::Shader) {
         const char* attributes[] = {"a_position", "a_texcoord", "a_color"};
-        program_ = std::make_unique<Program>(ctx, ShaderSources{kVertex, "", kFragment},
-                                             attributes, 3);
+        program_ =
+            std::make_unique<Program>(ctx, ShaderSources{kVertex, "", kFragment}, attributes, 3);
         program_->use();
         gl.Uniform2f(program_->uniform("u_window"), float(width), float(height));
         gl.Uniform1i(program_->uniform("u_brush"), 0);
@@ -229,8 +240,8 @@ void BrushStrokes::draw(const std::vector<Batch>& batches) {
         gl.Enable(GL_TEXTURE_2D);
         gl.TexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
         const float W = float(width_), H = float(height_);
-        const float window_to_clip[16] = {2 / W, 0, 0, 0, 0, 2 / H, 0, 0,
-                                          0,     0, 2, 0, -1, -1,   -1, 1};
+        const float window_to_clip[16] = {2 / W, 0, 0, 0, 0,  2 / H, 0,  0,
+                                          0,     0, 2, 0, -1, -1,    -1, 1};
         gl.MatrixMode(GL_PROJECTION);
         gl.LoadMatrixf(window_to_clip);
         gl.MatrixMode(GL_MODELVIEW);

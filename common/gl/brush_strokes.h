@@ -1,14 +1,15 @@
 // Points and lines drawn as textured quads with an alpha brush texture (book 10.5), for the
 // texture_brush sample and perf_targets.
 //
-// A point of size s is a quad of 2s x 2s pixels centred on it, texture coordinates [0, 1]^2
-// over the point brush (reference/brush.h: the shape fills the inner half). A line of width w
-// is up to three quads along the segment, each 2w pixels across, centred on and aligned with
-// it: the start cap (the line-end brush centred on the first endpoint, s from 0 to 1 along
-// the line), the middle (s fixed at 1: the brush's last column, the line's filtered cross-
-// section, stretched), and the end cap (the brush mirrored). A line shorter than 2w gets the
-// two caps only, each cut at the middle. The fragment's colour is the vertex colour with its
-// alpha multiplied by the texture's (GL_MODULATE on an alpha texture).
+// Texture coordinates put the brush's [-1, 1] (reference/brush.h: the shape fills the inner
+// half) on [-s, s] pixels about the centre, s a point's size or a line's width, and the quads
+// reach a pixel further (the border, alpha 0, is sampled there: a filtered edge reaches beyond
+// the shape). A point is one quad centred on it. A line is up to three quads along the
+// segment, centred on and aligned with it: the start cap (the line-end brush centred on the
+// first endpoint, reaching w/2 into the line), the middle (s fixed at 3/4: the band's
+// filtered cross-section, stretched), and the end cap (the brush mirrored); a line shorter
+// than w gets the two caps only, each cut at the middle. The fragment's colour is the vertex
+// colour with its alpha multiplied by the texture's (GL_MODULATE on an alpha texture).
 //
 // Two pipelines draw the same vertices: Fixed, glTexEnv(GL_MODULATE) with client arrays and the
 // fixed-function transform (compatibility profile, the book's way), and Shader, the equivalent
@@ -60,7 +61,7 @@ class BrushStrokes {
     BrushStrokes(const BrushStrokes&) = delete;
     BrushStrokes& operator=(const BrushStrokes&) = delete;
 
-    void draw();                 // every stroke, in order
+    void draw();                  // every stroke, in order
     void draw_one(std::size_t k); // stroke k alone (nothing if it was clipped away)
     std::size_t size() const { return first_.size(); }
     std::size_t vertex_count() const { return vertices_; }

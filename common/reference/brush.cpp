@@ -50,8 +50,8 @@ Scene window_scene(int x0, int y0, int w, int h, std::vector<Primitive> prims) {
     s.width = w;
     s.height = h;
     s.background = {0, 0, 0, 1};
-    s.projection = {Projection::Kind::Ortho, double(x0), double(x0 + w), double(y0),
-                    double(y0 + h), -1, 1};
+    s.projection = {
+        Projection::Kind::Ortho, double(x0), double(x0 + w), double(y0), double(y0 + h), -1, 1};
     s.primitives = std::move(prims);
     return s;
 }
@@ -133,8 +133,8 @@ double shape_area(BrushShape shape) {
     return 0;
 }
 
-std::vector<BrushLevel> brush_levels(BrushShape shape, bool line, LineCap cap, int n,
-                                     bool mipmaps, int threads) {
+std::vector<BrushLevel> brush_levels(BrushShape shape, bool line, LineCap cap, int n, bool mipmaps,
+                                     int threads) {
     if (n < 2) throw BadInput("brush size " + std::to_string(n) + ": at least 2 texels");
     if (mipmaps && (n & (n - 1)))
         throw BadInput("brush size " + std::to_string(n) +

@@ -6,8 +6,8 @@
 // pixels, and the texture matches the screen when s = n / 2: one texel per pixel). A line-end
 // brush holds the end of a line of width 1 lying along +u from the endpoint at the centre: the
 // band |v| <= 1/2 for u >= 0, and the cap for u < 0 (butt: nothing; square: the band from
-// u = -1/2; round: the disc of diameter 1). Its last column (u in [1 - 2/n, 1]) is therefore
-// the filtered cross-section of the line itself, which the middle of a long line repeats.
+// u = -1/2; round: the disc of diameter 1). Its columns with u >= 0 (the right half) are the
+// filtered cross-section of the line itself, which the middle of a long line repeats.
 //
 // Texel (i, j) of a level holds the filter-weighted coverage of the shape around the texel's
 // centre: with the box filter, the exact area of the shape inside the texel (render_exact), so
@@ -28,7 +28,7 @@ namespace aa::ref {
 // (side 1), Star (five points, outer radius 1/2) and Ring (radii 1/2 and 3/10) show the
 // flexibility of the method for points; lines take Disc's box filter or Gaussian's filter.
 enum class BrushShape { Disc, Gaussian, Square, Star, Ring };
-const char* brush_name(BrushShape b);             // "disc", "gaussian", ...
+const char* brush_name(BrushShape b); // "disc", "gaussian", ...
 bool brush_from_name(const std::string& name, BrushShape& out);
 inline constexpr const char* kBrushNames[] = {"disc", "gaussian", "square", "star", "ring"};
 
@@ -53,8 +53,8 @@ double shape_area(BrushShape shape);
 // The levels n, n/2, ..., 1 (n a power of two), or level 0 alone with mipmaps == false (then
 // any n >= 2). Point brushes use `shape`; line-end brushes (line == true) use `cap` and take
 // only the filter from `shape` (Gaussian, else box).
-std::vector<BrushLevel> brush_levels(BrushShape shape, bool line, LineCap cap, int n,
-                                     bool mipmaps, int threads = 0);
+std::vector<BrushLevel> brush_levels(BrushShape shape, bool line, LineCap cap, int n, bool mipmaps,
+                                     int threads = 0);
 
 // The exact coverage, per pixel of a w x h window, of a point brush's shape of `size` pixels
 // (brush units of `size` pixels) centred at `centre`: the box around it, row-major from

@@ -52,8 +52,7 @@ Scene pixel_scene(const std::string& name, int w, int h) {
     return s;
 }
 
-Primitive line(glm::dvec2 a, glm::dvec2 b, double width, LineCap caps,
-               glm::dvec4 color = kWhite) {
+Primitive line(glm::dvec2 a, glm::dvec2 b, double width, LineCap caps, glm::dvec4 color = kWhite) {
     Primitive p;
     p.type = PrimitiveType::Line;
     p.vertices = {{a, 0}, {b, 0}};
@@ -221,8 +220,8 @@ std::vector<ref::Footprint> shaped_footprints(const Scene& scene, const ref::Win
         if (p.type != PrimitiveType::Point) continue;
         for (const auto& w : ws.primitives)
             if (w.source == f.source) {
-                const ref::ShapeCoverage c = ref::point_shape_coverage(
-                    shape, w.center, p.size, scene.width, scene.height);
+                const ref::ShapeCoverage c =
+                    ref::point_shape_coverage(shape, w.center, p.size, scene.width, scene.height);
                 f.x0 = c.x0, f.y0 = c.y0, f.w = c.w, f.h = c.h;
                 f.coverage = c.coverage;
             }
@@ -232,13 +231,39 @@ std::vector<ref::Footprint> shaped_footprints(const Scene& scene, const ref::Win
 
 // ---- Measures ---------------------------------------------------------------------------------
 
-// --check bounds on the edge RMSE against the composite of exact coverage, for the default
-// trilinear filter at the default brush size on the grid layout (llvmpipe, both backends,
-// over and add): measured 0.0 (see the page); the bound leaves a third more.
-constexpr double kEdgeRmseBound = 0.05;
-// Each primitive drawn alone: summed alpha within 3% of its exact area (issue 12), the bound
-// --check applies at the sizes the brush matches.
+// --check: where the brush matches the primitives (sizes from T/4 to T/2 pixels: the matched
+// size T/2, or minified at most 2x), the edge RMSE against the composite of exact coverage is
+// at most this. Measured on llvmpipe (osmesa and egl) on the sizes layout, T = 4..128, linear
+// and trilinear with mipmaps: at most 0.049 (the texture's texels are not aligned with the
+// pixels: linear interpolation of a box-filtered image is a box convolved with a tent); the
+// bound leaves a third more. Magnified 2x it is 0.145, nearest 0.20-0.24: they fail.
+constexpr double kEdgeRmseBound = 0.065;
+// ... and each primitive drawn alone sums to its exact area within 3% (issue 12; measured at
+// most 2.9%, linear at T = 8, and 1.1% trilinear).
 constexpr double kSumTolerance = 0.03;
+
+// The sizes --check holds for: from a quarter to half the brush's texels, brushes of 4 texels
+// and more.
+std::string check_blocker(const Scene& scene, int brush_size) {
+    double lo = INFINITY, hi = 0;
+    for (const Primitive& p : scene.primitives) {
+        if (p.type == PrimitiveType::Triangle) continue;
+        const double v = p.type == PrimitiveType::Line ? p.width : p.size;
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+    }
+    if (hi == 0) return "--check: the scene has no points or lines";
+    // A 2-texel brush cannot hold a filtered edge (measured edge RMSE 0.144 at 1 px).
+    if (brush_size < 4) return "--check: a brush of fewer than 4 texels is not checked";
+    const double min = 0.25 * brush_size, max = 0.5 * brush_size;
+    if (lo >= min && hi <= max) return "";
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "--check: sizes %g-%g px lie outside [%g, %g] px, where a brush of %d texels "
+                  "is checked (T/4 to T/2: matched, or minified at most 2x)",
+                  lo, hi, min, max, brush_size);
+    return buf;
+}
 
 } // namespace
 
@@ -300,28 +325,29 @@ int main(int argc, char** argv) {
     app.cli().add_flag("--reverse", reverse, "draw the lines and points in reverse order");
     app.cli().add_flag("--sums", sums,
                        "also draw each point and line alone and report its summed alpha against "
-                       "its exact area (--json: per_primitive)");
+                       "its exact area (--json: per_primitive; --check implies it)");
     app.cli().footer("Without --scene or --builtin: the --layout scene (grid).");
 
     return app.run(argc, argv, [&](SampleApp& app) {
         ref::BrushShape shape = ref::BrushShape::Disc;
         ref::brush_from_name(brush_name, shape);
         const bool mipmaps = mipmaps_flag == "on";
-        const gl::BrushFilter filter = filter_name == "nearest" ? gl::BrushFilter::Nearest
+        const gl::BrushFilter filter = filter_name == "nearest"  ? gl::BrushFilter::Nearest
                                        : filter_name == "linear" ? gl::BrushFilter::Linear
                                                                  : gl::BrushFilter::Trilinear;
         if (filter == gl::BrushFilter::Trilinear && !mipmaps)
             throw BadInput("--texture-filter trilinear with --mipmaps off: trilinear filtering "
                            "blends two mipmap levels");
-        if (brush_size < 2) throw BadInput("--brush-size " + std::to_string(brush_size) +
-                                           ": at least 2 texels");
+        if (brush_size < 2)
+            throw BadInput("--brush-size " + std::to_string(brush_size) + ": at least 2 texels");
         if (mipmaps && (brush_size & (brush_size - 1)))
             throw BadInput("--brush-size " + std::to_string(brush_size) +
                            ": not a power of two, which mipmaps need (each level half the last; "
                            "or --mipmaps off)");
         const double matched = 0.5 * brush_size;
         const Scene scene = app.scene([&] {
-            if (layout_name == "sizes") return sizes_layout(screen_size > 0 ? screen_size : matched);
+            if (layout_name == "sizes")
+                return sizes_layout(screen_size > 0 ? screen_size : matched);
             if (layout_name == "shapes") return shapes_layout();
             return grid_layout();
         });
@@ -338,6 +364,11 @@ int main(int argc, char** argv) {
                            " exceeds this driver's GL_MAX_TEXTURE_SIZE " +
                            std::to_string(max_texture));
         const gl::Caps caps = gl::probe_caps(*ctx);
+        if (app.options().check) {
+            sums = true; // the check includes each primitive's summed coverage
+            if (const std::string why = check_blocker(scene, brush_size); !why.empty())
+                throw BadInput(why);
+        }
 
         Scene triangles = scene;
         std::erase_if(triangles.primitives,
@@ -388,10 +419,10 @@ int main(int argc, char** argv) {
 
         Outcome out;
         out.technique = "texture_brush";
-        out.settings = {{"brush", brush_name},         {"brush_size", brush_size},
-                        {"texture_filter", filter_name}, {"mipmaps", mipmaps},
-                        {"blend", blend},               {"pipeline", pipeline_name},
-                        {"reverse", reverse}};
+        out.settings = {
+            {"brush", brush_name}, {"brush_size", brush_size}, {"texture_filter", filter_name},
+            {"mipmaps", mipmaps},  {"blend", blend},           {"pipeline", pipeline_name},
+            {"reverse", reverse}};
         if (app.options().scene_file.empty() && app.options().builtin.empty()) {
             out.settings["layout"] = layout_name;
             if (layout_name == "sizes")
@@ -419,11 +450,10 @@ int main(int argc, char** argv) {
         app.write_outputs(out, aliased);
 
         nlohmann::json j = app.result_json(out, jd, scene, *ctx);
-        j["brush"] = {{"levels", brushes.point.levels.empty()
-                                     ? int(brushes.ends[0].sizes.size() +
-                                           brushes.ends[1].sizes.size() +
-                                           brushes.ends[2].sizes.size())
-                                     : int(brushes.point.sizes.size())},
+        j["brush"] = {{"levels", brushes.point.levels.empty() ? int(brushes.ends[0].sizes.size() +
+                                                                    brushes.ends[1].sizes.size() +
+                                                                    brushes.ends[2].sizes.size())
+                                                              : int(brushes.point.sizes.size())},
                       {"matched_size_px", matched},
                       {"quads", drawer.vertex_count() / 6},
                       {"max_texture_size", max_texture},
@@ -467,8 +497,8 @@ int main(int argc, char** argv) {
             j["per_primitive"] = per;
             j["worst_sum_error"] = worst_sum;
         }
-        const bool pass = jd.reference.edge.rmse <= kEdgeRmseBound &&
-                          (!sums || worst_sum <= kSumTolerance);
+        const bool pass =
+            jd.reference.edge.rmse <= kEdgeRmseBound && (!sums || worst_sum <= kSumTolerance);
         j["check"] = {{"edge_rmse", jd.reference.edge.rmse},
                       {"bound", kEdgeRmseBound},
                       {"sum_tolerance", kSumTolerance},
@@ -477,9 +507,8 @@ int main(int argc, char** argv) {
             std::printf("%s\n", j.dump().c_str());
         } else {
             app.print_result(out, jd, scene, *ctx);
-            std::printf("  brush %s %d texels, %s%s, %zu quads%s\n", brush_name.c_str(),
-                        brush_size, filter_name.c_str(), mipmaps ? " mipmapped" : "",
-                        drawer.vertex_count() / 6,
+            std::printf("  brush %s %d texels, %s%s, %zu quads%s\n", brush_name.c_str(), brush_size,
+                        filter_name.c_str(), mipmaps ? " mipmapped" : "", drawer.vertex_count() / 6,
                         sums ? (", worst summed coverage " +
                                 std::to_string(100 * worst_sum).substr(0, 5) + "%")
                                    .c_str()
