@@ -795,6 +795,27 @@ def smooth_gamma(runs):
     return "\n".join(out)
 
 
+@block("texture-brush-disparity")
+def texture_brush_disparity(runs):
+    """The book's condition on texture brushes, measured (samples/texture_brush/disparity.py):
+    edge RMSE per brush size and screen size for each filter, and the summed coverage of the
+    unmipmapped linear brush."""
+    sys.path.insert(0, str(ROOT / "samples" / "texture_brush"))
+    import disparity
+    results = disparity.study(lambda args: runs.get("texture_brush", args))
+    out = []
+    for f, m, name in disparity.FILTERS:
+        out += [f"Edge RMSE, {name} (`--texture-filter {f} --mipmaps {m}`; bold: matched, "
+                "S = T/2):", ""] + disparity.table(results, f, m) + [""]
+    out += ["Worst summed coverage of one primitive (relative), linear without mipmaps:", ""]
+    out += disparity.table(results, "linear", "off", "sum") + [""]
+    out += ["The same, trilinear:", ""] + disparity.table(results, "trilinear", "on", "sum")
+    r = runs.get("texture_brush", disparity.args(64, 32, "trilinear", "on"))
+    if "skipped" not in r:
+        out += ["", f"Renderer: {r['renderer']}, backend {r['backend']}."]
+    return "\n".join(out)
+
+
 def page_blocks(text):
     return [m.group(2) for m in BLOCK_RE.finditer(text)]
 

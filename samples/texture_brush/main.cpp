@@ -119,12 +119,13 @@ Scene sizes_layout(double size) {
     return s;
 }
 
-// shapes: points of 6-48 px in two colours, over an opaque triangle, for the brush shapes.
+// shapes: points of 6-48 px in two colours, the larger ones over an opaque triangle, for the
+// brush shapes.
 Scene shapes_layout() {
     Scene s = pixel_scene("brush_shapes", 256, 96);
     Primitive t;
     t.type = PrimitiveType::Triangle;
-    t.vertices = {{150, 4, 0}, {252, 4, 0}, {252, 92, 0}};
+    t.vertices = {{70, 2, 0}, {252, 2, 0}, {252, 94, 0}};
     t.color = {0.35, 0.35, 0.45, 1};
     s.primitives.push_back(t);
     const double sizes[] = {6, 12, 24, 48};

@@ -46,6 +46,9 @@
 //       exact-coverage shader / driver smoothing (measure_smooth_lines)
 //   (h) polygon_smooth's shader path (exact coverage, SRC_ALPHA_SATURATE, one pass) / one
 //       aliased pass, on the benchmark scene and on a mesh of as many triangles  target <= 2
+//   (i) texture brushes (samples/texture_brush) on 10,000 lines and 10,000 points: brush /
+//       driver smooth (GL_LINE_SMOOTH, GL_POINT_SMOOTH), brush / exact-coverage shader, the
+//       fixed-function path / the shader path (measure_texture_brush)
 // and prints a table and writes JSON {targets: [{id, name, measured, target, compare, unit,
 // pass, detail}], measurements: {...}}. These are report numbers: the exit status says whether
 // the MEASUREMENT worked (0), not whether a target was met.
@@ -56,6 +59,7 @@
 #include "core/parallel.h"
 #include "core/timing.h"
 #include "gl/accumulator.h"
+#include "gl/brush_strokes.h"
 #include "gl/context.h"
 #include "gl/framebuffer.h"
 #include "gl/fullscreen_pass.h"
@@ -66,6 +70,7 @@
 #include "gl/shader.h"
 #include "gl/smooth_strokes.h"
 #include "patterns/patterns.h"
+#include "reference/brush.h"
 #include "reference/reference.h"
 #include "scene/builtin.h"
 #include "scene/jitter.h"
@@ -989,6 +994,130 @@ void measure_smooth_lines(const Options& o, nlohmann::json& meas, std::vector<Ta
                        median(shader_driver), 2.0, "<=", "x", what});
 }
 
+// ---- (i) texture brushes (issue 12) ---------------------------------------------------------
+// 10,000 lines (smooth_lines_scene: widths 1-3 px) and 10,000 seeded random points (1-8 px) at
+// --size 1024 (as many per pixel at other sizes), one frame each, drawn over the background
+// into a single-sampled RGBA8 target with SRC_ALPHA / ONE_MINUS_SRC_ALPHA, glFinish inside
+// the clock:
+//   brush    textured quads, the 16-texel disc brush, trilinear, the shader pipeline
+//   fixed    the same through glTexEnv(GL_MODULATE) and client arrays
+//   driver   GL_LINES / GL_POINTS with GL_LINE_SMOOTH / GL_POINT_SMOOTH (gl/smooth_strokes.h)
+//   shader   the exact-coverage shader (SceneRenderer Shading::Coverage)
+// Ratios are medians of paired ratios. Goals, chosen: a brush quad has three times the fill
+// of the primitive (the brush's margin and the reach beyond it) but no per-fragment geometry:
+// at most twice the driver's smoothing and no slower than the exact-coverage shader; the
+// fixed-function path within 20% of the shader path (the same vertices and texture).
+Scene brush_points_scene(int size, int points) {
+    std::mt19937 rng(12);
+    std::uniform_real_distribution<double> u(0, size), sz(1, 8), col(0.2, 1);
+    Scene s;
+    s.name = "random_points";
+    s.width = s.height = size;
+    s.projection = {Projection::Kind::Ortho, 0, double(size), 0, double(size), -1, 1};
+    for (int k = 0; k < points; ++k) {
+        Primitive p;
+        p.type = PrimitiveType::Point;
+        p.vertices = {{u(rng), u(rng), 0}};
+        p.size = sz(rng);
+        p.color = {col(rng), col(rng), col(rng), 1};
+        s.primitives.push_back(p);
+    }
+    return s;
+}
+
+void measure_texture_brush(const Options& o, nlohmann::json& meas, std::vector<Target>& targets) {
+    const int kSize = o.size;
+    const int kCount = std::max(500, int(10000.0 * kSize * kSize / (1024.0 * 1024.0)));
+    gl::ContextConfig config;
+    config.backend = gl::parse_backend(o.backend);
+    config.width = config.height = kSize;
+    config.device = o.device;
+    const auto ctx = gl::create_context(config);
+    const gl::Functions& gl = ctx->gl();
+    gl::Framebuffer target(*ctx, {.width = kSize, .height = kSize, .depth = false});
+    auto texture = [](const std::vector<ref::BrushLevel>& levels) {
+        gl::BrushTexture t;
+        for (const ref::BrushLevel& l : levels) {
+            t.sizes.push_back(l.size);
+            t.levels.push_back(l.alpha);
+        }
+        return t;
+    };
+    gl::BrushSet brushes;
+    brushes.point =
+        texture(ref::brush_levels(ref::BrushShape::Disc, false, LineCap::Butt, 16, true));
+    brushes.ends[0] =
+        texture(ref::brush_levels(ref::BrushShape::Disc, true, LineCap::Butt, 16, true));
+    for (const bool lines : {true, false}) {
+        const Scene scene =
+            lines ? smooth_lines_scene(kSize, kCount) : brush_points_scene(kSize, kCount);
+        std::vector<gl::Stroke> strokes;
+        std::vector<gl::BrushStroke> brush_strokes;
+        for (const Primitive& p : scene.primitives) { // pixel units: object = window
+            gl::Stroke st{lines, glm::dvec3(glm::dvec2(p.vertices[0]), 0.5),
+                          glm::dvec3(glm::dvec2(p.vertices.back()), 0.5),
+                          float(lines ? p.width : p.size), glm::vec4(p.color)};
+            strokes.push_back(st);
+            brush_strokes.push_back({st, LineCap::Butt});
+        }
+        gl::SmoothStrokes driver(*ctx, strokes, kSize, kSize);
+        gl::SceneRenderer shaded(*ctx, scene, gl::Shading::Coverage);
+        gl::SceneRenderer plain(*ctx, scene);
+        gl::BrushStrokes brush(*ctx, brush_strokes, brushes, gl::BrushFilter::Trilinear, true,
+                               gl::BrushPipeline::Shader, kSize, kSize);
+        gl::BrushStrokes fixed(*ctx, brush_strokes, brushes, gl::BrushFilter::Trilinear, true,
+                               gl::BrushPipeline::Fixed, kSize, kSize);
+        auto blended = [&](const std::function<void()>& draw) {
+            target.bind();
+            plain.clear(scene);
+            gl.Enable(GL_BLEND);
+            gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+            draw();
+            gl.Disable(GL_BLEND);
+            gl.Finish();
+            ctx->check();
+        };
+        const GLenum smooth = lines ? GL_LINE_SMOOTH : GL_POINT_SMOOTH;
+        const std::function<void()> frames[] = {[&] { blended([&] { brush.draw(); }); },
+                                                [&] { blended([&] { fixed.draw(); }); },
+                                                [&] {
+                                                    gl.Enable(smooth);
+                                                    blended([&] { driver.draw(); });
+                                                    gl.Disable(smooth);
+                                                },
+                                                [&] { blended([&] { shaded.draw(); }); }};
+        const char* names[] = {"brush", "fixed", "driver", "shader"};
+        for (const auto& f : frames)
+            f(); // warm-up: shader compiles, texture uploads, first touch
+        std::vector<double> ms[4], vs_driver, vs_shader, fixed_vs_shader;
+        for (int r = 0; r < o.repeat; ++r) {
+            double t[4];
+            for (int k = 0; k < 4; ++k)
+                ms[k].push_back(t[k] = timed(frames[k]).wall_ms);
+            vs_driver.push_back(t[0] / t[2]);
+            vs_shader.push_back(t[0] / t[3]);
+            fixed_vs_shader.push_back(t[1] / t[0]);
+        }
+        const char* kind = lines ? "lines" : "points";
+        for (int k = 0; k < 4; ++k)
+            meas["texture_brush_ms_median"][kind][names[k]] = median(ms[k]);
+        const std::string what =
+            fmt("%d %s (%s), %dx%d; medians %.1f brush, %.1f fixed, %.1f driver smooth, %.1f "
+                "exact-coverage shader ms",
+                kCount, kind, lines ? "1-3 px" : "1-8 px", kSize, kSize, median(ms[0]),
+                median(ms[1]), median(ms[2]), median(ms[3]));
+        const std::string id = lines ? "i.lines" : "i.points";
+        targets.push_back({id + "_vs_driver", fmt("brush %s / driver smooth %s", kind, kind),
+                           median(vs_driver), 2.0, "<=", "x", what});
+        targets.push_back({id + "_vs_shader",
+                           fmt("brush %s / exact-coverage shader %s", kind, kind),
+                           median(vs_shader), 1.0, "<=", "x", what});
+        targets.push_back({id + "_fixed_vs_shader",
+                           fmt("brush %s: fixed-function / shader pipeline", kind),
+                           median(fixed_vs_shader), 1.2, "<=", "x", what});
+    }
+}
+
 // (h) polygon_smooth's shader path (exact coverage, SRC_ALPHA_SATURATE front to back, the
 // background last) / one aliased pass of the same scene into the same RGBA8 target: the median
 // of the ratios of adjacent runs, as (a). On the benchmark scene, whose triangles overlap, and
@@ -1114,6 +1243,7 @@ int run(const Options& o) {
     measure_multisample(o, scene, bench, meas, targets);                      // (f)
     measure_smooth_lines(o, meas, targets);                                   // (g)
     measure_polygon_smooth(o, scene, bench, meas, targets);                   // (h)
+    measure_texture_brush(o, meas, targets);                                  // (i)
     meas["load_average_end"] = load_average();
     print_report(targets, unavailable, meas);
     if (!o.json_out.empty()) write_json(o, scene, bench, unavailable, meas, targets);
