@@ -592,6 +592,67 @@ class Cases:
 
 
         self.smooth_lines_cases()
+        self.texture_brush_cases()
+
+    def texture_brush_cases(self):
+        """texture_brush (issue 12): brushes where the quads meet the awkward inputs, judged by
+        the sample's own --check against render_composited where the brush matches (edge RMSE
+        <= 0.175, each primitive's summed coverage within 3%)."""
+        white = [1, 1, 1, 1]
+
+        def scene(w, h, prims, **extra):
+            return self.scene_file(f"brush_{len(self.results)}", ortho_scene(w, h, prims, **extra))
+
+        def check(case, path, args, max_bound=None):
+            exp = "--check: edge RMSE and summed coverage within the sample's bounds"
+            if max_bound is not None:
+                exp = f"every pixel within {max_bound:.4f} of render_composited"
+            res = self.judged_sample(case, exp, "texture_brush", path,
+                                     args + ([] if max_bound is not None else ["--check"]))
+            if res is not None:
+                c, m = res["check"], res["metrics"]
+                ok = (m["all"]["max_abs"] <= max_bound if max_bound is not None
+                      else c["pass"] and m["edge"]["pixels"] > 0)
+                self.record(case, exp, ok, f"edge rmse {c['edge_rmse']:.5f} (bound "
+                                           f"{c['bound']:.4f}) on {m['edge']['pixels']} edge "
+                                           f"pixels, worst sum {res.get('worst_sum_error', 0):.4f}, "
+                                           f"max {m['all']['max_abs']:.4f}")
+
+        # Through the window, its ends a million pixels away: the guard band cuts it in double
+        # so that no cut end's cap reaches the window.
+        for caps in ["butt", "round"]:
+            far = scene(48, 32, [{"type": "line", "caps": caps,
+                                  "vertices": [[-1e6, 16 - 0.3 * (1e6 + 24), 0],
+                                               [1e6, 16 + 0.3 * (1e6 - 24), 0]],
+                                  "width": 6, "color": white}])
+            check(f"brush: a {caps}-capped line from 1e6 px outside crossing the window", far,
+                  ["--brush-size", "16"])
+        zero = scene(24, 24, [{"type": "line", "vertices": [[12.3, 12.7, 0], [12.3, 12.7, 0]],
+                               "width": 6, "caps": "round", "color": white}])
+        check("brush: a zero-length line draws nothing (even with round caps)", zero,
+              ["--brush-size", "16"], max_bound=STEP)
+        # Shorter than their width: two caps cut in the middle, no middle quad.
+        short = scene(64, 32, [{"type": "line", "caps": caps, "width": 8,
+                                "vertices": [[10.3 + 20 * k, 14.6, 0], [13.1 + 20 * k, 17.2, 0]],
+                                "color": white} for k, caps in enumerate(["butt", "square",
+                                                                          "round"])])
+        check("brush: lines shorter than their width, each cap kind", short,
+              ["--brush-size", "16"])
+        # Points cut by the window's edges and corners.
+        edges = scene(32, 32, [{"type": "point", "position": p, "size": 8, "color": white}
+                               for p in [[0.3, 16.2, 0], [31.6, 0.4, 0], [16.1, 31.9, 0],
+                                         [-1.5, -1.2, 0]]])
+        check("brush: points cut by the window's edges and corners", edges,
+              ["--brush-size", "16"])
+        hidden = scene(32, 32, [
+            tri((2, 2, 0.5), (30, 2, 0.5), (30, 30, 0.5)), tri((2, 2, 0.5), (30, 30, 0.5), (2, 30, 0.5)),
+            {"type": "line", "vertices": [[8, 8, 0], [24, 20, 0]], "width": 4, "caps": "round",
+             "color": [1, 0, 0, 1]},
+            {"type": "point", "position": [16, 24, 0], "size": 6, "color": [0, 1, 0, 1]}],
+            depth_test=True)
+        check("brush: a line and a point wholly behind an opaque square (depth test)", hidden,
+              ["--brush-size", "16"], max_bound=STEP)
+
     def smooth_lines_cases(self):
         """smooth_lines (issue 11): lines and points where the driver's smoothing and the
         exact-coverage shader meet the awkward inputs; judged by the sample's own `check`
