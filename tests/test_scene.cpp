@@ -128,6 +128,7 @@ void require_equal(const aa::Scene& a, const aa::Scene& b) {
         REQUIRE(p.color == q.color);
         REQUIRE(p.motion_translate == q.motion_translate);
         if (p.type == aa::PrimitiveType::Line) REQUIRE(p.width == q.width);
+        REQUIRE(p.caps == q.caps);
         if (p.type == aa::PrimitiveType::Point) REQUIRE(p.size == q.size);
     }
 }
@@ -491,4 +492,24 @@ TEST_CASE("round trip: scene_to_json and scene_from_json are inverses") {
         a.primitives.push_back(l);
         require_equal(aa::parse_scene(aa::scene_to_json(a).dump(), kOrigin), a);
     }
+}
+
+TEST_CASE("line caps: default butt, the three names, lines only") {
+    CHECK(aa::parse_scene(good_scene().dump(), kOrigin).primitives[1].caps == aa::LineCap::Butt);
+    for (aa::LineCap c : {aa::LineCap::Butt, aa::LineCap::Square, aa::LineCap::Round}) {
+        INFO(aa::cap_name(c));
+        const aa::Scene s =
+            aa::parse_scene(with("/primitives/1/caps", aa::cap_name(c)).dump(), kOrigin);
+        CHECK(s.primitives[1].caps == c);
+        // Round trip; the text form names the cap only when it is not the default.
+        const json j = aa::scene_to_json(s);
+        require_equal(aa::scene_from_json(j, kOrigin), s);
+        CHECK(j["primitives"][1].contains("caps") == (c != aa::LineCap::Butt));
+    }
+    require_bad(with("/primitives/1/caps", "rounded"),
+                {"primitives[1].caps", "butt", "square", "round", "rounded"});
+    require_bad(with("/primitives/1/caps", 1), {"primitives[1].caps", "butt"});
+    require_bad(with("/primitives/2/caps", "round"), {"primitives[2].caps", "lines only", "point"});
+    require_bad(with("/primitives/0/caps", "butt"),
+                {"primitives[0].caps", "lines only", "triangle"});
 }
