@@ -404,10 +404,13 @@ void main() {
 }
 )";
 
-// A line is the width-wide rectangle between the endpoints of the segment clipped to near..far.
+// A line is the width-wide rectangle between the endpoints of the segment clipped to near..far,
+// lengthened by u_line_reach half widths at each end (0: butt caps, 1: square caps; its depth
+// continues the segment's).
 const char* kLineGeometry = R"(
 layout(lines) in;
 layout(triangle_strip, max_vertices = 9) out;
+uniform float u_line_reach;
 void main() {
     vec4 p0 = gl_in[0].gl_Position, p1 = gl_in[1].gl_Position;
     for (int plane = 0; plane < 2; ++plane) {
@@ -425,6 +428,12 @@ void main() {
     vec2 w[AA_COVERAGE_MAX_VERTICES];
     float z[AA_COVERAGE_MAX_VERTICES];
     float z0 = p0.z / p0.w, z1 = p1.z / p1.w;
+    if (u_line_reach > 0.0) {
+        float k = u_line_reach * 0.5 * v_param[0] / len; // the reach as a fraction of the length
+        vec2 step = dir * k;
+        float dz = (z1 - z0) * k;
+        e0 -= step, e1 += step, z0 -= dz, z1 += dz;
+    }
     w[0] = e0 - o; w[1] = e1 - o; w[2] = e1 + o; w[3] = e0 + o; w[4] = vec2(0.0);
     z[0] = z0; z[1] = z1; z[2] = z1; z[3] = z0; z[4] = 0.0;
     g_color = v_color[0];

@@ -6,7 +6,10 @@
 //
 // The shapes (as the reference's WindowPrimitive, reference/reference.h):
 //   triangles -> the triangle clipped to near..far (up to 5 vertices), in window space
-//   lines     -> the segment clipped to near..far, as the width-wide rectangle (no caps)
+//   lines     -> the segment clipped to near..far, as the width-wide rectangle (butt caps), or
+//                that rectangle lengthened by half the width at each end (square caps, the
+//                uniform `float u_line_reach` = 1; 0 or unset: butt); round caps have no
+//                exact area here (SceneRenderer refuses them)
 //   points    -> the disc of diameter `size` round the projected centre (culled outside
 //                near..far)
 //

@@ -60,10 +60,13 @@ void main() { v_color = a_color; v_param = a_param; transform(); }
 // A line is the w-pixel-wide rectangle between the projected endpoints. The offset is computed
 // in window pixels (NDC * viewport / 2) and converted back, so the width is exact whatever the
 // aspect ratio. Endpoints behind the near plane are clipped first so the divide is safe.
+// Square caps (u_line_reach = 1): the rectangle reaches half the width past each end, its depth
+// continuing the segment's (as the reference's longer rectangle).
 const char* kLineGeometry = R"(
 layout(lines) in;
 layout(triangle_strip, max_vertices = 4) out;
 uniform vec2 u_viewport;
+uniform float u_line_reach; // how far past each end, in half widths: 0 butt, 1 square
 in vec4 v_color[];
 in float v_param[];
 flat out vec4 f_color;
@@ -80,11 +83,81 @@ void main() {
     vec2 offset_px = vec2(-dir.y, dir.x) * (0.5 * v_param[0] / len);
     vec2 o = offset_px * 2.0 / u_viewport;
     f_color = v_color[0];
+    if (u_line_reach > 0.0) {
+        float k = u_line_reach * 0.5 * v_param[0] / len; // the reach as a fraction of the length
+        vec3 step = (n1 - n0) * k;
+        n0 -= step;
+        n1 += step;
+    }
     gl_Position = vec4(n0.xy + o, n0.z, 1.0); EmitVertex();
     gl_Position = vec4(n0.xy - o, n0.z, 1.0); EmitVertex();
     gl_Position = vec4(n1.xy + o, n1.z, 1.0); EmitVertex();
     gl_Position = vec4(n1.xy - o, n1.z, 1.0); EmitVertex();
     EndPrimitive();
+}
+)";
+
+// A round-capped line: the butt rectangle and a disc of diameter w on each end (as the
+// reference's parts). Drawn as one quad, the rectangle lengthened by w/2 + 1 px at each end (so
+// its short sides never cut a sample a disc holds), the union tested per sample in the
+// fragment stage from the position in the line's own frame: (along, across) in pixels from the
+// first end. The depth is the union's as GL would give it drawing the three parts: the nearest
+// of the rectangle's (linear along the segment) and each disc's holding the sample (constant,
+// the end's depth, as a point has). The segment is clipped to near and far first, so the caps
+// sit on the clipped ends (as in the reference).
+const char* kRoundLineGeometry = R"(
+layout(lines) in;
+layout(triangle_strip, max_vertices = 4) out;
+uniform vec2 u_viewport;
+in vec4 v_color[];
+in float v_param[];
+flat out vec4 f_color;
+flat out vec4 f_capsule; // length, radius (pixels), window depths at the two ends
+noperspective SAMPLE out vec2 f_local;
+void main() {
+    vec4 p0 = gl_in[0].gl_Position, p1 = gl_in[1].gl_Position;
+    for (int plane = 0; plane < 2; ++plane) {
+        float side = plane == 0 ? 1.0 : -1.0;
+        float d0 = p0.w + side * p0.z, d1 = p1.w + side * p1.z;
+        if (d0 < 0.0 && d1 < 0.0) return;
+        if (d0 < 0.0) p0 = mix(p0, p1, d0 / (d0 - d1));
+        else if (d1 < 0.0) p1 = mix(p1, p0, d1 / (d1 - d0));
+    }
+    vec3 n0 = p0.xyz / p0.w, n1 = p1.xyz / p1.w;
+    vec2 dir = (n1.xy - n0.xy) * 0.5 * u_viewport;
+    float len = length(dir);
+    if (len == 0.0) return;
+    vec2 along = dir / len, across = vec2(-along.y, along.x);
+    float r = 0.5 * v_param[0], reach = r + 1.0;
+    for (int i = 0; i < 4; ++i) {
+        float s = i < 2 ? -reach : len + reach, t = (i & 1) == 0 ? r : -r;
+        f_color = v_color[0];
+        f_capsule = vec4(len, r, 0.5 * n0.z + 0.5, 0.5 * n1.z + 0.5);
+        f_local = vec2(s, t);
+        // Depth comes from the fragment stage; z here only has to stay inside near..far.
+        gl_Position = vec4(n0.xy + (along * s + across * t) * 2.0 / u_viewport,
+                           clamp(i < 2 ? n0.z : n1.z, -1.0, 1.0), 1.0);
+        EmitVertex();
+    }
+    EndPrimitive();
+}
+)";
+
+const char* kRoundLineFragment = R"(
+flat in vec4 f_color;
+flat in vec4 f_capsule;
+noperspective SAMPLE in vec2 f_local;
+out vec4 frag_color;
+void main() {
+    float s = f_local.x, t = f_local.y, len = f_capsule.x, r = f_capsule.y;
+    float depth = 2.0; // outside every part
+    if (s >= 0.0 && s <= len && abs(t) <= r) depth = mix(f_capsule.z, f_capsule.w, s / len);
+    // Boundaries count as inside, as the point's disc test.
+    if (s * s + t * t <= r * r) depth = min(depth, f_capsule.z);
+    if ((s - len) * (s - len) + t * t <= r * r) depth = min(depth, f_capsule.w);
+    if (depth > 1.5) discard;
+    gl_FragDepth = depth;
+    frag_color = f_color;
 }
 )";
 
@@ -326,13 +399,22 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene, Shading shading)
     data.reserve(kept.size() * 3 * kFloatsPerVertex);
     for (const auto& [p, vertices] : kept) {
         const int first = int(data.size() / kFloatsPerVertex);
-        if (runs_.empty() || runs_.back().type != p->type) runs_.push_back({p->type, first, 0});
+        const LineCap caps = p->type == PrimitiveType::Line ? p->caps : LineCap::Butt;
+        if (runs_.empty() || runs_.back().type != p->type || runs_.back().caps != caps)
+            runs_.push_back({p->type, first, 0, caps});
         runs_.back().count += int(vertices.size());
         // A turning primitive is uploaded at time 0 and re-uploaded by draw() at its time.
         if (p->rotates()) turning_.push_back({first, *p});
         append_vertices(data, *p, vertices, 0.0, centre_);
     }
 
+    const bool round_caps = std::any_of(runs_.begin(), runs_.end(), [](const Run& r) {
+        return r.type == PrimitiveType::Line && r.caps == LineCap::Round;
+    });
+    if (round_caps && shading_ != Shading::Plain && shading_ != Shading::PlainBlended)
+        throw Unavailable("SceneRenderer: coverage shading has no exact area for round line caps "
+                          "(scene '" +
+                          scene.name + "')");
     ctx.make_current();
     per_sample_ = ctx.gl_at_least(4, 0);
     const std::string h = header(per_sample_);
@@ -348,6 +430,12 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene, Shading shading)
                                             ShaderSources{h + kVertexCommon + kToGeometryVertex,
                                                           h + kPointGeometry, h + kDiscFragment},
                                             kAttributes, 4);
+        if (round_caps)
+            round_lines_ = std::make_unique<Program>(
+                ctx,
+                ShaderSources{h + kVertexCommon + kToGeometryVertex, h + kRoundLineGeometry,
+                              h + kRoundLineFragment},
+                kAttributes, 4);
     } else {
         // Every type through its coverage geometry stage (all GLSL 3.30).
         using coverage::Shape;
@@ -432,7 +520,8 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
     gl.BindVertexArray(vao_);
     upload_turning(time);
 
-    for (Program* p : {triangles_.get(), lines_.get(), points_.get()}) {
+    for (Program* p : {triangles_.get(), lines_.get(), points_.get(), round_lines_.get()}) {
+        if (!p) continue;
         p->use();
         gl.UniformMatrix4fv(p->uniform("u_mvp"), 1, GL_FALSE, glm::value_ptr(mvp_f));
         gl.Uniform1f(p->uniform("u_time"), float(time));
@@ -446,9 +535,12 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
     int drawn = 0;
     for (const Run& run : runs_) {
         Program* p = run.type == PrimitiveType::Triangle ? triangles_.get()
-                     : run.type == PrimitiveType::Line   ? lines_.get()
-                                                         : points_.get();
+                     : run.type == PrimitiveType::Line
+                         ? (run.caps == LineCap::Round ? round_lines_.get() : lines_.get())
+                         : points_.get();
         if (p != in_use) p->use(), in_use = p;
+        if (p == lines_.get())
+            gl.Uniform1f(p->uniform("u_line_reach"), run.caps == LineCap::Square ? 1.0f : 0.0f);
         if (ranked) {
             gl.Uniform1i(p->uniform("u_rank_base"), drawn);
             gl.Uniform1i(p->uniform("u_rank_total"), total);

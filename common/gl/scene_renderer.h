@@ -1,6 +1,10 @@
 // Draws an aa::Scene with GL exactly as the scene file defines its primitives:
 //   triangles as they are; lines as the ideal rectangle of width w pixels between the projected
-//   endpoints (no caps); points as the ideal disc of diameter s pixels. Primitives are drawn in
+//   endpoints, with their caps (square: the rectangle w/2 longer at each end; round: the
+//   rectangle and a disc of diameter w on each end, their union tested per sample and its
+//   depth the nearest part's, as the reference's parts); points as the ideal disc of diameter
+//   s pixels. Coverage shading draws butt and square caps exactly and refuses round ones
+//   (Unavailable). Primitives are drawn in
 //   file order (painter's order, no blending: a primitive replaces what lies under it), with the
 //   depth test GL_LESS when scene.depth_test.
 //
@@ -81,6 +85,7 @@ class SceneRenderer {
     struct Run {
         PrimitiveType type;
         int first, count; // in vertices
+        LineCap caps = LineCap::Butt;
     };
     struct Turning {
         int first; // its first vertex in the buffer
@@ -93,6 +98,7 @@ class SceneRenderer {
     std::vector<Run> runs_;
     unsigned vao_ = 0, vbo_ = 0;
     std::unique_ptr<Program> triangles_, lines_, points_;
+    std::unique_ptr<Program> round_lines_; // Plain shading of round-capped lines (when any)
     bool per_sample_ = false;
     std::vector<Turning> turning_; // primitives with a rotation (usually none)
     double uploaded_time_ = 0.0;   // the time turning_ holds in the buffer

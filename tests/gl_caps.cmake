@@ -1,0 +1,10 @@
+# SceneRenderer's line caps against the reference (tests/test_gl_caps.cpp), once per backend
+# (SKIP, exit 77, where the backend is unavailable).
+add_executable(test_gl_caps test_gl_main.cpp test_gl_caps.cpp)
+target_link_libraries(test_gl_caps PRIVATE aa_gl aa_reference aa_scene aa_image aa_core
+                      Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_include_directories(test_gl_caps PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+foreach(_backend osmesa egl)
+  add_test(NAME gl_caps_${_backend} COMMAND test_gl_caps --backend ${_backend} --use-colour no)
+  set_tests_properties(gl_caps_${_backend} PROPERTIES SKIP_RETURN_CODE 77 LABELS "gl")
+endforeach()

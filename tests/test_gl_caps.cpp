@@ -1,0 +1,231 @@
+// SceneRenderer's line caps (Primitive::caps) against the reference: square caps as the longer
+// rectangle, round caps as the union of the rectangle and the end discs (per sample under
+// MSAA, with the union's depth under the depth test), and coverage shading's square caps
+// against the exact areas. Registered once per backend (tests/gl_caps.cmake).
+#include <catch2/catch.hpp>
+
+#include "core/errors.h"
+#include "gl/context.h"
+#include "gl/framebuffer.h"
+#include "gl/functions.h"
+#include "gl/scene_renderer.h"
+#include "reference/composite.h"
+#include "reference/reference.h"
+#include "test_gl_common.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+using namespace aa;
+using namespace aa::gl;
+using aa::gl::test::make_context;
+
+namespace {
+
+// Samples nearer than this to the ideal boundary may go either way (test_gl_render.cpp's
+// kBoundaryMargin: 1/256 px vertex snapping, float positions).
+constexpr double kBoundaryMargin = 1.0 / 256;
+
+Scene pixel_scene(int w, int h) {
+    Scene s;
+    s.width = w, s.height = h;
+    s.projection = {Projection::Kind::Ortho, 0, double(w), 0, double(h), -1, 1};
+    s.background = {0, 0, 0, 1};
+    return s;
+}
+
+Primitive capped(glm::dvec2 a, glm::dvec2 b, double width, LineCap caps,
+                 glm::dvec4 color = glm::dvec4(1)) {
+    Primitive p;
+    p.type = PrimitiveType::Line;
+    p.vertices = {{a, 0}, {b, 0}};
+    p.width = width;
+    p.caps = caps;
+    p.color = color;
+    return p;
+}
+
+// Signed distance-like: > 0 inside, |v| the distance to the boundary (pixels).
+double inside_capped(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b, double width, LineCap caps) {
+    const double len = glm::length(b - a), r = width / 2;
+    const glm::dvec2 u = (b - a) / len;
+    const double s = glm::dot(p - a, u), t = std::abs(u.x * (p.y - a.y) - u.y * (p.x - a.x));
+    if (caps == LineCap::Round) return r - glm::length(p - (a + std::clamp(s, 0.0, len) * u));
+    const double reach = caps == LineCap::Square ? r : 0.0;
+    return std::min({s + reach, len + reach - s, r - t});
+}
+
+Image draw_plain(Context& ctx, const Scene& scene, int samples = 0,
+                 std::vector<glm::vec2>* positions = nullptr) {
+    SceneRenderer r(ctx, scene);
+    Framebuffer fb(ctx, {.width = scene.width,
+                         .height = scene.height,
+                         .samples = samples,
+                         .color = ColorFormat::RGBA8,
+                         .depth = true});
+    if (positions) *positions = sample_positions(fb);
+    fb.bind();
+    r.clear();
+    r.draw();
+    return fb.read_rgba();
+}
+
+} // namespace
+
+TEST_CASE("square and round caps: pixel centres inside the capped shape", "[gl]") {
+    auto ctx = make_context(8, 8);
+    const glm::dvec2 a{9.3, 11.2}, b{40.6, 29.7};
+    for (LineCap caps : {LineCap::Square, LineCap::Round})
+        for (double width : {3.4, 9.0}) {
+            Scene s = pixel_scene(48, 40);
+            s.primitives = {capped(a, b, width, caps)};
+            const Image img = draw_plain(*ctx, s, 1);
+            int in = 0, out = 0, in_cap = 0;
+            for (int y = 0; y < s.height; ++y)
+                for (int x = 0; x < s.width; ++x) {
+                    const glm::dvec2 c(x + 0.5, y + 0.5);
+                    const double v = inside_capped(c, a, b, width, caps);
+                    if (std::abs(v) < kBoundaryMargin) continue;
+                    INFO(cap_name(caps) << " width " << width << " pixel " << x << "," << y
+                                        << " inside-distance " << v);
+                    REQUIRE(img.at(x, y).r == (v > 0 ? 1.f : 0.f));
+                    (v > 0 ? in : out)++;
+                    // Inside the cap but outside the butt rectangle: the cap was drawn.
+                    in_cap += v > 0 && inside_capped(c, a, b, width, LineCap::Butt) < 0;
+                }
+            CHECK(in > 20);
+            CHECK(out > 20);
+            CHECK(in_cap > 4);
+        }
+}
+
+TEST_CASE("round caps under 4x multisampling: the union per sample", "[gl]") {
+    auto ctx = make_context(8, 8);
+    if (max_samples(*ctx) < 4) {
+        WARN("no 4x multisampling: per-sample check skipped");
+        return;
+    }
+    const glm::dvec2 a{6.7, 20.1}, b{25.2, 9.4};
+    Scene s = pixel_scene(32, 32);
+    s.primitives = {capped(a, b, 5.5, LineCap::Round)};
+    std::vector<glm::vec2> positions;
+    const Image img = draw_plain(*ctx, s, 4, &positions);
+    int partial = 0;
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < s.width; ++x) {
+            int in = 0;
+            bool ambiguous = false;
+            for (auto q : positions) {
+                const double v = inside_capped({x + q.x, y + q.y}, a, b, 5.5, LineCap::Round);
+                ambiguous |= std::abs(v) < kBoundaryMargin;
+                in += v > 0;
+            }
+            if (ambiguous) continue;
+            const double expected = double(in) / double(positions.size());
+            INFO("pixel " << x << "," << y << ": " << in << " of " << positions.size());
+            // The resolve averages 8-bit samples and rounds once more (test_gl_render.cpp).
+            REQUIRE(std::abs(img.at(x, y).r - expected) <= 1.0 / 255 + 1e-6);
+            partial += in > 0 && in < int(positions.size());
+        }
+    CHECK(partial > 5);
+}
+
+TEST_CASE("round caps with the depth test: the union's depth, as the reference emulates it",
+          "[gl]") {
+    // A round-capped line from window depth 0.2 to 0.8 (eye z 0.6 .. -0.6), then a blue square
+    // at 0.5: GL_LESS shows the square where the union lies behind it. The reference's
+    // emulation (one sample at the pixel centre, fixed geometry) gives the expected image;
+    // pixels whose centre lies within the boundary margin of the shape, or within 1e-4 of
+    // depth of the square (24-bit depth and float interpolation: ~1e-6), are not compared.
+    auto ctx = make_context(8, 8);
+    const glm::dvec2 a{8.3, 9.2}, b{34.6, 27.7};
+    const double width = 11;
+    Scene s = pixel_scene(44, 40);
+    s.depth_test = true;
+    Primitive l = capped(a, b, width, LineCap::Round);
+    l.vertices[0].z = 0.6, l.vertices[1].z = -0.6;
+    Primitive t1, t2;
+    t1.vertices = {{0, 0, 0}, {44, 0, 0}, {44, 40, 0}};
+    t2.vertices = {{0, 0, 0}, {44, 40, 0}, {0, 40, 0}};
+    t1.color = t2.color = {0, 0, 1, 1};
+    s.primitives = {l, t1, t2};
+    const Image img = draw_plain(*ctx, s, 1);
+    const ref::Sample centre[] = {{{0.5, 0.5}, 1.0, 0.0}};
+    const Image want = ref::render_emulated(s, centre, {.geometry = ref::Geometry::Fixed});
+    const double len = glm::length(b - a);
+    auto union_depth = [&](glm::dvec2 p) { // the nearest part holding p (window depth)
+        const glm::dvec2 u = (b - a) / len;
+        const double sa = glm::dot(p - a, u), t = std::abs(u.x * (p.y - a.y) - u.y * (p.x - a.x));
+        double z = 2;
+        if (sa >= 0 && sa <= len && t <= width / 2) z = 0.2 + 0.6 * sa / len;
+        if (glm::length(p - a) <= width / 2) z = std::min(z, 0.2);
+        if (glm::length(p - b) <= width / 2) z = std::min(z, 0.8);
+        return z;
+    };
+    int compared = 0, line_shows = 0, square_shows_on_line = 0;
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < s.width; ++x) {
+            const glm::dvec2 c(x + 0.5, y + 0.5);
+            const double v = inside_capped(c, a, b, width, LineCap::Round);
+            if (std::abs(v) < kBoundaryMargin) continue;
+            // The rectangle's own edges matter too: where a disc's half inside the rectangle
+            // meets the rectangle's depth, the nearest part changes.
+            if (v > 0 && std::abs(union_depth(c) - 0.5) < 1e-4) continue;
+            INFO("pixel " << x << "," << y);
+            REQUIRE(img.at(x, y) == want.at(x, y));
+            ++compared;
+            line_shows += v > 0 && img.at(x, y).r == 1.f;
+            square_shows_on_line += v > 0 && img.at(x, y).b == 1.f && img.at(x, y).r == 0.f;
+        }
+    CHECK(compared > 1000);
+    CHECK(line_shows > 50);           // the near half (and its cap) in front of the square
+    CHECK(square_shows_on_line > 50); // the far half behind it
+}
+
+TEST_CASE("coverage shading: square caps are the exact longer rectangle; round refused",
+          "[gl][coverage]") {
+    auto ctx = make_context(8, 8);
+    Scene s = pixel_scene(64, 48);
+    s.primitives = {capped({7.3, 9.1}, {51.6, 37.8}, 4.5, LineCap::Square),
+                    capped({12.2, 40.3}, {30.9, 27.6}, 2.25, LineCap::Butt)};
+    Framebuffer target(
+        *ctx,
+        {.width = s.width, .height = s.height, .color = ColorFormat::RGBA32F, .depth = false});
+    target.bind();
+    const Functions& gl = ctx->gl();
+    gl.ClearColor(0, 0, 0, 0);
+    gl.Clear(GL_COLOR_BUFFER_BIT);
+    gl.Enable(GL_BLEND);
+    gl.BlendFunc(GL_SRC_ALPHA, GL_ONE); // dst += coverage
+    SceneRenderer renderer(*ctx, s, Shading::Coverage);
+    renderer.draw();
+    gl.Disable(GL_BLEND);
+    ctx->check();
+    const Image got = target.read_rgba();
+    // The footprints, summed: the two lines' own exact coverages (they cross; additive
+    // blending sums them too).
+    std::vector<double> want(std::size_t(s.width) * s.height, 0.0);
+    for (const ref::Footprint& f : ref::footprints(ref::to_window(s), s))
+        for (int y = 0; y < s.height; ++y)
+            for (int x = 0; x < s.width; ++x)
+                want[std::size_t(y) * s.width + x] += f.at(x, y);
+    double worst = 0, total = 0;
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < s.width; ++x) {
+            worst = std::max(worst,
+                             std::abs(double(got.at(x, y).r) - want[std::size_t(y) * s.width + x]));
+            total += got.at(x, y).r;
+        }
+    // test_gl_coverage.cpp's polygon bound for windows up to 1024 px (measured 4.8e-5 there).
+    INFO("worst " << worst);
+    CHECK(worst <= 1e-4);
+    // The square caps' area is there: w (L + w) + the butt line's w L (3e-3: float sums).
+    const double L0 = glm::length(glm::dvec2(51.6 - 7.3, 37.8 - 9.1)),
+                 L1 = glm::length(glm::dvec2(30.9 - 12.2, 27.6 - 40.3));
+    CHECK(total == Approx(4.5 * (L0 + 4.5) + 2.25 * L1).epsilon(1e-5));
+
+    Scene round = s;
+    round.primitives[1].caps = LineCap::Round;
+    CHECK_THROWS_AS(SceneRenderer(*ctx, round, Shading::Coverage), Unavailable);
+}
