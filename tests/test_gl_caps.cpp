@@ -183,12 +183,14 @@ TEST_CASE("round caps with the depth test: the union's depth, as the reference e
     CHECK(square_shows_on_line > 50); // the far half behind it
 }
 
-TEST_CASE("coverage shading: square caps are the exact longer rectangle; round refused",
-          "[gl][coverage]") {
+TEST_CASE("coverage shading: square and round caps are the exact capped areas", "[gl][coverage]") {
     auto ctx = make_context(8, 8);
     Scene s = pixel_scene(64, 48);
     s.primitives = {capped({7.3, 9.1}, {51.6, 37.8}, 4.5, LineCap::Square),
-                    capped({12.2, 40.3}, {30.9, 27.6}, 2.25, LineCap::Butt)};
+                    capped({12.2, 40.3}, {30.9, 27.6}, 2.25, LineCap::Butt),
+                    capped({40.4, 8.6}, {56.1, 20.2}, 9.0, LineCap::Round),
+                    capped({5.6, 30.3}, {20.1, 44.8}, 0.8, LineCap::Round),
+                    capped({33.3, 33.3}, {33.9, 33.1}, 3.0, LineCap::Round)}; // nearly a disc
     Framebuffer target(
         *ctx,
         {.width = s.width, .height = s.height, .color = ColorFormat::RGBA32F, .depth = false});
@@ -203,13 +205,16 @@ TEST_CASE("coverage shading: square caps are the exact longer rectangle; round r
     gl.Disable(GL_BLEND);
     ctx->check();
     const Image got = target.read_rgba();
-    // The footprints, summed: the two lines' own exact coverages (they cross; additive
-    // blending sums them too).
+    // The footprints summed: each line's own exact coverage (they cross; additive blending
+    // sums them too).
     std::vector<double> want(std::size_t(s.width) * s.height, 0.0);
-    for (const ref::Footprint& f : ref::footprints(ref::to_window(s), s))
+    double area = 0;
+    for (const ref::Footprint& f : ref::footprints(ref::to_window(s), s)) {
+        area += f.sum();
         for (int y = 0; y < s.height; ++y)
             for (int x = 0; x < s.width; ++x)
                 want[std::size_t(y) * s.width + x] += f.at(x, y);
+    }
     double worst = 0, total = 0;
     for (int y = 0; y < s.height; ++y)
         for (int x = 0; x < s.width; ++x) {
@@ -217,15 +222,10 @@ TEST_CASE("coverage shading: square caps are the exact longer rectangle; round r
                              std::abs(double(got.at(x, y).r) - want[std::size_t(y) * s.width + x]));
             total += got.at(x, y).r;
         }
-    // test_gl_coverage.cpp's polygon bound for windows up to 1024 px (measured 4.8e-5 there).
+    // test_gl_coverage.cpp's bound for polygons and discs in windows up to 1024 px (1.5e-4,
+    // measured 6.4e-5 there); measured here 3.1e-5 (osmesa and egl alike).
     INFO("worst " << worst);
-    CHECK(worst <= 1e-4);
-    // The square caps' area is there: w (L + w) + the butt line's w L (3e-3: float sums).
-    const double L0 = glm::length(glm::dvec2(51.6 - 7.3, 37.8 - 9.1)),
-                 L1 = glm::length(glm::dvec2(30.9 - 12.2, 27.6 - 40.3));
-    CHECK(total == Approx(4.5 * (L0 + 4.5) + 2.25 * L1).epsilon(1e-5));
-
-    Scene round = s;
-    round.primitives[1].caps = LineCap::Round;
-    CHECK_THROWS_AS(SceneRenderer(*ctx, round, Shading::Coverage), Unavailable);
+    CHECK(worst <= 1.5e-4);
+    // The caps' area is there (float sums of ~700 pixels: 1e-5 relative).
+    CHECK(total == Approx(area).epsilon(1e-5));
 }

@@ -134,11 +134,78 @@ float aa_polygon_area4(vec2 pixel) {
     return clamp(abs(sum), 0.0, 1.0);
 }
 
+// Signed area of the disc of radius r round the origin inside the triangle (origin, a, b):
+// along a -> b, the pieces inside the circle add their triangle with the origin, the pieces
+// outside the sector they subtend (positive when a -> b turns counter-clockwise). Summed over
+// the edges of a convex counter-clockwise polygon: the area of the disc inside it.
+float aa_sector(vec2 x, vec2 y, float r) {
+    float c = x.x * y.y - x.y * y.x, d = dot(x, y);
+    if (c == 0.0 && d >= 0.0) return 0.0; // no angle (also a zero vector: atan(0, 0))
+    return 0.5 * r * r * atan(c, d);
+}
+float aa_disc_wedge(vec2 a, vec2 b, float r) {
+    vec2 d = b - a;
+    float A = dot(d, d);
+    if (!(A > 0.0)) return 0.0;
+    float B = dot(a, d), C = dot(a, a) - r * r, D = B * B - A * C;
+    float t0 = 0.0, t1 = 0.0; // the part of a -> b inside the circle, in [0, 1]
+    if (D > 0.0) {
+        float q = sqrt(D);
+        t0 = clamp((-B - q) / A, 0.0, 1.0);
+        t1 = clamp((-B + q) / A, 0.0, 1.0);
+    }
+    vec2 p = a + t0 * d, q = a + t1 * d;
+    return aa_sector(a, p, r) + 0.5 * (p.x * q.y - p.y * q.x) + aa_sector(q, b, r);
+}
+
+// Area of the half of the disc (pixel-local centre c, radius r) on the side dot(x - c, n) >= 0
+// inside the unit pixel: the pixel clipped to that half-plane (at most 5 vertices, relative
+// to c), then the disc's wedges over its edges.
+float aa_half_disc_area(vec2 c, vec2 n, float r) {
+    vec2 near_ = c - clamp(c, 0.0, 1.0);
+    if (dot(near_, near_) >= r * r) return 0.0;
+    vec2 sq[4] = vec2[4](-c, vec2(1.0, 0.0) - c, vec2(1.0) - c, vec2(0.0, 1.0) - c);
+    vec2 poly[5];
+    int m = 0;
+    for (int k = 0; k < 4; ++k) {
+        vec2 a = sq[k], b = sq[(k + 1) % 4];
+        float da = dot(a, n), db = dot(b, n);
+        if (da >= 0.0) poly[m++] = a;
+        if ((da >= 0.0) != (db >= 0.0)) poly[m++] = a + (b - a) * (da / (da - db));
+    }
+    float sum = 0.0;
+    for (int k = 0; k < 5; ++k) {
+        if (k >= m) break;
+        sum += aa_disc_wedge(poly[k], poly[(k + 1) % m], r);
+    }
+    return clamp(sum, 0.0, 1.0);
+}
+
+// A round-capped line drawn by the line stage with u_line_reach = 1: f_vertex holds the
+// rectangle lengthened by the radius r at each end, {a - r u - o, b + r u - o, b + r u + o,
+// a - r u + o} with |o| = r. Its area in the pixel is that of the butt rectangle
+// {a - o, b - o, b + o, a + o} and of the half-disc beyond each end (disjoint: exact).
+float aa_round_capped_line_area(vec2 pixel) {
+    vec2 v0 = f_vertex[0] - pixel, v1 = f_vertex[1] - pixel, v2 = f_vertex[2] - pixel,
+         v3 = f_vertex[3] - pixel;
+    vec2 o = 0.5 * (v3 - v0);
+    float r = length(o);
+    if (!(r > 0.0) || v1 == v0) return 0.0;
+    vec2 u = normalize(v1 - v0);
+    vec2 a = v0 + o + r * u, b = 0.5 * (v1 + v2) - r * u;
+    float rect = aa_edge_term(a - o, b - o) + aa_edge_term(b - o, b + o) +
+                 aa_edge_term(b + o, a + o) + aa_edge_term(a + o, a - o);
+    float caps = dot(b - a, u) > 0.0 ? aa_half_disc_area(a, -u, r) + aa_half_disc_area(b, u, r)
+                                     : aa_half_disc_area(a, -u, r); // too short to have two
+    return clamp(abs(rect) + caps, 0.0, 1.0);
+}
+
 // The coverage of this fragment's pixel by the primitive of the shape the geometry stage drew.
 float aa_shape_coverage(int shape) {
     vec2 pixel = floor(gl_FragCoord.xy);
     if (shape == 0) return aa_polygon_area5(pixel);
     if (shape == 1) return aa_polygon_area4(pixel);
+    if (shape == 3) return aa_round_capped_line_area(pixel);
     return aa_disc_area(pixel, f_disc.xy, f_disc.z);
 }
 
@@ -522,6 +589,12 @@ const std::string& fragment_shader(Shape shape) {
     if (s.empty())
         s = std::string(version()) + "#define AA_SHAPE " + std::to_string(int(shape)) + "\n" +
             functions_glsl() + kFragmentMain;
+    return s;
+}
+
+const std::string& round_capped_line_fragment_shader() {
+    static const std::string s =
+        std::string(version()) + "#define AA_SHAPE 3\n" + functions_glsl() + kFragmentMain;
     return s;
 }
 

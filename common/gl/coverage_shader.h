@@ -8,8 +8,12 @@
 //   triangles -> the triangle clipped to near..far (up to 5 vertices), in window space
 //   lines     -> the segment clipped to near..far, as the width-wide rectangle (butt caps), or
 //                that rectangle lengthened by half the width at each end (square caps, the
-//                uniform `float u_line_reach` = 1; 0 or unset: butt); round caps have no
-//                exact area here (SceneRenderer refuses them)
+//                uniform `float u_line_reach` = 1; 0 or unset: butt). Round caps: drawn as
+//                square caps (the footprint then holds the end discs), with
+//                round_capped_line_fragment_shader(), which takes the butt rectangle and the
+//                half-disc beyond each end back from that longer rectangle. Depth: the
+//                rectangle's plane continued over the caps (the reference's end discs have
+//                the end's constant depth: they differ only where a cap meets other depths).
 //   points    -> the disc of diameter `size` round the projected centre (culled outside
 //                near..far)
 //
@@ -106,5 +110,10 @@ const std::string& fragment_shader();
 // The same for one input type's geometry stage only (faster: no loop, no other shape's code;
 // llvmpipe runs every branch). The GLSL function behind it is aa_shape_coverage(int shape).
 const std::string& fragment_shader(Shape shape);
+// The fragment stage for round-capped lines drawn by geometry_shader(Shape::Lines, part) with
+// u_line_reach = 1: the exact area of the capsule (the butt rectangle plus a half-disc of
+// radius width/2 beyond each end) in the pixel, the half-discs as the disc's wedges over the
+// pixel clipped to their half-plane (GLSL aa_round_capped_line_area).
+const std::string& round_capped_line_fragment_shader();
 
 } // namespace aa::gl::coverage

@@ -411,10 +411,6 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene, Shading shading)
     const bool round_caps = std::any_of(runs_.begin(), runs_.end(), [](const Run& r) {
         return r.type == PrimitiveType::Line && r.caps == LineCap::Round;
     });
-    if (round_caps && shading_ != Shading::Plain && shading_ != Shading::PlainBlended)
-        throw Unavailable("SceneRenderer: coverage shading has no exact area for round line caps "
-                          "(scene '" +
-                          scene.name + "')");
     ctx.make_current();
     per_sample_ = ctx.gl_at_least(4, 0);
     const std::string h = header(per_sample_);
@@ -455,6 +451,14 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene, Shading shading)
         triangles_ = make(Shape::Triangles);
         lines_ = make(Shape::Lines);
         points_ = make(Shape::Points);
+        if (round_caps) // the line stage's longer rectangle, the capsule's area per pixel
+            round_lines_ = std::make_unique<Program>(
+                ctx,
+                ShaderSources{v, coverage::geometry_shader(Shape::Lines, part),
+                              part == coverage::Part::Interior
+                                  ? coverage::interior_fragment_shader()
+                                  : coverage::round_capped_line_fragment_shader()},
+                kAttributes, 4);
     }
 
     const Functions& gl = ctx.gl();
@@ -539,8 +543,10 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
                          ? (run.caps == LineCap::Round ? round_lines_.get() : lines_.get())
                          : points_.get();
         if (p != in_use) p->use(), in_use = p;
-        if (p == lines_.get())
-            gl.Uniform1f(p->uniform("u_line_reach"), run.caps == LineCap::Square ? 1.0f : 0.0f);
+        // Square caps, and coverage shading's round caps, draw the longer rectangle (plain
+        // shading's round-cap program has no such uniform: -1, ignored).
+        if (run.type == PrimitiveType::Line)
+            gl.Uniform1f(p->uniform("u_line_reach"), run.caps != LineCap::Butt ? 1.0f : 0.0f);
         if (ranked) {
             gl.Uniform1i(p->uniform("u_rank_base"), drawn);
             gl.Uniform1i(p->uniform("u_rank_total"), total);

@@ -3,10 +3,9 @@
 //   endpoints, with their caps (square: the rectangle w/2 longer at each end; round: the
 //   rectangle and a disc of diameter w on each end, their union tested per sample and its
 //   depth the nearest part's, as the reference's parts); points as the ideal disc of diameter
-//   s pixels. Coverage shading draws butt and square caps exactly and refuses round ones
-//   (Unavailable). Primitives are drawn in
-//   file order (painter's order, no blending: a primitive replaces what lies under it), with the
-//   depth test GL_LESS when scene.depth_test.
+//   s pixels. Coverage shading draws every cap's exact area (gl/coverage_shader.h). Primitives are
+//   drawn in file order (painter's order, no blending: a primitive replaces what lies under it),
+//   with the depth test GL_LESS when scene.depth_test.
 //
 // Precision: scenes may sit far from the origin (1e5..1e7), where float32 vertices lose whole
 // pixels, and a primitive may reach far outside the view (1e10). The renderer first clips every
@@ -98,7 +97,7 @@ class SceneRenderer {
     std::vector<Run> runs_;
     unsigned vao_ = 0, vbo_ = 0;
     std::unique_ptr<Program> triangles_, lines_, points_;
-    std::unique_ptr<Program> round_lines_; // Plain shading of round-capped lines (when any)
+    std::unique_ptr<Program> round_lines_; // round-capped lines' program (when there are any)
     bool per_sample_ = false;
     std::vector<Turning> turning_; // primitives with a rotation (usually none)
     double uploaded_time_ = 0.0;   // the time turning_ holds in the buffer
