@@ -4,10 +4,12 @@
 #include "core/errors.h"
 #include "reference/composite.h"
 #include "reference/depth_order.h"
+#include "reference/motion.h"
 #include "reference/reference.h"
 #include "reference/saturate.h"
 #include "reference_test_support.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
@@ -254,4 +256,21 @@ TEST_CASE("caps: models that blend or sort single shapes refuse round caps") {
     // Square caps are one rectangle: accepted.
     const Scene q = capped_line(LineCap::Square, 12, 3, 30, 64);
     CHECK_NOTHROW(render_saturate(q));
+}
+
+TEST_CASE("caps: a moving round-capped line keeps its area over the shutter") {
+    // to_window builds the parts at every time sample, so the shutter-averaged image of a line
+    // moving inside the window holds its area at every slab: the sum is the capped area
+    // (float image: 1e-6 relative, as above).
+    Scene s = capped_line(LineCap::Round, 20, 6, 24, 64);
+    s.primitives[0].motion_translate = {9.5, -4.25, 0};
+    const ExactResult r =
+        render_exact_over_shutter(s, ShutterWeights::box(), {.threads = 1, .slabs = 16});
+    double sum = 0;
+    for (int j = 0; j < s.height; ++j)
+        for (int i = 0; i < s.width; ++i)
+            sum += r.image.at(i, j).a;
+    CHECK(sum == Approx(capped_area(LineCap::Round, 6, 24)).epsilon(1e-6));
+    // Blurred: some pixel is neither empty nor full although the line is 6 px wide.
+    CHECK(std::count(r.edge_mask.begin(), r.edge_mask.end(), 1) > 100);
 }
