@@ -656,6 +656,22 @@ class Cases:
         for cov in ["driver", "shader"]:
             check(f"smooth {cov}: a line wholly behind an opaque square (depth test)", hidden, cov,
                   max_bound=STEP)
+        # Line caps (issue 12): square and round ends, from a hair to wider than the line is
+        # long; the shader computes each capped shape's exact area, GL_LINES have no caps.
+        capped = lines(64, 48, [
+            {"type": "line", "vertices": [[6.3, 6.2, 0], [30.1, 17.7, 0]], "width": 5,
+             "caps": "square", "color": white},
+            {"type": "line", "vertices": [[36.4, 8.1, 0], [58.2, 22.6, 0]], "width": 0.5,
+             "caps": "round", "color": white},
+            {"type": "line", "vertices": [[20.2, 30.7, 0], [24.9, 33.1, 0]], "width": 18,
+             "caps": "round", "color": [1, 0.5, 0.2, 0.8]},
+            {"type": "line", "vertices": [[40.5, 40.5, 0], [56.3, 30.2, 0]], "width": 3,
+             "caps": "round", "color": white}])
+        check("smooth shader: square and round caps, 0.5-18 px (one shorter than wide)", capped,
+              "shader")
+        res, why = self.sample("smooth_lines", capped, ["--coverage", "driver", "--check"])
+        self.record("smooth driver: capped lines", "SKIP naming the caps GL_LINES lack",
+                    res is None and "caps" in why, why[-160:] or "ran")
 
 def main():
     ap = argparse.ArgumentParser()
