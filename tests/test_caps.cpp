@@ -274,3 +274,29 @@ TEST_CASE("caps: a moving round-capped line keeps its area over the shutter") {
     // Blurred: some pixel is neither empty nor full although the line is 6 px wide.
     CHECK(std::count(r.edge_mask.begin(), r.edge_mask.end(), 1) > 100);
 }
+
+TEST_CASE("caps: to_window keeps each line's parts together, in scene order, any thread count") {
+    // Over several of to_window's 256-primitive chunks: every disc part follows its own line.
+    Scene s = pixel_scene(64, 64);
+    for (int k = 0; k < 700; ++k) {
+        Primitive p = line({1 + k % 60, 2 + k % 50}, {3 + k % 57, 9 + k % 41}, 1 + k % 5, kWhite);
+        p.caps = k % 3 == 0 ? LineCap::Round : k % 3 == 1 ? LineCap::Square : LineCap::Butt;
+        s.primitives.push_back(p);
+    }
+    const WindowScene one = to_window(s, {0, 0}, 0, 1), all = to_window(s, {0, 0}, 0, 0);
+    REQUIRE(one.primitives.size() == 700 + 2 * 234); // 234 round-capped lines: two discs each
+    REQUIRE(all.primitives.size() == one.primitives.size());
+    std::size_t expect = 0;
+    for (std::size_t k = 0; k < one.primitives.size(); ++k) {
+        const WindowPrimitive& w = one.primitives[k];
+        INFO("part " << k);
+        if (w.continues) {
+            REQUIRE(w.source == one.primitives[k - 1].source);
+        } else {
+            REQUIRE(w.source == expect++);
+        }
+        REQUIRE(all.primitives[k].source == w.source);
+        REQUIRE(all.primitives[k].center == w.center);
+        REQUIRE(all.primitives[k].polygon == w.polygon);
+    }
+}

@@ -235,11 +235,13 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
     // scene order, so the result does not depend on the thread count.
     const std::size_t n = scene.primitives.size();
     std::vector<WindowPrimitive> slots(n);
-    std::vector<std::vector<WindowPrimitive>> more_parts(n); // round caps' discs
     std::vector<std::uint8_t> kept(n, 0);
     constexpr std::size_t kChunk = 256;
+    const int chunks = int((n + kChunk - 1) / kChunk);
+    // Round caps' discs, per chunk in scene order (rare: no per-primitive list).
+    std::vector<std::vector<WindowPrimitive>> more_parts(static_cast<std::size_t>(chunks));
     parallel_for(
-        int((n + kChunk - 1) / kChunk),
+        chunks,
         [&](int chunk) {
             Scratch s;
             for (std::size_t k = chunk * kChunk; k < std::min(n, (chunk + 1) * kChunk); ++k) {
@@ -263,16 +265,18 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
                 wp.color = prim.color;
                 wp.source = k;
                 if (kept[k] && prim.type == PrimitiveType::Line && prim.caps == LineCap::Round)
-                    round_cap_parts(wp, more_parts[k]);
+                    round_cap_parts(wp, more_parts[std::size_t(chunk)]);
             }
         },
         threads);
     out.primitives.reserve(n);
+    std::vector<std::size_t> next_part(static_cast<std::size_t>(chunks), 0);
     for (std::size_t k = 0; k < n; ++k) {
         if (!kept[k]) continue;
         out.primitives.push_back(std::move(slots[k]));
-        for (WindowPrimitive& part : more_parts[k])
-            out.primitives.push_back(std::move(part));
+        std::vector<WindowPrimitive>& parts = more_parts[k / kChunk];
+        for (std::size_t& p = next_part[k / kChunk]; p < parts.size() && parts[p].source == k; ++p)
+            out.primitives.push_back(std::move(parts[p]));
     }
     return out;
 }
