@@ -158,26 +158,25 @@ float aa_disc_wedge(vec2 a, vec2 b, float r) {
     return aa_sector(a, p, r) + 0.5 * (p.x * q.y - p.y * q.x) + aa_sector(q, b, r);
 }
 
+// The wedge of pixel edge a -> b (relative to the disc's centre) clipped to dot(x, n) >= 0.
+float aa_clipped_wedge(vec2 a, vec2 b, vec2 n, float r) {
+    float da = dot(a, n), db = dot(b, n);
+    if (da < 0.0 && db < 0.0) return 0.0;
+    vec2 p = da < 0.0 ? a + (b - a) * (da / (da - db)) : a;
+    vec2 q = db < 0.0 ? b + (a - b) * (db / (db - da)) : b;
+    return aa_disc_wedge(p, q, r);
+}
+
 // Area of the half of the disc (pixel-local centre c, radius r) on the side dot(x - c, n) >= 0
-// inside the unit pixel: the pixel clipped to that half-plane (at most 5 vertices, relative
-// to c), then the disc's wedges over its edges.
+// inside the unit pixel: the disc's wedges over the boundary of the pixel clipped to that
+// half-plane. That boundary is the clipped pixel edges and a piece of the line through the
+// centre, whose wedge is 0 (collinear with the centre), so the four clipped edges are all.
 float aa_half_disc_area(vec2 c, vec2 n, float r) {
     vec2 near_ = c - clamp(c, 0.0, 1.0);
     if (dot(near_, near_) >= r * r) return 0.0;
-    vec2 sq[4] = vec2[4](-c, vec2(1.0, 0.0) - c, vec2(1.0) - c, vec2(0.0, 1.0) - c);
-    vec2 poly[5];
-    int m = 0;
-    for (int k = 0; k < 4; ++k) {
-        vec2 a = sq[k], b = sq[(k + 1) % 4];
-        float da = dot(a, n), db = dot(b, n);
-        if (da >= 0.0) poly[m++] = a;
-        if ((da >= 0.0) != (db >= 0.0)) poly[m++] = a + (b - a) * (da / (da - db));
-    }
-    float sum = 0.0;
-    for (int k = 0; k < 5; ++k) {
-        if (k >= m) break;
-        sum += aa_disc_wedge(poly[k], poly[(k + 1) % m], r);
-    }
+    vec2 p0 = -c, p1 = vec2(1.0, 0.0) - c, p2 = vec2(1.0) - c, p3 = vec2(0.0, 1.0) - c;
+    float sum = aa_clipped_wedge(p0, p1, n, r) + aa_clipped_wedge(p1, p2, n, r) +
+                aa_clipped_wedge(p2, p3, n, r) + aa_clipped_wedge(p3, p0, n, r);
     return clamp(sum, 0.0, 1.0);
 }
 
