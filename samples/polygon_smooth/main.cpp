@@ -86,6 +86,13 @@ struct DrawOrder {
 DrawOrder draw_order(const Scene& scene, bool saturate, bool unsorted) {
     DrawOrder d;
     const ref::WindowScene all = ref::to_window(scene);
+    // A round-capped line is three window parts (a union): this sample draws and blends each
+    // window primitive on its own, which would count their overlaps twice.
+    for (const ref::WindowPrimitive& w : all.primitives)
+        if (w.continues)
+            throw Unavailable("primitives[" + std::to_string(w.source) +
+                              "] has round caps (a union of parts): polygon_smooth blends each "
+                              "window shape on its own");
     d.window = all;
     d.window.primitives.clear();
     d.window.depth_test = false;
