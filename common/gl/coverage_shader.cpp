@@ -134,11 +134,77 @@ float aa_polygon_area4(vec2 pixel) {
     return clamp(abs(sum), 0.0, 1.0);
 }
 
+// Signed area of the disc of radius r round the origin inside the triangle (origin, a, b):
+// along a -> b, the pieces inside the circle add their triangle with the origin, the pieces
+// outside the sector they subtend (positive when a -> b turns counter-clockwise). Summed over
+// the edges of a convex counter-clockwise polygon: the area of the disc inside it.
+float aa_sector(vec2 x, vec2 y, float r) {
+    float c = x.x * y.y - x.y * y.x, d = dot(x, y);
+    if (c == 0.0 && d >= 0.0) return 0.0; // no angle (also a zero vector: atan(0, 0))
+    return 0.5 * r * r * atan(c, d);
+}
+float aa_disc_wedge(vec2 a, vec2 b, float r) {
+    vec2 d = b - a;
+    float A = dot(d, d);
+    if (!(A > 0.0)) return 0.0;
+    float B = dot(a, d), C = dot(a, a) - r * r, D = B * B - A * C;
+    float t0 = 0.0, t1 = 0.0; // the part of a -> b inside the circle, in [0, 1]
+    if (D > 0.0) {
+        float q = sqrt(D);
+        t0 = clamp((-B - q) / A, 0.0, 1.0);
+        t1 = clamp((-B + q) / A, 0.0, 1.0);
+    }
+    vec2 p = a + t0 * d, q = a + t1 * d;
+    return aa_sector(a, p, r) + 0.5 * (p.x * q.y - p.y * q.x) + aa_sector(q, b, r);
+}
+
+// The wedge of pixel edge a -> b (relative to the disc's centre) clipped to dot(x, n) >= 0.
+float aa_clipped_wedge(vec2 a, vec2 b, vec2 n, float r) {
+    float da = dot(a, n), db = dot(b, n);
+    if (da < 0.0 && db < 0.0) return 0.0;
+    vec2 p = da < 0.0 ? a + (b - a) * (da / (da - db)) : a;
+    vec2 q = db < 0.0 ? b + (a - b) * (db / (db - da)) : b;
+    return aa_disc_wedge(p, q, r);
+}
+
+// Area of the half of the disc (pixel-local centre c, radius r) on the side dot(x - c, n) >= 0
+// inside the unit pixel: the disc's wedges over the boundary of the pixel clipped to that
+// half-plane. That boundary is the clipped pixel edges and a piece of the line through the
+// centre, whose wedge is 0 (collinear with the centre), so the four clipped edges are all.
+float aa_half_disc_area(vec2 c, vec2 n, float r) {
+    vec2 near_ = c - clamp(c, 0.0, 1.0);
+    if (dot(near_, near_) >= r * r) return 0.0;
+    vec2 p0 = -c, p1 = vec2(1.0, 0.0) - c, p2 = vec2(1.0) - c, p3 = vec2(0.0, 1.0) - c;
+    float sum = aa_clipped_wedge(p0, p1, n, r) + aa_clipped_wedge(p1, p2, n, r) +
+                aa_clipped_wedge(p2, p3, n, r) + aa_clipped_wedge(p3, p0, n, r);
+    return clamp(sum, 0.0, 1.0);
+}
+
+// A round-capped line drawn by the line stage with u_line_reach = 1: f_vertex holds the
+// rectangle lengthened by the radius r at each end, {a - r u - o, b + r u - o, b + r u + o,
+// a - r u + o} with |o| = r. Its area in the pixel is that of the butt rectangle
+// {a - o, b - o, b + o, a + o} and of the half-disc beyond each end (disjoint: exact).
+float aa_round_capped_line_area(vec2 pixel) {
+    vec2 v0 = f_vertex[0] - pixel, v1 = f_vertex[1] - pixel, v2 = f_vertex[2] - pixel,
+         v3 = f_vertex[3] - pixel;
+    vec2 o = 0.5 * (v3 - v0);
+    float r = length(o);
+    if (!(r > 0.0) || v1 == v0) return 0.0;
+    vec2 u = normalize(v1 - v0);
+    vec2 a = v0 + o + r * u, b = 0.5 * (v1 + v2) - r * u;
+    float rect = aa_edge_term(a - o, b - o) + aa_edge_term(b - o, b + o) +
+                 aa_edge_term(b + o, a + o) + aa_edge_term(a + o, a - o);
+    float caps = dot(b - a, u) > 0.0 ? aa_half_disc_area(a, -u, r) + aa_half_disc_area(b, u, r)
+                                     : aa_half_disc_area(a, -u, r); // too short to have two
+    return clamp(abs(rect) + caps, 0.0, 1.0);
+}
+
 // The coverage of this fragment's pixel by the primitive of the shape the geometry stage drew.
 float aa_shape_coverage(int shape) {
     vec2 pixel = floor(gl_FragCoord.xy);
     if (shape == 0) return aa_polygon_area5(pixel);
     if (shape == 1) return aa_polygon_area4(pixel);
+    if (shape == 3) return aa_round_capped_line_area(pixel);
     return aa_disc_area(pixel, f_disc.xy, f_disc.z);
 }
 
@@ -404,10 +470,13 @@ void main() {
 }
 )";
 
-// A line is the width-wide rectangle between the endpoints of the segment clipped to near..far.
+// A line is the width-wide rectangle between the endpoints of the segment clipped to near..far,
+// lengthened by u_line_reach half widths at each end (0: butt caps, 1: square caps; its depth
+// continues the segment's).
 const char* kLineGeometry = R"(
 layout(lines) in;
 layout(triangle_strip, max_vertices = 9) out;
+uniform float u_line_reach;
 void main() {
     vec4 p0 = gl_in[0].gl_Position, p1 = gl_in[1].gl_Position;
     for (int plane = 0; plane < 2; ++plane) {
@@ -425,6 +494,12 @@ void main() {
     vec2 w[AA_COVERAGE_MAX_VERTICES];
     float z[AA_COVERAGE_MAX_VERTICES];
     float z0 = p0.z / p0.w, z1 = p1.z / p1.w;
+    if (u_line_reach > 0.0) {
+        float k = u_line_reach * 0.5 * v_param[0] / len; // the reach as a fraction of the length
+        vec2 step = dir * k;
+        float dz = (z1 - z0) * k;
+        e0 -= step, e1 += step, z0 -= dz, z1 += dz;
+    }
     w[0] = e0 - o; w[1] = e1 - o; w[2] = e1 + o; w[3] = e0 + o; w[4] = vec2(0.0);
     z[0] = z0; z[1] = z1; z[2] = z1; z[3] = z0; z[4] = 0.0;
     g_color = v_color[0];
@@ -513,6 +588,12 @@ const std::string& fragment_shader(Shape shape) {
     if (s.empty())
         s = std::string(version()) + "#define AA_SHAPE " + std::to_string(int(shape)) + "\n" +
             functions_glsl() + kFragmentMain;
+    return s;
+}
+
+const std::string& round_capped_line_fragment_shader() {
+    static const std::string s =
+        std::string(version()) + "#define AA_SHAPE 3\n" + functions_glsl() + kFragmentMain;
     return s;
 }
 
