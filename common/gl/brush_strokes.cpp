@@ -47,19 +47,24 @@ void quad(std::vector<Vertex>& out, const glm::dvec3 p[4], const glm::dvec2 st[4
 }
 
 // Texture coordinates map the brush's [-1, 1] to [-size, size] pixels about the centre (a
-// point's size, a line's width); the quads reach kReachPx further, outside the texture, where
-// the border (alpha 0) is sampled: the box-filtered shape reaches up to a pixel beyond itself
-// and linear reconstruction half a texel more, which a quad cut at the texture's edge would
-// clip when a texel is a pixel or larger (small primitives, coarse mipmap levels).
-constexpr double kReachPx = 1.0;
+// point's size, a line's width); the shape is the inner half, [-size/2, size/2]. The quads
+// reach `reach` pixels beyond the shape, sampling the border (alpha 0) where they leave the
+// texture: the filtered rim reaches half a texel beyond the shape and linear reconstruction a
+// texel more, 1.5 texels, and trilinear filtering blends in the next level, whose texels are up
+// to 2 px (the level of detail puts a texel between 1/2 and 1 px, the next one twice that); a
+// magnified brush's texels are 2 size / T px.
+double reach_px(double size, int texels) {
+    return 1.5 * std::max(2.0, 2.0 * size / texels);
+}
 
 // A line of width w from a to b: its caps and middle (brush_strokes.h), in window space.
-void line_quads(std::vector<Vertex>& out, glm::dvec3 a, glm::dvec3 b, double w, glm::vec4 c) {
+void line_quads(std::vector<Vertex>& out, glm::dvec3 a, glm::dvec3 b, double w, int texels,
+                glm::vec4 c) {
     const glm::dvec2 d = glm::dvec2(b) - glm::dvec2(a);
     const double L = glm::length(d);
     if (!(L > 0)) return;
     const glm::dvec2 along = d / L, across(-along.y, along.x);
-    const double h = w + kReachPx; // the quads' half-extent from the segment and its ends
+    const double h = 0.5 * w + reach_px(w, texels); // half-extent from the segment and its ends
     auto tex = [&](double px) { return 0.5 + px / (2 * w); }; // pixels from the centre -> s, t
     auto at = [&](double u, double v) {
         const glm::dvec2 p = glm::dvec2(a) + u * along + v * across;
@@ -106,13 +111,18 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
         throw Unavailable("the fixed-function pipeline (glTexEnvi, client arrays) is missing: "
                           "a core-profile context");
 
+    auto level0 = [](const BrushTexture& t) { return t.sizes.empty() ? 0 : t.sizes[0]; };
+    const int point_texels = level0(brushes.point);
+    const int end_texels[3] = {level0(brushes.ends[0]), level0(brushes.ends[1]),
+                               level0(brushes.ends[2])};
     std::vector<Vertex> vertices;
     for (const BrushStroke& bs : strokes) {
         const Stroke& s = bs.stroke;
         glm::dvec3 a = s.a, b = s.b;
         // A point's quad reaches `size` from its centre, a line's caps `width` beyond its ends:
         // cut 16 px beyond that, so that no cut end's cap can reach the window.
-        const double margin = 16.0 + 2.0 * s.size + kReachPx;
+        const int texels = s.is_line ? end_texels[int(bs.caps)] : point_texels;
+        const double margin = 16.0 + s.size + reach_px(s.size, std::max(1, texels));
         const bool out_of_reach = s.is_line ? !clip_to_guard(a, b, width, height, margin)
                                             : (a.x < -margin || a.y < -margin ||
                                                a.x > width + margin || a.y > height + margin);
@@ -120,9 +130,10 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
         const int first = int(vertices.size());
         if (!out_of_reach) {
             if (s.is_line) {
-                line_quads(vertices, a, b, s.size, s.color);
+                line_quads(vertices, a, b, s.size, std::max(1, texels), s.color);
             } else {
-                const double h = s.size + kReachPx, t0 = 0.5 - h / (2 * s.size),
+                const double h = 0.5 * s.size + reach_px(s.size, std::max(1, texels)),
+                             t0 = 0.5 - h / (2 * s.size),
                              t1 = 0.5 + h / (2 * s.size);
                 const glm::dvec3 p[4] = {a + glm::dvec3(-h, -h, 0), a + glm::dvec3(h, -h, 0),
                                          a + glm::dvec3(h, h, 0), a + glm::dvec3(-h, h, 0)};

@@ -2,14 +2,15 @@
 // texture_brush sample and perf_targets.
 //
 // Texture coordinates put the brush's [-1, 1] (reference/brush.h: the shape fills the inner
-// half) on [-s, s] pixels about the centre, s a point's size or a line's width, and the quads
-// reach a pixel further (the border, alpha 0, is sampled there: a filtered edge reaches beyond
-// the shape). A point is one quad centred on it. A line is up to three quads along the
-// segment, centred on and aligned with it: the start cap (the line-end brush centred on the
-// first endpoint, reaching w/2 into the line), the middle (s fixed at 3/4: the band's
-// filtered cross-section, stretched), and the end cap (the brush mirrored); a line shorter
-// than w gets the two caps only, each cut at the middle. The fragment's colour is the vertex
-// colour with its alpha multiplied by the texture's (GL_MODULATE on an alpha texture).
+// half) on [-s, s] pixels about the centre, s a point's size or a line's width. The quads
+// reach 1.5 x max(2, 2s/T) pixels beyond the shape (the border, alpha 0, is sampled where they
+// leave the texture): what the filtered rim, linear reconstruction and the next mipmap level
+// need. A point is one quad centred on it. A line is up to three quads along the segment,
+// centred on and aligned with it: the start cap (the line-end brush centred on the first
+// endpoint, reaching w/2 into the line), the middle (s fixed at 3/4: the band's filtered
+// cross-section, stretched), and the end cap (the brush mirrored); a line shorter than w gets
+// the two caps only, each cut at the middle. The fragment's colour is the vertex colour with
+// its alpha multiplied by the texture's (GL_MODULATE on an alpha texture).
 //
 // Two pipelines draw the same vertices: Fixed, glTexEnv(GL_MODULATE) with client arrays and the
 // fixed-function transform (compatibility profile, the book's way), and Shader, the equivalent
