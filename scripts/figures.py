@@ -804,9 +804,13 @@ def texture_brush_disparity(runs):
     import disparity
     results = disparity.study(lambda args: runs.get("texture_brush", args))
     out = []
-    for f, m, name in disparity.FILTERS:
-        out += [f"Edge RMSE, {name} (`--texture-filter {f} --mipmaps {m}`; bold: matched, "
-                "S = T/2):", ""] + disparity.table(results, f, m) + [""]
+    for entry in disparity.FILTERS:
+        f, m, name = entry[:3]
+        k = disparity.supersample_of(entry)
+        flags = f"--texture-filter {f} --mipmaps {m}" + (f" --supersample {k}" if k > 1 else "")
+        matched = "S = T/2" if k == 1 else f"S = T/{2 * k}"
+        out += [f"Edge RMSE, {name} (`{flags}`; bold: matched, {matched}):", ""]
+        out += disparity.table(results, f, m, "edge", k) + [""]
     out += ["Worst summed coverage of one primitive (relative), linear without mipmaps:", ""]
     out += disparity.table(results, "linear", "off", "sum") + [""]
     out += ["The same, trilinear:", ""] + disparity.table(results, "trilinear", "on", "sum")

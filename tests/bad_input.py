@@ -325,6 +325,8 @@ CASES = sample_cases("accum_jitter") + [
          args=["--check", "--brush-size", "256"], words=["--check", "texels"]),
     dict(prog="texture_brush", name="screen size 0", args=["--screen-size", "0"],
          words=["--screen-size"]),
+    dict(prog="texture_brush", name="supersample 3", args=["--supersample", "3"],
+         words=["--supersample"]),
 ] + [dict(prog="refrast", **c) for c in [
     dict(name="no arguments", args=[], words=["--scene"]),
     dict(name="missing --out", args=["--scene", "{fx}/good.json"], words=["--out"]),

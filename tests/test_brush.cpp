@@ -133,6 +133,34 @@ TEST_CASE("brush: the exact coverage of a shaped point sums to its area", "[brus
         }
 }
 
+TEST_CASE("brush: a supersampled brush keeps the area and the symmetry", "[brush]") {
+    // Filtered with a box of 2 x 2 texels: the box's shifts by whole texels tile the plane
+    // twice over at half height, so the texel sum is still the area exactly.
+    for (int n : {16, 64}) {
+        const BrushLevel l =
+            brush_levels(BrushShape::Disc, false, LineCap::Butt, n, false, 1, 2)[0];
+        const double want = std::numbers::pi / 4 * texels_per_unit2(n);
+        INFO("n " << n);
+        CHECK(std::abs(l.sum() - want) <= kSumTolerance * want);
+        double worst = 0;
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i)
+                worst = std::max(worst, double(std::abs(l.at(i, j) - l.at(j, n - 1 - i))));
+        CHECK(worst <= 1e-6);
+    }
+    // And it is softer than the texel-box brush: its rim spreads over twice the texels.
+    const BrushLevel a = brush_levels(BrushShape::Disc, false, LineCap::Butt, 32, false, 1, 1)[0];
+    const BrushLevel b = brush_levels(BrushShape::Disc, false, LineCap::Butt, 32, false, 1, 2)[0];
+    int partial_a = 0, partial_b = 0;
+    for (std::size_t k = 0; k < a.alpha.size(); ++k) {
+        partial_a += a.alpha[k] > 1e-6 && a.alpha[k] < 1 - 1e-6;
+        partial_b += b.alpha[k] > 1e-6 && b.alpha[k] < 1 - 1e-6;
+    }
+    CHECK(partial_b > partial_a * 3 / 2);
+    CHECK_THROWS_AS(brush_levels(BrushShape::Disc, false, LineCap::Butt, 16, false, 1, 3),
+                    BadInput);
+}
+
 TEST_CASE("brush: sizes that cannot be built are refused", "[brush]") {
     CHECK_THROWS_AS(brush_levels(BrushShape::Disc, false, LineCap::Butt, 48, true), BadInput);
     CHECK_THROWS_AS(brush_levels(BrushShape::Disc, false, LineCap::Butt, 1, false), BadInput);

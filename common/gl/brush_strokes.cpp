@@ -111,7 +111,10 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
         throw Unavailable("the fixed-function pipeline (glTexEnvi, client arrays) is missing: "
                           "a core-profile context");
 
-    auto level0 = [](const BrushTexture& t) { return t.sizes.empty() ? 0 : t.sizes[0]; };
+    // The reach follows the texels' size in pixels: a supersampled brush's are smaller.
+    auto level0 = [&](const BrushTexture& t) {
+        return t.sizes.empty() ? 0 : t.sizes[0] / brushes.supersample;
+    };
     const int point_texels = level0(brushes.point);
     const int end_texels[3] = {level0(brushes.ends[0]), level0(brushes.ends[1]),
                                level0(brushes.ends[2])};
@@ -133,8 +136,7 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
                 line_quads(vertices, a, b, s.size, std::max(1, texels), s.color);
             } else {
                 const double h = 0.5 * s.size + reach_px(s.size, std::max(1, texels)),
-                             t0 = 0.5 - h / (2 * s.size),
-                             t1 = 0.5 + h / (2 * s.size);
+                             t0 = 0.5 - h / (2 * s.size), t1 = 0.5 + h / (2 * s.size);
                 const glm::dvec3 p[4] = {a + glm::dvec3(-h, -h, 0), a + glm::dvec3(h, -h, 0),
                                          a + glm::dvec3(h, h, 0), a + glm::dvec3(-h, h, 0)};
                 const glm::dvec2 st[4] = {{t0, t0}, {t1, t0}, {t1, t1}, {t0, t1}};
@@ -173,6 +175,7 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
                           bytes.data());
         }
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_BASE_LEVEL, 0);
+        gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_LOD_BIAS, brushes.supersample == 2 ? -1 : 0);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, levels - 1);
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GLint(min_filter(filter, mipmaps)));
         gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER,

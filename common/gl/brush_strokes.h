@@ -43,6 +43,9 @@ struct BrushTexture {
 struct BrushSet {
     BrushTexture point;   // for the points
     BrushTexture ends[3]; // for the lines, by LineCap (the ones the strokes use; others empty)
+    // Texels per pixel the brushes are filtered for (reference::brush_levels' supersample): 2
+    // draws them with a level-of-detail bias of -1, so a texel is half a pixel.
+    int supersample = 1;
 };
 
 struct BrushStroke {

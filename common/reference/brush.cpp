@@ -134,7 +134,9 @@ double shape_area(BrushShape shape) {
 }
 
 std::vector<BrushLevel> brush_levels(BrushShape shape, bool line, LineCap cap, int n, bool mipmaps,
-                                     int threads) {
+                                     int threads, int supersample) {
+    if (supersample != 1 && supersample != 2)
+        throw BadInput("supersample " + std::to_string(supersample) + ": 1 or 2");
     if (n < 2) throw BadInput("brush size " + std::to_string(n) + ": at least 2 texels");
     if (mipmaps && (n & (n - 1)))
         throw BadInput("brush size " + std::to_string(n) +
@@ -146,10 +148,14 @@ std::vector<BrushLevel> brush_levels(BrushShape shape, bool line, LineCap cap, i
         const double unit = 0.5 * size;
         const glm::dvec2 centre(unit, unit);
         Scene s = window_scene(0, 0, size, size,
-                               line ? line_end_shape(cap, centre, unit, size + 8.0)
+                               line ? line_end_shape(cap, centre, unit, size + 8.0 * supersample)
                                     : point_shape(shape, centre, unit));
-        Image im = gaussian ? render_filtered(s, Filter::gaussian(), {.threads = threads})
-                            : render_exact(s, {.threads = threads}).image;
+        const double k = supersample;
+        Image im =
+            gaussian ? render_filtered(s, Filter::gaussian(1.5 * k, 0.5 * k), {.threads = threads})
+            : supersample > 1
+                ? render_filtered(s, Filter{FilterKind::Box, 0.5 * k, 0.0}, {.threads = threads})
+                : render_exact(s, {.threads = threads}).image;
         BrushLevel level;
         level.size = size;
         level.alpha.resize(std::size_t(size) * size);

@@ -53,8 +53,12 @@ double shape_area(BrushShape shape);
 // The levels n, n/2, ..., 1 (n a power of two), or level 0 alone with mipmaps == false (then
 // any n >= 2). Point brushes use `shape`; line-end brushes (line == true) use `cap` and take
 // only the filter from `shape` (Gaussian, else box).
+// supersample k (1 or 2): the filter is k texels wide (a box of k x k texels, the Gaussian
+// scaled by k), so that a brush drawn at k texels per pixel (a level-of-detail bias of
+// -log2 k) is filtered with the PIXEL's box and sampled k times finer than a pixel: the book's
+// "pre-filtered, supersampled version" of the image. k = 1: the exact area of each texel.
 std::vector<BrushLevel> brush_levels(BrushShape shape, bool line, LineCap cap, int n, bool mipmaps,
-                                     int threads = 0);
+                                     int threads = 0, int supersample = 1);
 
 // The exact coverage, per pixel of a w x h window, of a point brush's shape of `size` pixels
 // (brush units of `size` pixels) centred at `centre`: the box around it, row-major from

@@ -162,6 +162,33 @@ def disparity_claims(t):
                   f"{100 * sums[1]:.2f}% (trilinear)")
 
 
+def supersampling(t, tmp):
+    """A point's matched error depends on where its centre falls: the brush's texels sit on
+    the pixels (exact up to 8 bits) or between them (linear interpolation blurs most). The
+    supersampled brush (filtered with the pixel's box, sampled every half pixel) halves that
+    worst case: measured 0.128 -> 0.067 (8-px point, 16 vs 32 texels)."""
+    worst = {}
+    for k in [1, 2]:
+        errs = []
+        for d in [0.0, 0.25, 0.5]:
+            path = os.path.join(tmp, f"offset_{d}.json")
+            write_scene(path, {"width": 32, "height": 32, "background": [0, 0, 0, 1],
+                               "projection": {"ortho": [0, 32, 0, 32, -1, 1]},
+                               "primitives": [{"type": "point", "position": [16 + d, 16 + d, 0],
+                                               "size": 8, "color": [1, 1, 1, 1]}]})
+            r, why = t.run(["--scene", path, "--brush-size", str(16 * k), "--supersample",
+                            str(k)])
+            if r is None:
+                t.suite.skip("supersampling", why)
+                return
+            errs.append(r["metrics"]["edge"]["rmse"])
+        worst[k] = errs
+    t.suite.check("supersampled brushes halve the worst offset's error",
+                  max(worst[2]) < 0.7 * max(worst[1]) and min(worst[1]) < 0.005,
+                  f"edge rmse at offsets 0, 1/4, 1/2 px: {' '.join(f'{e:.4f}' for e in worst[1])}"
+                  f" (16 texels), {' '.join(f'{e:.4f}' for e in worst[2])} (32, supersampled)")
+
+
 def caps_and_blend(t):
     """Round and square caps against the reference's capped lines (the grid), and add is the
     same in either draw order."""
@@ -205,3 +232,4 @@ def checks(t):
         pipelines_agree(t, tmp)
         symmetry(t, tmp)
         order(t, tmp)
+        supersampling(t, tmp)

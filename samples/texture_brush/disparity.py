@@ -12,24 +12,30 @@ Used by checks.py (asserting the page's claims) and scripts/figures.py (the page
 
 BRUSH_SIZES = [8, 16, 32, 64, 128, 256]
 SCREEN_SIZES = [0.5, 1, 2, 4, 8, 16, 32, 64]
-# (--texture-filter, --mipmaps, what the page calls it)
+# (--texture-filter, --mipmaps, what the page calls it[, --supersample])
 FILTERS = [
     ("nearest", "off", "nearest, no mipmaps"),
     ("linear", "off", "linear, no mipmaps"),
     ("linear", "on", "linear, nearest mipmap level"),
     ("trilinear", "on", "trilinear"),
+    ("trilinear", "on", "trilinear, supersampled 2x", 2),
 ]
 
 
-def args(brush, screen, texture_filter, mipmaps):
+def supersample_of(f):
+    return f[3] if len(f) > 3 else 1
+
+
+def args(brush, screen, texture_filter, mipmaps, supersample=1):
     return ["--layout", "sizes", "--screen-size", f"{screen:g}", "--brush-size", str(brush),
-            "--texture-filter", texture_filter, "--mipmaps", mipmaps, "--sums"]
+            "--texture-filter", texture_filter, "--mipmaps", mipmaps, "--sums"] + \
+        (["--supersample", str(supersample)] if supersample > 1 else [])
 
 
-def measure(run, brush, screen, texture_filter, mipmaps):
+def measure(run, brush, screen, texture_filter, mipmaps, supersample=1):
     """{'edge': ..., 'sum': ...} of one run, None when it was skipped. `run(args)` returns the
     sample's JSON (or None)."""
-    r = run(args(brush, screen, texture_filter, mipmaps))
+    r = run(args(brush, screen, texture_filter, mipmaps, supersample))
     if r is None or "skipped" in r:
         return None
     return {"edge": r["metrics"]["edge"]["rmse"], "sum": r["worst_sum_error"],
@@ -37,15 +43,16 @@ def measure(run, brush, screen, texture_filter, mipmaps):
 
 
 def study(run, brushes=BRUSH_SIZES, screens=SCREEN_SIZES, filters=FILTERS):
-    """{(filter, mipmaps): {(T, S): measure}} over the grid."""
-    return {(f, m): {(t, s): measure(run, t, s, f, m) for t in brushes for s in screens}
-            for f, m, _ in filters}
+    """{(filter, mipmaps, supersample): {(T, S): measure}} over the grid."""
+    return {(f[0], f[1], supersample_of(f)):
+            {(t, s): measure(run, t, s, f[0], f[1], supersample_of(f))
+             for t in brushes for s in screens} for f in filters}
 
 
-def table(results, texture_filter, mipmaps, what="edge"):
-    """A markdown table: a row per brush size, a column per screen size, the matched cell in
-    bold."""
-    grid = results[(texture_filter, mipmaps)]
+def table(results, texture_filter, mipmaps, what="edge", supersample=1):
+    """A markdown table: a row per brush size, a column per screen size, the matched cell
+    (S = T / 2 / supersample) in bold."""
+    grid = results[(texture_filter, mipmaps, supersample)]
     brushes = sorted({t for t, _ in grid})
     screens = sorted({s for _, s in grid})
     out = ["| brush texels \\ screen px | " + " | ".join(f"{s:g}" for s in screens) + " |",
@@ -55,6 +62,6 @@ def table(results, texture_filter, mipmaps, what="edge"):
         for s in screens:
             m = grid[(t, s)]
             v = "skip" if m is None else f"{m[what]:.3f}"
-            cells.append(f"**{v}**" if s == t / 2 else v)
+            cells.append(f"**{v}**" if s == t / 2 / supersample else v)
         out.append(f"| {t} | " + " | ".join(cells) + " |")
     return out

@@ -151,20 +151,21 @@ gl::BrushTexture to_texture(const std::vector<ref::BrushLevel>& levels) {
 
 // The brushes the scene needs: the point brush, and a line-end brush per cap kind used.
 gl::BrushSet make_brushes(const Scene& scene, ref::BrushShape shape, int size, bool mipmaps,
-                          int threads) {
+                          int supersample, int threads) {
     gl::BrushSet set;
+    set.supersample = supersample;
     bool points = false, caps[3] = {false, false, false};
     for (const Primitive& p : scene.primitives) {
         if (p.type == PrimitiveType::Point) points = true;
         if (p.type == PrimitiveType::Line) caps[int(p.caps)] = true;
     }
     if (points)
-        set.point =
-            to_texture(ref::brush_levels(shape, false, LineCap::Butt, size, mipmaps, threads));
+        set.point = to_texture(
+            ref::brush_levels(shape, false, LineCap::Butt, size, mipmaps, threads, supersample));
     for (int c = 0; c < 3; ++c)
         if (caps[c])
-            set.ends[c] =
-                to_texture(ref::brush_levels(shape, true, LineCap(c), size, mipmaps, threads));
+            set.ends[c] = to_texture(
+                ref::brush_levels(shape, true, LineCap(c), size, mipmaps, threads, supersample));
     return set;
 }
 
@@ -245,9 +246,9 @@ constexpr double kEdgeRmseBound = 0.175;
 // most 2.9%, linear at T = 8, and 1.1% trilinear).
 constexpr double kSumTolerance = 0.03;
 
-// The sizes --check holds for: from a quarter to half the brush's texels, brushes of 4 texels
-// and more.
-std::string check_blocker(const Scene& scene, int brush_size) {
+// The sizes --check holds for: from a quarter to half the brush's texels (over the
+// supersampling), brushes of 4 texels and more.
+std::string check_blocker(const Scene& scene, int brush_size, int supersample) {
     double lo = INFINITY, hi = 0;
     for (const Primitive& p : scene.primitives) {
         if (p.type == PrimitiveType::Triangle) continue;
@@ -258,12 +259,12 @@ std::string check_blocker(const Scene& scene, int brush_size) {
     if (hi == 0) return "--check: the scene has no points or lines";
     // A 2-texel brush cannot hold a filtered edge (measured edge RMSE 0.144 at 1 px).
     if (brush_size < 4) return "--check: a brush of fewer than 4 texels is not checked";
-    const double min = 0.25 * brush_size, max = 0.5 * brush_size;
+    const double min = 0.25 * brush_size / supersample, max = 0.5 * brush_size / supersample;
     if (lo >= min && hi <= max) return "";
     char buf[256];
     std::snprintf(buf, sizeof buf,
                   "--check: sizes %g-%g px lie outside [%g, %g] px, where a brush of %d texels "
-                  "is checked (T/4 to T/2: matched, or minified at most 2x)",
+                  "is checked (T/4 to T/2 over --supersample: matched, or minified at most 2x)",
                   lo, hi, min, max, brush_size);
     return buf;
 }
@@ -276,7 +277,7 @@ int main(int argc, char** argv) {
                   "10.5)");
     std::string brush_name = "disc", filter_name = "trilinear", blend = "over",
                 pipeline_name = "shader", layout_name = "grid", mipmaps_flag = "on";
-    int brush_size = 64;
+    int brush_size = 64, supersample = 1;
     double screen_size = 0;
     bool reverse = false, sums = false;
     app.cli()
@@ -285,6 +286,14 @@ int main(int argc, char** argv) {
                     "mipmaps); the shape fills its inner half, so it matches points and lines of "
                     "T/2 px")
         ->capture_default_str();
+    app.cli()
+        .add_option("--supersample", supersample,
+                    "texels per pixel the brush is filtered for: 1, each texel the exact area of "
+                    "the shape in it; 2, the shape filtered with a box of 2 x 2 texels (one "
+                    "pixel) and drawn with a level-of-detail bias of -1, so the brush matches "
+                    "at T/4 px")
+        ->capture_default_str()
+        ->check(CLI::IsMember({1, 2}));
     app.cli()
         .add_option("--brush", brush_name,
                     "the brush: disc (box-filtered disc), gaussian (Gaussian-filtered), square, "
@@ -347,7 +356,7 @@ int main(int argc, char** argv) {
             throw BadInput("--brush-size " + std::to_string(brush_size) +
                            ": not a power of two, which mipmaps need (each level half the last; "
                            "or --mipmaps off)");
-        const double matched = 0.5 * brush_size;
+        const double matched = 0.5 * brush_size / supersample;
         const Scene scene = app.scene([&] {
             if (layout_name == "sizes")
                 return sizes_layout(screen_size > 0 ? screen_size : matched);
@@ -369,7 +378,7 @@ int main(int argc, char** argv) {
         const gl::Caps caps = gl::probe_caps(*ctx);
         if (app.options().check) {
             sums = true; // the check includes each primitive's summed coverage
-            if (const std::string why = check_blocker(scene, brush_size); !why.empty())
+            if (const std::string why = check_blocker(scene, brush_size, supersample); !why.empty())
                 throw BadInput(why);
         }
 
@@ -379,7 +388,7 @@ int main(int argc, char** argv) {
         const ref::WindowScene ws = ref::to_window(scene, {0, 0}, 0, app.options().threads);
         const Strokes strokes = strokes_of(scene, ws, reverse);
         const gl::BrushSet brushes =
-            make_brushes(scene, shape, brush_size, mipmaps, app.options().threads);
+            make_brushes(scene, shape, brush_size, mipmaps, supersample, app.options().threads);
         gl::SceneRenderer opaque(*ctx, triangles);
         gl::BrushStrokes drawer(*ctx, strokes.strokes, brushes, filter, mipmaps,
                                 pipeline_name == "fixed" ? gl::BrushPipeline::Fixed
@@ -422,10 +431,14 @@ int main(int argc, char** argv) {
 
         Outcome out;
         out.technique = "texture_brush";
-        out.settings = {
-            {"brush", brush_name}, {"brush_size", brush_size}, {"texture_filter", filter_name},
-            {"mipmaps", mipmaps},  {"blend", blend},           {"pipeline", pipeline_name},
-            {"reverse", reverse}};
+        out.settings = {{"brush", brush_name},
+                        {"brush_size", brush_size},
+                        {"texture_filter", filter_name},
+                        {"mipmaps", mipmaps},
+                        {"blend", blend},
+                        {"pipeline", pipeline_name},
+                        {"reverse", reverse},
+                        {"supersample", supersample}};
         if (app.options().scene_file.empty() && app.options().builtin.empty()) {
             out.settings["layout"] = layout_name;
             if (layout_name == "sizes")
