@@ -11,6 +11,7 @@
 #include "gl/scene_renderer.h"
 #include "reference/composite.h"
 #include "reference/reference.h"
+#include "scene/build.h"
 #include "test_gl_common.h"
 
 #include <algorithm>
@@ -28,22 +29,12 @@ namespace {
 constexpr double kBoundaryMargin = 1.0 / 256;
 
 Scene pixel_scene(int w, int h) {
-    Scene s;
-    s.width = w, s.height = h;
-    s.projection = {Projection::Kind::Ortho, 0, double(w), 0, double(h), -1, 1};
-    s.background = {0, 0, 0, 1};
-    return s;
+    return build::pixel_scene("scene", w, h, {0, 0, 0, 1});
 }
 
 Primitive capped(glm::dvec2 a, glm::dvec2 b, double width, LineCap caps,
                  glm::dvec4 color = glm::dvec4(1)) {
-    Primitive p;
-    p.type = PrimitiveType::Line;
-    p.vertices = {{a, 0}, {b, 0}};
-    p.width = width;
-    p.caps = caps;
-    p.color = color;
-    return p;
+    return build::line({a, 0}, {b, 0}, width, color, caps);
 }
 
 // Signed distance-like: > 0 inside, |v| the distance to the boundary (pixels).

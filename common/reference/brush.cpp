@@ -5,6 +5,7 @@
 #include "core/errors.h"
 #include "patterns/filter.h"
 #include "reference/reference.h"
+#include "scene/build.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,20 +17,11 @@ namespace {
 const glm::dvec4 kInk{1, 1, 1, 1}, kHole{0, 0, 0, 1};
 
 Primitive triangle(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c, glm::dvec4 colour = kInk) {
-    Primitive p;
-    p.type = PrimitiveType::Triangle;
-    p.vertices = {{a, 0}, {b, 0}, {c, 0}};
-    p.color = colour;
-    return p;
+    return build::triangle({a, 0}, {b, 0}, {c, 0}, colour);
 }
 
 Primitive disc(glm::dvec2 c, double diameter, glm::dvec4 colour = kInk) {
-    Primitive p;
-    p.type = PrimitiveType::Point;
-    p.vertices = {{c, 0}};
-    p.size = diameter;
-    p.color = colour;
-    return p;
+    return build::point({c, 0}, diameter, colour);
 }
 
 // The axis-aligned rectangle [x0, x1] x [y0, y1] as two counter-clockwise triangles.
@@ -45,11 +37,7 @@ constexpr double kRingInner = 0.3; // the ring's inner radius, in brush units (o
 // A scene of n x m pixels whose projection makes primitive coordinates window pixels offset
 // by (x0, y0): the pixel (i, j) of the result is window pixel (x0 + i, y0 + j).
 Scene window_scene(int x0, int y0, int w, int h, std::vector<Primitive> prims) {
-    Scene s;
-    s.name = "brush";
-    s.width = w;
-    s.height = h;
-    s.background = {0, 0, 0, 1};
+    Scene s = build::pixel_scene("brush", w, h, {0, 0, 0, 1});
     s.projection = {
         Projection::Kind::Ortho, double(x0), double(x0 + w), double(y0), double(y0 + h), -1, 1};
     s.primitives = std::move(prims);

@@ -1,5 +1,7 @@
 #include "scene/builtin.h"
 
+#include "scene/build.h"
+
 #include "core/errors.h"
 
 #include <cmath>
@@ -20,31 +22,9 @@ struct SplitMix {
     double uniform() { return double(next() >> 11) * 0x1.0p-53; } // [0, 1)
 };
 
-Primitive triangle(glm::dvec3 a, glm::dvec3 b, glm::dvec3 c, glm::dvec4 color) {
-    Primitive p;
-    p.type = PrimitiveType::Triangle;
-    p.vertices = {a, b, c};
-    p.color = color;
-    return p;
-}
-
-Primitive line(glm::dvec3 a, glm::dvec3 b, double width, glm::dvec4 color) {
-    Primitive p;
-    p.type = PrimitiveType::Line;
-    p.vertices = {a, b};
-    p.width = width;
-    p.color = color;
-    return p;
-}
-
-Primitive point(glm::dvec3 c, double size, glm::dvec4 color) {
-    Primitive p;
-    p.type = PrimitiveType::Point;
-    p.vertices = {c};
-    p.size = size;
-    p.color = color;
-    return p;
-}
+using build::line;
+using build::point;
+using build::triangle;
 
 Scene perspective_scene() {
     Scene s;
@@ -66,9 +46,12 @@ Scene perspective_scene() {
         }
     }
     // Upright slivers and a large tilted triangle in front.
-    s.primitives.push_back(triangle({-2.0, -1, -8}, {-1.7, -1, -8}, {-1.2, 2.5, -9}, {0.9, 0.2, 0.1, 1}));
-    s.primitives.push_back(triangle({1.0, -1, -6}, {1.05, -1, -6}, {2.2, 1.6, -7}, {0.2, 0.8, 0.3, 1}));
-    s.primitives.push_back(triangle({-0.8, -0.6, -4}, {0.9, -0.2, -5}, {0.1, 0.9, -4.5}, {0.2, 0.4, 1.0, 1}));
+    s.primitives.push_back(
+        triangle({-2.0, -1, -8}, {-1.7, -1, -8}, {-1.2, 2.5, -9}, {0.9, 0.2, 0.1, 1}));
+    s.primitives.push_back(
+        triangle({1.0, -1, -6}, {1.05, -1, -6}, {2.2, 1.6, -7}, {0.2, 0.8, 0.3, 1}));
+    s.primitives.push_back(
+        triangle({-0.8, -0.6, -4}, {0.9, -0.2, -5}, {0.1, 0.9, -4.5}, {0.2, 0.4, 1.0, 1}));
     s.primitives.push_back(line({-2.5, 1.4, -6}, {2.5, 1.0, -6}, 1.5, {1, 1, 0.3, 1}));
     s.primitives.push_back(line({-2.0, -0.8, -5}, {-0.5, 1.2, -5}, 1.0, {0.3, 1, 1, 1}));
     s.primitives.push_back(point({1.6, 0.9, -5}, 5.0, {1, 0.5, 1, 1}));
@@ -95,12 +78,13 @@ Scene wedges_scene() {
     // Lines of growing width at several angles, and discs of several sizes.
     for (int k = 0; k < 5; ++k) {
         double y = 0.3 + 0.55 * k;
-        s.primitives.push_back(line({3.0, y, 0}, {3.9, y + 0.18 * (k - 2), 0}, 1.0 + 0.5 * k,
-                                    {0.4, 0.9, 1.0, 1.0}));
+        s.primitives.push_back(
+            line({3.0, y, 0}, {3.9, y + 0.18 * (k - 2), 0}, 1.0 + 0.5 * k, {0.4, 0.9, 1.0, 1.0}));
     }
     const double sizes[] = {1.5, 3.0, 6.0, 10.0};
     for (int k = 0; k < 4; ++k)
-        s.primitives.push_back(point({2.75 + 0.0 * k, 0.35 + 0.7 * k, 0}, sizes[k], {1, 0.4, 0.3, 1}));
+        s.primitives.push_back(
+            point({2.75 + 0.0 * k, 0.35 + 0.7 * k, 0}, sizes[k], {1, 0.4, 0.3, 1}));
     return s;
 }
 
@@ -148,7 +132,8 @@ Scene builtin_scene(const std::string& name) {
     if (name == "random2000") return random_triangles_scene(1024, 1024, 2000, 2000, 60.0);
     if (name == "edge") return edge_scene();
     std::string known;
-    for (auto& n : builtin_scene_names()) known += (known.empty() ? "" : ", ") + n;
+    for (auto& n : builtin_scene_names())
+        known += (known.empty() ? "" : ", ") + n;
     throw BadInput("unknown built-in scene '" + name + "' (known: " + known + ")");
 }
 

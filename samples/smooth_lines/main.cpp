@@ -22,6 +22,7 @@
 #include "image/compare.h"
 #include "reference/composite.h"
 #include "reference/reference.h"
+#include "scene/build.h"
 
 #include <algorithm>
 #include <cmath>
@@ -40,32 +41,15 @@ namespace {
 
 const glm::dvec4 kWhite{1, 1, 1, 1}, kBackground{0.1, 0.1, 0.1, 1};
 
+// Scenes in pixel units (scene/build.h), on the layouts' background; z for the depth test.
 Scene pixel_scene(const std::string& name, int w, int h) {
-    Scene s;
-    s.name = name;
-    s.width = w;
-    s.height = h;
-    s.background = kBackground;
-    s.projection = {Projection::Kind::Ortho, 0, double(w), 0, double(h), -1, 1};
-    return s;
+    return build::pixel_scene(name, w, h, kBackground);
 }
-
 Primitive line(glm::dvec2 a, glm::dvec2 b, double width, glm::dvec4 color, double z = 0) {
-    Primitive p;
-    p.type = PrimitiveType::Line;
-    p.vertices = {{a, z}, {b, z}};
-    p.width = width;
-    p.color = color;
-    return p;
+    return build::line({a, z}, {b, z}, width, color);
 }
-
 Primitive point(glm::dvec2 c, double size, glm::dvec4 color) {
-    Primitive p;
-    p.type = PrimitiveType::Point;
-    p.vertices = {{c, 0}};
-    p.size = size;
-    p.color = color;
-    return p;
+    return build::point({c, 0}, size, color);
 }
 
 // The widths and angles the issue asks for: 0.5..8 px, 0..90 degrees in 5-degree steps, each

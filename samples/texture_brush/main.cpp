@@ -25,6 +25,7 @@
 #include "reference/brush.h"
 #include "reference/composite.h"
 #include "reference/reference.h"
+#include "scene/build.h"
 
 #include <algorithm>
 #include <cmath>
@@ -42,33 +43,15 @@ namespace {
 
 const glm::dvec4 kWhite{1, 1, 1, 1}, kBackground{0.1, 0.1, 0.1, 1};
 
+// Scenes in pixel units (scene/build.h), on the layouts' background.
 Scene pixel_scene(const std::string& name, int w, int h) {
-    Scene s;
-    s.name = name;
-    s.width = w;
-    s.height = h;
-    s.background = kBackground;
-    s.projection = {Projection::Kind::Ortho, 0, double(w), 0, double(h), -1, 1};
-    return s;
+    return build::pixel_scene(name, w, h, kBackground);
 }
-
 Primitive line(glm::dvec2 a, glm::dvec2 b, double width, LineCap caps, glm::dvec4 color = kWhite) {
-    Primitive p;
-    p.type = PrimitiveType::Line;
-    p.vertices = {{a, 0}, {b, 0}};
-    p.width = width;
-    p.caps = caps;
-    p.color = color;
-    return p;
+    return build::line({a, 0}, {b, 0}, width, color, caps);
 }
-
 Primitive point(glm::dvec2 c, double size, glm::dvec4 color = kWhite) {
-    Primitive p;
-    p.type = PrimitiveType::Point;
-    p.vertices = {{c, 0}};
-    p.size = size;
-    p.color = color;
-    return p;
+    return build::point({c, 0}, size, color);
 }
 
 // grid: lines of widths 1-8 px at 0-90 degrees (15-degree steps), one row group per cap kind,
@@ -123,11 +106,8 @@ Scene sizes_layout(double size) {
 // brush shapes.
 Scene shapes_layout() {
     Scene s = pixel_scene("brush_shapes", 256, 96);
-    Primitive t;
-    t.type = PrimitiveType::Triangle;
-    t.vertices = {{70, 2, 0}, {252, 2, 0}, {252, 94, 0}};
-    t.color = {0.35, 0.35, 0.45, 1};
-    s.primitives.push_back(t);
+    s.primitives.push_back(
+        build::triangle({70, 2, 0}, {252, 2, 0}, {252, 94, 0}, {0.35, 0.35, 0.45, 1}));
     const double sizes[] = {6, 12, 24, 48};
     double x = 6;
     for (double size : sizes) {

@@ -872,6 +872,27 @@ void measure_motion_blur(const Options& o, nlohmann::json& meas, std::vector<Tar
     }
 }
 
+// One untimed warm-up of each frame (shader compiles, uploads, first touch), then --repeat
+// rounds that time every frame once in turn, so that a ratio pairs adjacent runs: ms[k][r].
+std::vector<std::vector<double>> round_robin_ms(const Options& o,
+                                                std::span<const std::function<void()>> frames) {
+    for (const auto& f : frames)
+        f();
+    std::vector<std::vector<double>> ms(frames.size());
+    for (int r = 0; r < o.repeat; ++r)
+        for (std::size_t k = 0; k < frames.size(); ++k)
+            ms[k].push_back(timed(frames[k]).wall_ms);
+    return ms;
+}
+
+// The median over the rounds of ms[a][r] / ms[b][r].
+double paired_ratio(const std::vector<std::vector<double>>& ms, int a, int b) {
+    std::vector<double> r;
+    for (std::size_t k = 0; k < ms[a].size(); ++k)
+        r.push_back(ms[a][k] / ms[b][k]);
+    return median(r);
+}
+
 // ---- (g) smooth lines (issue 11) ------------------------------------------------------------
 // On 10,000 seeded random lines (1024^2 in pixel units, widths 1-3 px, lengths 4-64 px), one
 // frame of each (drawn into a single-sampled RGBA8 target, glFinish inside the clock):
@@ -968,17 +989,7 @@ void measure_smooth_lines(const Options& o, nlohmann::json& meas, std::vector<Ta
             done();
         }};
     const char* names[] = {"aliased", "smooth", "shader", "accum16"};
-    for (const auto& f : frames)
-        f(); // warm-up: shader compiles, first touch
-    std::vector<double> ms[4], smooth_aliased, smooth_accum, shader_driver;
-    for (int r = 0; r < o.repeat; ++r) {
-        double t[4];
-        for (int k = 0; k < 4; ++k)
-            ms[k].push_back(t[k] = timed(frames[k]).wall_ms);
-        smooth_aliased.push_back(t[1] / t[0]);
-        smooth_accum.push_back(t[1] / t[3]);
-        shader_driver.push_back(t[2] / t[1]);
-    }
+    const auto ms = round_robin_ms(o, frames);
     for (int k = 0; k < 4; ++k)
         meas["smooth_lines_ms_median"][names[k]] = median(ms[k]);
     const std::string what =
@@ -986,12 +997,12 @@ void measure_smooth_lines(const Options& o, nlohmann::json& meas, std::vector<Ta
             "%.1f shader, %.1f accum16 ms",
             kLines, kSize, kSize, median(ms[0]), median(ms[1]), median(ms[2]), median(ms[3]));
     targets.push_back({"g.smooth_vs_aliased", "smooth lines / the same lines aliased (driver)",
-                       median(smooth_aliased), 2.0, "<=", "x", what});
+                       paired_ratio(ms, 1, 0), 2.0, "<=", "x", what});
     targets.push_back({"g.smooth_vs_accum16",
                        fmt("smooth lines / %d-pass accumulation of them", kPasses),
-                       median(smooth_accum), 0.25, "<=", "x", what});
+                       paired_ratio(ms, 1, 3), 0.25, "<=", "x", what});
     targets.push_back({"g.shader_vs_driver", "exact-coverage shader / driver smooth lines",
-                       median(shader_driver), 2.0, "<=", "x", what});
+                       paired_ratio(ms, 2, 1), 2.0, "<=", "x", what});
 }
 
 // ---- (i) texture brushes (issue 12) ---------------------------------------------------------
@@ -1087,17 +1098,7 @@ void measure_texture_brush(const Options& o, nlohmann::json& meas, std::vector<T
                                                 },
                                                 [&] { blended([&] { shaded.draw(); }); }};
         const char* names[] = {"brush", "fixed", "driver", "shader"};
-        for (const auto& f : frames)
-            f(); // warm-up: shader compiles, texture uploads, first touch
-        std::vector<double> ms[4], vs_driver, vs_shader, fixed_vs_shader;
-        for (int r = 0; r < o.repeat; ++r) {
-            double t[4];
-            for (int k = 0; k < 4; ++k)
-                ms[k].push_back(t[k] = timed(frames[k]).wall_ms);
-            vs_driver.push_back(t[0] / t[2]);
-            vs_shader.push_back(t[0] / t[3]);
-            fixed_vs_shader.push_back(t[1] / t[0]);
-        }
+        const auto ms = round_robin_ms(o, frames);
         const char* kind = lines ? "lines" : "points";
         for (int k = 0; k < 4; ++k)
             meas["texture_brush_ms_median"][kind][names[k]] = median(ms[k]);
@@ -1108,13 +1109,13 @@ void measure_texture_brush(const Options& o, nlohmann::json& meas, std::vector<T
                 median(ms[1]), median(ms[2]), median(ms[3]));
         const std::string id = lines ? "i.lines" : "i.points";
         targets.push_back({id + "_vs_driver", fmt("brush %s / driver smooth %s", kind, kind),
-                           median(vs_driver), 2.0, "<=", "x", what});
+                           paired_ratio(ms, 0, 2), 2.0, "<=", "x", what});
         targets.push_back({id + "_vs_shader",
                            fmt("brush %s / exact-coverage shader %s", kind, kind),
-                           median(vs_shader), 1.0, "<=", "x", what});
+                           paired_ratio(ms, 0, 3), 1.0, "<=", "x", what});
         targets.push_back({id + "_fixed_vs_shader",
                            fmt("brush %s: fixed-function / shader pipeline", kind),
-                           median(fixed_vs_shader), 1.2, "<=", "x", what});
+                           paired_ratio(ms, 1, 0), 1.2, "<=", "x", what});
     }
 }
 
