@@ -479,13 +479,7 @@ layout(triangle_strip, max_vertices = 9) out;
 uniform float u_line_reach;
 void main() {
     vec4 p0 = gl_in[0].gl_Position, p1 = gl_in[1].gl_Position;
-    for (int plane = 0; plane < 2; ++plane) {
-        float side = plane == 0 ? 1.0 : -1.0;
-        float d0 = p0.w + side * p0.z, d1 = p1.w + side * p1.z;
-        if (d0 < 0.0 && d1 < 0.0) return;
-        if (d0 < 0.0) p0 = mix(p0, p1, d0 / (d0 - d1));
-        else if (d1 < 0.0) p1 = mix(p1, p0, d1 / (d1 - d0));
-    }
+    if (!aa_clip_near_far(p0, p1)) return;
     vec2 e0 = aa_to_window(p0), e1 = aa_to_window(p1);
     vec2 dir = e1 - e0;
     float len = length(dir);
@@ -566,6 +560,21 @@ const std::string& geometry_shader(Shape shape) {
     return geometry_shader(shape, Part::Whole);
 }
 
+const char* clip_near_far_glsl() {
+    return R"(
+bool aa_clip_near_far(inout vec4 p0, inout vec4 p1) {
+    for (int plane = 0; plane < 2; ++plane) {
+        float side = plane == 0 ? 1.0 : -1.0;
+        float d0 = p0.w + side * p0.z, d1 = p1.w + side * p1.z;
+        if (d0 < 0.0 && d1 < 0.0) return false;
+        if (d0 < 0.0) p0 = mix(p0, p1, d0 / (d0 - d1));
+        else if (d1 < 0.0) p1 = mix(p1, p0, d1 / (d1 - d0));
+    }
+    return true;
+}
+)";
+}
+
 const std::string& geometry_shader(Shape shape, Part part) {
     static std::string cache[3][3]; // [part][shape], made on first use (GL is one thread here)
     const int p = int(part), k = int(shape);
@@ -577,7 +586,7 @@ const std::string& geometry_shader(Shape shape, Part part) {
         const char* body = shape == Shape::Triangles ? kTriangleGeometry
                            : shape == Shape::Lines   ? kLineGeometry
                                                      : kPointGeometry;
-        cache[p][k] = common + body;
+        cache[p][k] = common + (shape == Shape::Lines ? clip_near_far_glsl() : "") + body;
     }
     return cache[p][k];
 }

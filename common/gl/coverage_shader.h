@@ -98,6 +98,12 @@ const std::string& interior_fragment_shader();
 // "#version 330\n"
 const char* version();
 
+// GLSL (no #version): bool aa_clip_near_far(inout vec4 p0, inout vec4 p1) clips the clip-space
+// segment p0-p1 to the near and far planes (w + z >= 0, w - z >= 0) and returns false when
+// nothing is left: the line geometry stages' first step (the reference's to_window does the
+// same in double).
+const char* clip_near_far_glsl();
+
 // The fragment-side GLSL (no #version): AA_COVERAGE_MAX_VERTICES, the flat inputs, and the
 // functions listed above.
 const std::string& functions_glsl();

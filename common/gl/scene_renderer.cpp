@@ -116,13 +116,7 @@ flat out vec4 f_capsule; // length, radius (pixels), window depths at the two en
 noperspective SAMPLE out vec2 f_local;
 void main() {
     vec4 p0 = gl_in[0].gl_Position, p1 = gl_in[1].gl_Position;
-    for (int plane = 0; plane < 2; ++plane) {
-        float side = plane == 0 ? 1.0 : -1.0;
-        float d0 = p0.w + side * p0.z, d1 = p1.w + side * p1.z;
-        if (d0 < 0.0 && d1 < 0.0) return;
-        if (d0 < 0.0) p0 = mix(p0, p1, d0 / (d0 - d1));
-        else if (d1 < 0.0) p1 = mix(p1, p0, d1 / (d1 - d0));
-    }
+    if (!aa_clip_near_far(p0, p1)) return;
     vec3 n0 = p0.xyz / p0.w, n1 = p1.xyz / p1.w;
     vec2 dir = (n1.xy - n0.xy) * 0.5 * u_viewport;
     float len = length(dir);
@@ -429,7 +423,8 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene, Shading shading)
         if (round_caps)
             round_lines_ = std::make_unique<Program>(
                 ctx,
-                ShaderSources{h + kVertexCommon + kToGeometryVertex, h + kRoundLineGeometry,
+                ShaderSources{h + kVertexCommon + kToGeometryVertex,
+                              h + coverage::clip_near_far_glsl() + kRoundLineGeometry,
                               h + kRoundLineFragment},
                 kAttributes, 4);
     } else {
