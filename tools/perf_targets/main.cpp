@@ -893,6 +893,30 @@ double paired_ratio(const std::vector<std::vector<double>>& ms, int a, int b) {
     return median(r);
 }
 
+// A context of size x size pixels on --backend / --device.
+std::unique_ptr<gl::Context> square_context(const Options& o, int size) {
+    gl::ContextConfig config;
+    config.backend = gl::parse_backend(o.backend);
+    config.width = config.height = size;
+    config.device = o.device;
+    return gl::create_context(config);
+}
+
+// One frame of coverage-as-alpha primitives over the background: the target cleared to the
+// scene's background, SRC_ALPHA / ONE_MINUS_SRC_ALPHA around `draw`, glFinish inside the clock.
+void blended_frame(gl::Context& ctx, gl::Framebuffer& target, gl::SceneRenderer& clearer,
+                   const Scene& scene, const std::function<void()>& draw) {
+    const gl::Functions& gl = ctx.gl();
+    target.bind();
+    clearer.clear(scene);
+    gl.Enable(GL_BLEND);
+    gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    draw();
+    gl.Disable(GL_BLEND);
+    gl.Finish();
+    ctx.check();
+}
+
 // ---- (g) smooth lines (issue 11) ------------------------------------------------------------
 // On 10,000 seeded random lines (1024^2 in pixel units, widths 1-3 px, lengths 4-64 px), one
 // frame of each (drawn into a single-sampled RGBA8 target, glFinish inside the clock):
@@ -932,11 +956,7 @@ void measure_smooth_lines(const Options& o, nlohmann::json& meas, std::vector<Ta
     const int kSize = o.size, kPasses = o.passes;
     const int kLines = std::max(500, int(10000.0 * kSize * kSize / (1024.0 * 1024.0)));
     const Scene scene = smooth_lines_scene(kSize, kLines);
-    gl::ContextConfig config;
-    config.backend = gl::parse_backend(o.backend);
-    config.width = config.height = kSize;
-    config.device = o.device;
-    const auto ctx = gl::create_context(config);
+    const auto ctx = square_context(o, kSize);
     const gl::Functions& gl = ctx->gl();
     std::vector<gl::Stroke> strokes;
     for (const Primitive& p : scene.primitives) // pixel units: object = window (z 0 -> 0.5)
@@ -954,13 +974,7 @@ void measure_smooth_lines(const Options& o, nlohmann::json& meas, std::vector<Ta
         ctx->check();
     };
     auto blended = [&](const std::function<void()>& draw) {
-        target.bind();
-        plain.clear(scene);
-        gl.Enable(GL_BLEND);
-        gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-        draw();
-        gl.Disable(GL_BLEND);
-        done();
+        blended_frame(*ctx, target, plain, scene, draw);
     };
     const std::function<void()> frames[] = {
         [&] {
@@ -1039,11 +1053,7 @@ Scene brush_points_scene(int size, int points) {
 void measure_texture_brush(const Options& o, nlohmann::json& meas, std::vector<Target>& targets) {
     const int kSize = o.size;
     const int kCount = std::max(500, int(10000.0 * kSize * kSize / (1024.0 * 1024.0)));
-    gl::ContextConfig config;
-    config.backend = gl::parse_backend(o.backend);
-    config.width = config.height = kSize;
-    config.device = o.device;
-    const auto ctx = gl::create_context(config);
+    const auto ctx = square_context(o, kSize);
     const gl::Functions& gl = ctx->gl();
     gl::Framebuffer target(*ctx, {.width = kSize, .height = kSize, .depth = false});
     auto texture = [](const std::vector<ref::BrushLevel>& levels) {
@@ -1079,14 +1089,7 @@ void measure_texture_brush(const Options& o, nlohmann::json& meas, std::vector<T
         gl::BrushStrokes fixed(*ctx, brush_strokes, brushes, gl::BrushFilter::Trilinear, true,
                                gl::BrushPipeline::Fixed, kSize, kSize);
         auto blended = [&](const std::function<void()>& draw) {
-            target.bind();
-            plain.clear(scene);
-            gl.Enable(GL_BLEND);
-            gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-            draw();
-            gl.Disable(GL_BLEND);
-            gl.Finish();
-            ctx->check();
+            blended_frame(*ctx, target, plain, scene, draw);
         };
         const GLenum smooth = lines ? GL_LINE_SMOOTH : GL_POINT_SMOOTH;
         const std::function<void()> frames[] = {[&] { blended([&] { brush.draw(); }); },
