@@ -446,10 +446,14 @@ int main(int argc, char** argv) {
         app.write_outputs(out, aliased);
 
         nlohmann::json j = app.result_json(out, jd, scene, *ctx);
-        j["brush"] = {{"levels", brushes.point.levels.empty() ? int(brushes.ends[0].sizes.size() +
-                                                                    brushes.ends[1].sizes.size() +
-                                                                    brushes.ends[2].sizes.size())
-                                                              : int(brushes.point.sizes.size())},
+        int textures = brushes.point.levels.empty() ? 0 : 1, levels = 0;
+        for (const gl::BrushTexture* t :
+             {&brushes.point, &brushes.ends[0], &brushes.ends[1], &brushes.ends[2]}) {
+            textures += t != &brushes.point && !t->levels.empty();
+            levels = std::max(levels, int(t->levels.size()));
+        }
+        j["brush"] = {{"textures", textures},
+                      {"levels", levels}, // each texture's mipmap levels (1 without mipmaps)
                       {"matched_size_px", matched},
                       {"quads", drawer.vertex_count() / 6},
                       {"max_texture_size", max_texture},
