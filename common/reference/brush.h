@@ -55,8 +55,9 @@ double shape_area(BrushShape shape);
 // only the filter from `shape` (Gaussian, else box).
 // supersample k (1 or 2): the filter is k texels wide (a box of k x k texels, the Gaussian
 // scaled by k), so that a brush drawn at k texels per pixel (a level-of-detail bias of
-// -log2 k) is filtered with the PIXEL's box and sampled k times finer than a pixel: the book's
-// "pre-filtered, supersampled version" of the image. k = 1: the exact area of each texel.
+// -log2 k) is filtered with the PIXEL's box and sampled k times finer than a pixel (the book's
+// description of the brush: filtered, and finer than the screen). k = 1: the exact area of
+// each texel.
 std::vector<BrushLevel> brush_levels(BrushShape shape, bool line, LineCap cap, int n, bool mipmaps,
                                      int threads = 0, int supersample = 1);
 

@@ -1,5 +1,5 @@
-"""The book's condition on texture brushes (10.5): "this method can work well if there isn't a
-large disparity between the size of the texture map and the window-space size of the polygon".
+"""The book's condition on texture brushes (10.5): they work while the texture's size and the
+window-space size of the primitive are not far apart.
 
 Every run draws the `sizes` layout (four points at sub-pixel offsets and four lines at 0-80
 degrees, all S pixels across) with a brush of T texels, whose shape is T/2 texels across: the
