@@ -38,6 +38,10 @@ import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                "scripts"))
+import aa_serve  # noqa: E402  (a server per program, so the image module loads once)
+
 SKIP = 77
 FAULTS = ["half-pixel-shift", "wrong-blend", "missing-aa", "flipped-rows", "double-gamma"]
 failed = 0
@@ -105,8 +109,9 @@ class Regress:
                 "--backend", backends or self.backends, *args]
 
     def run(self, *args, backends=None):
-        return subprocess.run(self.cmd(*args, backends=backends), capture_output=True, text=True,
-                              timeout=300)
+        # Through a server of aa_regress (scripts/aa_serve.py): its image module is loaded once,
+        # not once per run (0.44 s each, half of the suite's start-up time otherwise).
+        return aa_serve.run(self.cmd(*args, backends=backends), timeout=300)
 
 
 def test_lines(stdout):
