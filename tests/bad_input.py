@@ -306,8 +306,8 @@ CASES = sample_cases("accum_jitter") + [
 ] + sample_cases("texture_brush") + [
     dict(prog="texture_brush", name="brush size not a power of two",
          args=["--brush-size", "48"], words=["--brush-size", "48", "power of two"]),
-    dict(prog="texture_brush", name="brush size above GL_MAX_TEXTURE_SIZE",
-         args=["--brush-size", "1048576"], words=["--brush-size", "GL_MAX_TEXTURE_SIZE"]),
+    dict(prog="texture_brush", name="brush size above the CPU-made maximum",
+         args=["--brush-size", "1048576"], words=["--brush-size", "4096"]),
     dict(prog="texture_brush", name="brush size 1", args=["--brush-size", "1"],
          words=["--brush-size"]),
     dict(prog="texture_brush", name="brush size text", args=["--brush-size", "big"],

@@ -226,6 +226,10 @@ constexpr double kEdgeRmseBound = 0.175;
 // most 2.9%, linear at T = 8, and 1.1% trilinear).
 constexpr double kSumTolerance = 0.03;
 
+// The largest brush: each level is filtered as an RGBA float image of n x n texels (16 B a
+// texel, 268 MB at 4096), and the study ends at 256.
+constexpr int kMaxBrushSize = 4096;
+
 // The sizes --check holds for: from a quarter to half the brush's texels (over the
 // supersampling), brushes of 4 texels and more.
 std::string check_blocker(const Scene& scene, int brush_size, int supersample) {
@@ -330,8 +334,11 @@ int main(int argc, char** argv) {
         if (filter == gl::BrushFilter::Trilinear && !mipmaps)
             throw BadInput("--texture-filter trilinear with --mipmaps off: trilinear filtering "
                            "blends two mipmap levels");
-        if (brush_size < 2)
-            throw BadInput("--brush-size " + std::to_string(brush_size) + ": at least 2 texels");
+        if (brush_size < 2 || brush_size > kMaxBrushSize)
+            throw BadInput("--brush-size " + std::to_string(brush_size) + ": 2 to " +
+                           std::to_string(kMaxBrushSize) +
+                           " texels (the brush is made on the CPU, 16 bytes a texel while it is "
+                           "filtered)");
         if (mipmaps && (brush_size & (brush_size - 1)))
             throw BadInput("--brush-size " + std::to_string(brush_size) +
                            ": not a power of two, which mipmaps need (each level half the last; "
@@ -343,6 +350,11 @@ int main(int argc, char** argv) {
             if (layout_name == "shapes") return shapes_layout();
             return grid_layout();
         });
+        if (app.options().check) {
+            sums = true; // the check includes each primitive's summed coverage
+            if (const std::string why = check_blocker(scene, brush_size, supersample); !why.empty())
+                throw BadInput(why);
+        }
         // GL memory per pixel: the RGBA8 target with depth24/stencil8 (8 B) and its float
         // read-back (16 B).
         const FrameNeeds needs{scene.width, scene.height, 24.0, 0, 0};
@@ -356,11 +368,6 @@ int main(int argc, char** argv) {
                            " exceeds this driver's GL_MAX_TEXTURE_SIZE " +
                            std::to_string(max_texture));
         const gl::Caps caps = gl::probe_caps(*ctx);
-        if (app.options().check) {
-            sums = true; // the check includes each primitive's summed coverage
-            if (const std::string why = check_blocker(scene, brush_size, supersample); !why.empty())
-                throw BadInput(why);
-        }
 
         Scene triangles = scene;
         std::erase_if(triangles.primitives,
