@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <iomanip>
 #include <random>
 
@@ -119,7 +120,9 @@ struct Result {
 
 // Renders `scene` with coverage shading, additive, into a float target, and compares with
 // render_exact pixel by pixel (the shapes never share a pixel, so the image is the coverage).
-Result compare(const Scene& scene, const std::vector<int>& kind_of_tile, int tiles_x) {
+// `scene` drawn with each of `shadings` in turn, additively (dst += coverage: the shader's
+// area, summed) into one cleared float target: the image after each draw.
+std::vector<Image> additive_coverage(const Scene& scene, std::initializer_list<Shading> shadings) {
     auto ctx = make_context(8, 8);
     Framebuffer target(*ctx, {.width = scene.width,
                               .height = scene.height,
@@ -129,12 +132,21 @@ Result compare(const Scene& scene, const std::vector<int>& kind_of_tile, int til
     const Functions& gl = ctx->gl();
     gl.ClearColor(0, 0, 0, 0);
     gl.Clear(GL_COLOR_BUFFER_BIT);
+    gl.Disable(GL_DEPTH_TEST);
     gl.Enable(GL_BLEND);
-    gl.BlendFunc(GL_SRC_ALPHA, GL_ONE); // dst += coverage: the shader's area, summed
-    SceneRenderer renderer(*ctx, scene, Shading::Coverage);
-    renderer.draw();
-    ctx->check();
-    const Image got = target.read_rgba();
+    gl.BlendFunc(GL_SRC_ALPHA, GL_ONE);
+    std::vector<Image> after;
+    for (Shading shading : shadings) {
+        SceneRenderer renderer(*ctx, scene, shading);
+        renderer.draw();
+        ctx->check();
+        after.push_back(target.read_rgba());
+    }
+    return after;
+}
+
+Result compare(const Scene& scene, const std::vector<int>& kind_of_tile, int tiles_x) {
+    const Image got = additive_coverage(scene, {Shading::Coverage})[0];
     const Image want = ref::render_exact(scene).image;
     Result r;
     for (int y = 0; y < scene.height; ++y)
@@ -226,26 +238,9 @@ TEST_CASE("interior and band partition the footprint", "[gl][coverage]") {
     // pixel in neither would lose its coverage. Bounds as the whole-footprint case (1024 px).
     std::vector<int> kinds;
     const Scene scene = tiled_scene(1024, 256, 0.0, kinds);
-    auto ctx = make_context(8, 8);
-    Framebuffer target(*ctx, {.width = scene.width,
-                              .height = scene.height,
-                              .color = ColorFormat::RGBA32F,
-                              .depth = false});
-    target.bind();
-    const Functions& gl = ctx->gl();
-    gl.ClearColor(0, 0, 0, 0);
-    gl.Clear(GL_COLOR_BUFFER_BIT);
-    gl.Disable(GL_DEPTH_TEST);
-    gl.Enable(GL_BLEND);
-    gl.BlendFunc(GL_SRC_ALPHA, GL_ONE);
-    SceneRenderer interiors(*ctx, scene, Shading::CoverageInterior);
-    interiors.draw();
-    ctx->check();
-    const Image inner = target.read_rgba();
-    SceneRenderer bands(*ctx, scene, Shading::CoverageBand);
-    bands.draw();
-    ctx->check();
-    const Image got = target.read_rgba();
+    const std::vector<Image> after =
+        additive_coverage(scene, {Shading::CoverageInterior, Shading::CoverageBand});
+    const Image &inner = after[0], &got = after[1];
     const Image want = ref::render_exact(scene).image;
     double worst = 0;
     int interior_pixels = 0;

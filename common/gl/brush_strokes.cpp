@@ -144,7 +144,6 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
             }
         }
         const int count = int(vertices.size()) - first;
-        first_.push_back(count ? first : -1);
         one_.push_back({texture, first, count});
         if (!count) continue;
         if (batches_.empty() || batches_.back().texture != texture)

@@ -67,7 +67,7 @@ class BrushStrokes {
 
     void draw();                  // every stroke, in order
     void draw_one(std::size_t k); // stroke k alone (nothing if it was clipped away)
-    std::size_t size() const { return first_.size(); }
+    std::size_t size() const { return one_.size(); }
     std::size_t vertex_count() const { return vertices_; }
 
   private:
@@ -85,7 +85,6 @@ class BrushStrokes {
     unsigned textures_[4] = {0, 0, 0, 0};
     std::vector<Batch> batches_;
     std::vector<Batch> one_; // per stroke; count 0 when clipped away
-    std::vector<int> first_;
     std::size_t vertices_ = 0;
 };
 

@@ -189,9 +189,8 @@ def supersampling(t, tmp):
                   f" (16 texels), {' '.join(f'{e:.4f}' for e in worst[2])} (32, supersampled)")
 
 
-def caps_and_blend(t):
-    """Round and square caps against the reference's capped lines (the grid), and add is the
-    same in either draw order."""
+def caps(t):
+    """Butt, square and round caps against the reference's capped lines (the grid layout)."""
     res, why = t.run(["--layout", "grid", "--brush-size", "16", "--sums"])
     if res is None:
         t.suite.skip("caps", why)
@@ -209,6 +208,7 @@ def caps_and_blend(t):
 
 
 def order(t, tmp):
+    """add is the same image in either draw order."""
     outs = {}
     for rev in [False, True]:
         png = os.path.join(tmp, f"order_{rev}.png")
@@ -227,7 +227,7 @@ def checks(t):
     matched_coverage(t)
     soft_points(t)
     disparity_claims(t)
-    caps_and_blend(t)
+    caps(t)
     with tempfile.TemporaryDirectory(prefix="aa-brush-") as tmp:
         pipelines_agree(t, tmp)
         symmetry(t, tmp)

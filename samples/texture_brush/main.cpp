@@ -16,6 +16,7 @@
 #include "app/sample_app.h"
 #include "app/tool_main.h"
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "gl/brush_strokes.h"
 #include "gl/caps.h"
 #include "gl/framebuffer.h"
@@ -31,6 +32,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <iterator>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -185,30 +187,47 @@ Strokes strokes_of(const Scene& scene, const ref::WindowScene& ws, bool reverse)
     return s;
 }
 
-// The exact coverage of each stroke's shape (composite.h's footprints; points of a square,
-// star or ring brush get that shape's exact coverage instead of the disc's).
+// The exact coverage of each stroke's shape, in draw order (composite.h's footprints; points
+// of a square, star or ring brush get that shape's exact coverage instead of the disc's, and
+// the disc's is not computed for them).
 std::vector<ref::Footprint> shaped_footprints(const Scene& scene, const ref::WindowScene& ws,
                                               ref::BrushShape shape, int threads) {
-    std::vector<ref::Footprint> prints =
-        ref::footprints(ws, scene, {.opaque_triangles = true, .threads = threads});
-    const bool disc = shape == ref::BrushShape::Disc || shape == ref::BrushShape::Gaussian;
-    if (disc) return prints;
+    const ref::CompositeOptions own{.opaque_triangles = true, .threads = threads};
+    if (shape == ref::BrushShape::Disc || shape == ref::BrushShape::Gaussian)
+        return ref::footprints(ws, scene, own);
     if (scene.depth_test)
         throw BadInput("--brush " + std::string(ref::brush_name(shape)) +
                        " with a depth-tested scene: the reference models that brush's points "
                        "without occlusion (use disc or gaussian)");
-    for (ref::Footprint& f : prints) {
-        const Primitive& p = scene.primitives[f.source];
-        if (p.type != PrimitiveType::Point) continue;
-        for (const auto& w : ws.primitives)
-            if (w.source == f.source) {
-                const ref::ShapeCoverage c =
-                    ref::point_shape_coverage(shape, w.center, p.size, scene.width, scene.height);
-                f.x0 = c.x0, f.y0 = c.y0, f.w = c.w, f.h = c.h;
-                f.coverage = c.coverage;
-            }
-    }
-    return prints;
+    auto is_point = [&](const ref::WindowPrimitive& w) {
+        return scene.primitives[w.source].type == PrimitiveType::Point;
+    };
+    // The lines (and triangles) through the exact engine, the points by their shape.
+    ref::WindowScene lines = ws;
+    std::erase_if(lines.primitives, is_point);
+    std::vector<ref::Footprint> line_prints = ref::footprints(lines, scene, own);
+    std::vector<const ref::WindowPrimitive*> points;
+    for (const auto& w : ws.primitives)
+        if (is_point(w)) points.push_back(&w);
+    std::vector<ref::Footprint> point_prints(points.size());
+    parallel_for(
+        int(points.size()),
+        [&](int k) {
+            const ref::WindowPrimitive& w = *points[k];
+            const ref::ShapeCoverage c = ref::point_shape_coverage(
+                shape, w.center, scene.primitives[w.source].size, scene.width, scene.height);
+            point_prints[k] = {w.source, c.x0, c.y0, c.w, c.h, c.coverage};
+        },
+        threads);
+    // Merged back into draw order: both lists are in scene order.
+    std::vector<ref::Footprint> out;
+    out.reserve(line_prints.size() + point_prints.size());
+    std::merge(
+        std::make_move_iterator(line_prints.begin()), std::make_move_iterator(line_prints.end()),
+        std::make_move_iterator(point_prints.begin()), std::make_move_iterator(point_prints.end()),
+        std::back_inserter(out),
+        [](const ref::Footprint& a, const ref::Footprint& b) { return a.source < b.source; });
+    return out;
 }
 
 // ---- Measures ---------------------------------------------------------------------------------
