@@ -58,13 +58,13 @@ double reach_px(double size, int texels) {
 }
 
 // A line of width w from a to b: its caps and middle (brush_strokes.h), in window space.
-void line_quads(std::vector<Vertex>& out, glm::dvec3 a, glm::dvec3 b, double w, int texels,
+void line_quads(std::vector<Vertex>& out, glm::dvec3 a, glm::dvec3 b, double w, double reach,
                 glm::vec4 c) {
     const glm::dvec2 d = glm::dvec2(b) - glm::dvec2(a);
     const double L = glm::length(d);
     if (!(L > 0)) return;
     const glm::dvec2 along = d / L, across(-along.y, along.x);
-    const double h = 0.5 * w + reach_px(w, texels); // half-extent from the segment and its ends
+    const double h = 0.5 * w + reach; // half-extent from the segment and its ends
     auto tex = [&](double px) { return 0.5 + px / (2 * w); }; // pixels from the centre -> s, t
     auto at = [&](double u, double v) {
         const glm::dvec2 p = glm::dvec2(a) + u * along + v * across;
@@ -122,10 +122,11 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
     for (const BrushStroke& bs : strokes) {
         const Stroke& s = bs.stroke;
         glm::dvec3 a = s.a, b = s.b;
-        // A point's quad reaches `size` from its centre, a line's caps `width` beyond its ends:
-        // cut 16 px beyond that, so that no cut end's cap can reach the window.
+        // A point's quad reaches size/2 + reach from its centre, a line's caps as far beyond
+        // its ends: cut 16 px + size further, so that no cut end's cap can reach the window.
         const int texels = s.is_line ? end_texels[int(bs.caps)] : point_texels;
-        const double margin = 16.0 + s.size + reach_px(s.size, std::max(1, texels));
+        const double reach = reach_px(s.size, std::max(1, texels));
+        const double margin = 16.0 + s.size + reach;
         const bool out_of_reach = s.is_line ? !clip_to_guard(a, b, width, height, margin)
                                             : (a.x < -margin || a.y < -margin ||
                                                a.x > width + margin || a.y > height + margin);
@@ -133,10 +134,10 @@ BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
         const int first = int(vertices.size());
         if (!out_of_reach) {
             if (s.is_line) {
-                line_quads(vertices, a, b, s.size, std::max(1, texels), s.color);
+                line_quads(vertices, a, b, s.size, reach, s.color);
             } else {
-                const double h = 0.5 * s.size + reach_px(s.size, std::max(1, texels)),
-                             t0 = 0.5 - h / (2 * s.size), t1 = 0.5 + h / (2 * s.size);
+                const double h = 0.5 * s.size + reach, t0 = 0.5 - h / (2 * s.size),
+                             t1 = 0.5 + h / (2 * s.size);
                 const glm::dvec3 p[4] = {a + glm::dvec3(-h, -h, 0), a + glm::dvec3(h, -h, 0),
                                          a + glm::dvec3(h, h, 0), a + glm::dvec3(-h, h, 0)};
                 const glm::dvec2 st[4] = {{t0, t0}, {t1, t0}, {t1, t1}, {t0, t1}};
