@@ -63,7 +63,8 @@ def checks(t):
         t.suite.check("seams: over leaks the background", 0.15 <= o <= 0.45,
                       f"interior max {o:.4f} (expected C/4 = 0.2 .. 0.45)")
 
-    # Unsorted: the back primitives take the pixels the front ones should own.
+    # Unsorted: the back primitives take the pixels the front ones should own. Measured on
+    # llvmpipe (perspective): rmse 0.0050 sorted, 0.0435 unsorted (8.6x); 3x leaves room.
     srt, _ = t.run(["--coverage", "shader"])
     uns, why = t.run(["--coverage", "shader", "--unsorted"])
     if srt is None or uns is None:

@@ -183,6 +183,7 @@ def supersampling(t, tmp):
                 return
             errs.append(r["metrics"]["edge"]["rmse"])
         worst[k] = errs
+    # 0.7: the measured ratio is 0.52; 0.005: the aligned offset measures 0.0012 (8-bit texels).
     t.suite.check("supersampled brushes halve the worst offset's error",
                   max(worst[2]) < 0.7 * max(worst[1]) and min(worst[1]) < 0.005,
                   f"edge rmse at offsets 0, 1/4, 1/2 px: {' '.join(f'{e:.4f}' for e in worst[1])}"
