@@ -19,9 +19,20 @@ Parts (each prints PASS/FAIL lines; exit 1 on any failure, 77 when no GL backend
             half in the write phase, just after a file was reported written): every baseline is
             the old file or the new one, never partial, the next run says which were updated,
             and the next update removes the killed runs' temporaries.
-  bad       missing folder, corrupt and unreadable baseline, sidecar with an unknown field,
-            baseline of another size: exit 2, one stderr line naming the problem, no baseline
-            touched.
+  bad       missing folder, sidecar with an unknown field, unknown technique: exit 2, one
+            stderr line naming the problem, no baseline touched.
+  corrupt   a truncated, 0-byte or unreadable baseline and one of another size: that test's
+            FAIL naming the file and the reason, the other tests still run and results.json,
+            junit.xml and index.html are written; --update failed and --update force rewrite it.
+  scenes    one malformed scene, a sidecar the technique refuses (the sample exits 2), a sidecar
+            without its scene and a scene whose file name is not UTF-8: that scene's ERROR row
+            (results.json, junit.xml <error>, index.html) naming file and reason, one stderr line
+            each, the good scenes still run and pass, exit 2.
+  inputs    aa_regress's own inputs: a bounds file without techniques or of the wrong shape, a
+            malformed results.json for --rerun-failed, --out equal to, inside or containing the
+            scenes folder, an unwritable --out or baseline folder (refused before rendering):
+            exit 2, one line naming file and problem, nothing written; a filter that matches
+            nothing: exit 77 with a SKIP: line.
 """
 import argparse
 import hashlib
@@ -115,7 +126,8 @@ class Regress:
 
 
 def test_lines(stdout):
-    return [ln for ln in stdout.splitlines() if ln[:5] in ("PASS ", "FAIL ", "WARN ", "SKIP ", "XFAIL", "XPASS")]
+    return [ln for ln in stdout.splitlines()
+            if ln[:5] in ("PASS ", "FAIL ", "WARN ", "SKIP ", "XFAIL", "XPASS", "ERROR")]
 
 
 def part_correct(r):
@@ -305,7 +317,6 @@ def part_sigkill(r, baselines, tries):
 def part_bad(r, baselines):
     exe = r.exe
     h = hashes(baselines)
-    png = sorted(Path(baselines).rglob("*_1.png"))[0]
 
     def bad(name, cmd, words, setup=None, undo=None):
         if setup:
@@ -322,36 +333,255 @@ def part_bad(r, baselines):
               f"rc {p.returncode}: {p.stderr.strip()[:300]}")
         check(f"bad input: {name}: no baseline touched", hashes(baselines) == h)
 
-    good = png.read_bytes()
     bad("missing folder", [exe, str(r.folder / "nope")], ["nope", "does not exist"])
-    bad("corrupt baseline", r.cmd(), [png.name, "PNG"],
-        lambda: png.write_bytes(good[:len(good) // 2]), lambda: png.write_bytes(good))
-    if os.geteuid() != 0:
-        bad("unreadable baseline", r.cmd(), [png.name], lambda: png.chmod(0),
-            lambda: png.chmod(0o644))
-    else:
-        print("N/A   bad input: unreadable baseline (running as root: read bits are ignored)")
     side = r.folder / "a_tri.regress.json"
     bad("sidecar with an unknown field", r.cmd(), ["a_tri.regress.json", "unknown field", "colour"],
         lambda: side.write_text(json.dumps({"techniques": {"overdraw": {}}, "colour": 1})),
         lambda: side.unlink())
-    small = [None]
-
-    def other_size():
-        s = dict(SCENES[png.parent.name], width=20, height=16)
-        d = Path(tempfile.mkdtemp(dir=r.out.parent))
-        (d / "small.json").write_text(json.dumps(s))
-        f = d / "x.png"
-        subprocess.run([str(Path(exe).parent / "overdraw"), "--scene", str(d / "small.json"),
-                        "--out", str(f), "--backend", r.backends.split(",")[0]],
-                       capture_output=True)
-        small[0] = f
-        png.write_bytes(f.read_bytes())
-
-    bad("baseline of another size", r.cmd(), [png.name, "20x16", "40x32"], other_size,
-        lambda: png.write_bytes(good))
     bad("unknown technique", [exe, str(r.folder), "--technique", "nosuch"], ["nosuch"])
     bad("--dry-run without --update", r.cmd("--dry-run"), ["--dry-run"])
+
+
+def run_bytes(cmd):
+    """Run without the server: stdout/stderr as bytes decoded leniently (a non-UTF-8 byte in
+    them must not stop the test from judging the run)."""
+    p = subprocess.run(cmd, capture_output=True, timeout=300)
+    return p.returncode, p.stdout.decode("utf-8", "replace"), p.stderr.decode("utf-8", "replace")
+
+
+def stderr_lines(err):
+    return [ln for ln in err.splitlines() if ln.strip()]
+
+
+def fresh_out(r):
+    """Removes --out so that a run's reports are seen to be written by that run."""
+    shutil.rmtree(r.out, ignore_errors=True)
+
+
+def reports(r):
+    """results.json, junit.xml and index.html of the last run, parsed; None for one missing or
+    not well formed."""
+    try:
+        res = json.loads((r.out / "results.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        res = None
+    try:
+        junit = ET.parse(r.out / "junit.xml").getroot()
+    except (OSError, ET.ParseError):
+        junit = None
+    try:
+        page = (r.out / "index.html").read_text(encoding="utf-8")
+    except (OSError, ValueError):
+        page = None
+    return res, junit, page
+
+
+def part_corrupt(r, baselines):
+    """A baseline that cannot be used is its test's failure; the update modes replace it."""
+    if not list(baselines.rglob("*_1.png")):
+        r.run("--update", "missing")
+    h = hashes(baselines)
+    png = sorted(baselines.rglob("*_1.png"))[0]
+    good = png.read_bytes()
+    backend = png.name.split(".")[1].split("_")[0]  # <technique>.<backend>_1.png
+    test_id = f"{png.parent.name}/overdraw/{backend}"
+    n_tests = len(SCENES) * len(r.backends.split(","))
+
+    def judged(name, words):
+        fresh_out(r)
+        p = r.run()
+        lines = test_lines(p.stdout)
+        mine = [ln for ln in lines if ln.split()[1] == test_id]
+        others = [ln for ln in lines if ln.split()[1] != test_id]
+        check(f"{name} baseline: exit 1, its test FAILs naming the file and the reason",
+              p.returncode == 1 and len(mine) == 1 and mine[0].startswith("FAIL ") and
+              all(w.lower() in p.stdout.lower() for w in [png.name, *words]),
+              f"rc {p.returncode}: {p.stdout[-700:]} {p.stderr[-300:]}")
+        check(f"{name} baseline: the other tests still run and pass",
+              len(lines) == n_tests and all(ln.startswith("PASS ") for ln in others), p.stdout)
+        res, junit, page = reports(r)
+        row = [t for t in (res or {}).get("tests", []) if t.get("id") == test_id]
+        check(f"{name} baseline: results.json, junit.xml and index.html written, the test failed",
+              row and row[0]["status"] == "fail" and junit is not None and page is not None and
+              len(junit.findall(".//failure")) == 1, str(row)[:300])
+
+    # A truncated file: --update missing leaves it (the test has a baseline), failed rewrites it.
+    png.write_bytes(good[:len(good) // 2])
+    judged("truncated", ["truncated"])
+    r.run("--update", "missing")
+    check("truncated baseline: --update missing leaves it", png.read_bytes() == good[:len(good) // 2])
+    # (The run that updates still exits 1: its test failed against what was stored.)
+    p = r.run("--update", "failed")
+    check("truncated baseline: --update failed rewrites it (the first bytes again)",
+          hashes(baselines) == h, p.stdout[-500:] + p.stderr)
+    # A 0-byte file, then one that is not a PNG at all: --update force rewrites them.
+    for name, data, words in (("0-byte", b"", ["empty"]), ("non-PNG", b"GIF89a...", ["PNG"])):
+        png.write_bytes(data)
+        judged(name, words)
+        p = r.run("--update", "force")
+        check(f"{name} baseline: --update force rewrites it", hashes(baselines) == h,
+              p.stdout[-500:] + p.stderr)
+    if os.geteuid() != 0:
+        png.chmod(0)
+        judged("unreadable", ["cannot be read"])
+        r.run("--update", "failed")
+        check("unreadable baseline: --update failed rewrites it", hashes(baselines) == h)
+        png.chmod(0o644)
+    else:
+        print("N/A   unreadable baseline (running as root: read bits are ignored)")
+    # A baseline of another size (the scene's size changed): --update force replaces it.
+    d = Path(tempfile.mkdtemp(dir=r.out.parent))
+    (d / "small.json").write_text(json.dumps(dict(SCENES[png.parent.name], width=20, height=16)))
+    subprocess.run([str(Path(r.exe).parent / "overdraw"), "--scene", str(d / "small.json"),
+                    "--out", str(d / "x.png"), "--backend", backend], capture_output=True)
+    png.write_bytes((d / "x.png").read_bytes())
+    judged("another size", ["20x16", "40x32"])
+    p = r.run("--update", "force")
+    check("baseline of another size: --update force replaces it", hashes(baselines) == h,
+          p.stdout[-500:] + p.stderr)
+    png.write_bytes(good)
+    p = r.run()
+    check("after the updates every test passes again", p.returncode == 0, p.stdout[-500:])
+
+
+def part_scenes(r):
+    """A malformed scene is its own ERROR row; the good scenes still run; exit 2."""
+    nb = len(r.backends.split(","))
+    backend = r.backends.split(",")[0]
+    folder = r.folder
+
+    def one_bad(name, setup, undo, bad_id, words, good_tests):
+        setup()
+        fresh_out(r)
+        try:
+            rc, out, err = run_bytes(r.cmd())
+        finally:
+            undo()
+        lines = test_lines(out)
+        errors = [ln for ln in lines if ln.startswith("ERROR")]
+        passes = [ln for ln in lines if ln.startswith("PASS ")]
+        check(f"{name}: exit 2, an ERROR line for {bad_id} naming file and reason",
+              rc == 2 and len(errors) == 1 and errors[0].split()[1].rstrip(":") == bad_id and
+              all(w.lower() in out.lower() for w in words), f"rc {rc}: {out[-600:]} {err[-300:]}")
+        check(f"{name}: every good test still runs and passes", len(passes) == good_tests and
+              len(lines) == good_tests + 1, out[-600:])
+        errs = stderr_lines(err)
+        check(f"{name}: one stderr line naming it", len(errs) == 1 and
+              all(w.lower() in errs[0].lower() for w in words), err[-400:])
+        res, junit, page = reports(r)
+        rows = [t for t in (res or {}).get("tests", []) if t.get("status") == "error"]
+        check(f"{name}: results.json, junit.xml and index.html written, the error row in each",
+              len(rows) == 1 and rows[0]["id"] == bad_id and junit is not None and
+              len(junit.findall(".//error")) == 1 and junit.find(".//testsuite").get("errors") == "1"
+              and page is not None and bad_id in page and
+              len((res or {}).get("tests", [])) == good_tests + 1, str(rows)[:300])
+
+    bad_scene = folder / "d_bad.json"
+    one_bad("malformed scene", lambda: bad_scene.write_text('{"width": 40, '),
+            bad_scene.unlink, "d_bad", ["d_bad.json", "JSON"], len(SCENES) * nb)
+    side = folder / "a_tri.regress.json"
+    refused_args = {"techniques": {"overdraw": {"args": ["--factor", "0"], "backends": [backend]}}}
+    one_bad("sidecar args the technique refuses (it exits 2)",
+            lambda: side.write_text(json.dumps(refused_args)), side.unlink,
+            f"a_tri/overdraw/{backend}", ["a_tri.regress.json", "--factor", "bad input"],
+            (len(SCENES) - 1) * nb)
+    orphan = folder / "zz_orphan.regress.json"
+    one_bad("sidecar without its scene", lambda: orphan.write_text("{}"), orphan.unlink,
+            "zz_orphan", ["zz_orphan.regress.json", "no scene"], len(SCENES) * nb)
+    raw = os.path.join(os.fsencode(str(folder)), b"\xff_latin1.json")
+
+    def put_raw():
+        with open(raw, "w") as f:
+            json.dump(SCENES["a_tri"], f)
+
+    one_bad("scene file name not UTF-8", put_raw, lambda: os.unlink(raw), "\\xff_latin1",
+            ["\\xff_latin1", "UTF-8"], len(SCENES) * nb)
+
+
+def part_inputs(r, tmp):
+    """aa_regress's own inputs: exit 2 with one line naming file and problem, nothing written."""
+    folder = r.folder
+    base = [r.exe, str(folder), "--technique", "overdraw", "--backend", r.backends.split(",")[0]]
+
+    def refused(name, cmd, words, setup=None, undo=None, out_absent=True):
+        if setup:
+            setup()
+        if out_absent:
+            fresh_out(r)
+        before = hashes(folder)
+        try:
+            rc, out, err = run_bytes(cmd)
+        finally:
+            if undo:
+                undo()
+        errs = stderr_lines(err)
+        check(f"{name}: exit 2, one line naming it", rc == 2 and len(errs) == 1 and
+              all(w.lower() in errs[0].lower() for w in words), f"rc {rc}: {err[-400:]}")
+        after = hashes(folder)
+        check(f"{name}: refused before rendering, nothing written",
+              not test_lines(out) and after == before and
+              (not out_absent or not r.out.exists()), out[-300:] + str(set(after) - set(before)))
+        # What a run that was not refused left among the scenes would poison the next parts.
+        for rel in set(after) - set(before):
+            (folder / rel).unlink()
+        for sub in ("failed", "out"):
+            shutil.rmtree(folder / sub, ignore_errors=True)
+
+    bounds = tmp / "bounds_bad.json"
+    for i, (content, field) in enumerate([
+            ({}, "techniques"), ({"techniques": 5}, "techniques"),
+            ({"techniques": {"overdraw": 5}}, "overdraw"),
+            ({"techniques": {"overdraw": [5]}}, "overdraw[0]"),
+            ({"techniques": {"overdraw": [{"when": 5}]}}, "when"),
+            ({"techniques": {"overdraw": [{"source": {"edge_rmse": 5}}]}}, "source")]):
+        refused(f"--bounds {json.dumps(content)}",
+                r.cmd("--bounds", str(bounds)), ["bounds_bad.json", field],
+                lambda c=content: bounds.write_text(json.dumps(c)))
+    results = r.out / "results.json"
+    for content in ("[1, 2]", '{"tests": 5}', '{"tests": [5]}',
+                    '{"tests": [{"id": 5, "status": "fail"}]}'):
+        def put(c=content):
+            r.out.mkdir(parents=True, exist_ok=True)
+            results.write_text(c)
+        put()
+        refused(f"--rerun-failed with results.json {content}", r.cmd("--rerun-failed"),
+                ["results.json", "tests"], out_absent=False)
+        check(f"--rerun-failed with results.json {content}: left as it was",
+              results.read_text() == content)
+    for name, out in (("equal to", folder), ("inside", folder / "out"),
+                      ("containing", folder.parent)):
+        refused(f"--out {name} the scenes folder", base + ["--out", str(out)],
+                ["--out", "scenes folder"])
+        check(f"--out {name} the scenes folder: no folder made", name != "inside" or not out.exists())
+    afile = tmp / "afile"
+    afile.write_text("a file, not a folder")
+    refused("--out under a regular file", base + ["--out", str(afile / "sub")],
+            ["afile", "not a folder"])
+    if Path("/proc/self").is_dir():
+        refused("--out in /proc (takes no new file)",
+                base + ["--out", "/proc/aa_regress_out"], ["/proc"])
+        refused("--baselines in /proc with --update missing",
+                r.cmd("--update", "missing", "--baselines", "/proc/aa_regress_bl"), ["/proc"])
+    refused("--baselines under a regular file with --update force",
+            r.cmd("--update", "force", "--baselines", str(afile / "bl")), ["afile", "not a folder"])
+    fresh_out(r)
+    p = r.run("--baselines", str(afile / "bl"))
+    check("--baselines under a regular file without --update: only read, the run passes",
+          p.returncode == 0, p.stdout[-400:] + p.stderr)
+    fresh_out(r)
+    rc, out, err = run_bytes(r.cmd("--filter", "nosuch/*"))
+    check("a filter that matches nothing: exit 77 with a SKIP: line",
+          rc == SKIP and any(ln.startswith("SKIP: aa_regress: ") for ln in (out + err).splitlines()),
+          f"rc {rc}: {out[-300:]} {err[-300:]}")
+    lists = folder / "regress.lists.json"
+    lists.write_text(json.dumps({"skip": [{"test": "*", "reason": "testing a run of skips"}]}))
+    try:
+        rc, out, err = run_bytes(r.cmd())
+    finally:
+        lists.unlink()
+    check("every test skipped: exit 77 with a SKIP: line giving a reason",
+          rc == SKIP and any(ln.startswith("SKIP: aa_regress: ") and "testing a run of skips" in ln
+                             for ln in err.splitlines()), f"rc {rc}: {out[-300:]} {err[-300:]}")
 
 
 def main():
@@ -359,6 +589,8 @@ def main():
     ap.add_argument("--bin", required=True)
     ap.add_argument("--tries", type=int, default=20)
     ap.add_argument("--keep", action="store_true")
+    ap.add_argument("--parts", default="all",
+                    help="comma-separated parts to run (default all; for working on one part)")
     a = ap.parse_args()
     exe = str(Path(a.bin) / "aa_regress")
     if not os.access(exe, os.X_OK) or not os.access(Path(a.bin) / "overdraw", os.X_OK):
@@ -377,12 +609,15 @@ def main():
             return SKIP
         ALL_BACKENDS[:] = backends
         r = Regress(exe, folder, tmp / "out", backends[0])
-        part_correct(r)
-        part_faults(r)
-        part_update(r, folder / "baselines")
-        part_lists(r)
-        part_sigkill(r, folder / "baselines", a.tries)
-        part_bad(r, folder / "baselines")
+        bl = folder / "baselines"
+        parts = {"correct": lambda: part_correct(r), "faults": lambda: part_faults(r),
+                 "update": lambda: part_update(r, bl), "lists": lambda: part_lists(r),
+                 "sigkill": lambda: part_sigkill(r, bl, a.tries), "bad": lambda: part_bad(r, bl),
+                 "corrupt": lambda: part_corrupt(r, bl), "scenes": lambda: part_scenes(r),
+                 "inputs": lambda: part_inputs(r, tmp)}
+        chosen = list(parts) if a.parts == "all" else a.parts.split(",")
+        for name in chosen:
+            parts[name]()
     finally:
         if not a.keep:
             shutil.rmtree(tmp, ignore_errors=True)

@@ -97,8 +97,9 @@ void write_png_baseline(const fs::path& path, const Image& image, const nlohmann
     // The codec writes the pixels; the provenance goes in afterwards, before the one rename.
     const fs::path plain = scratch / ("baseline-" + path.filename().string());
     write_image(plain, image);
-    const std::string bytes =
-        with_text_chunk(read_file(plain), kProvenanceKeyword, provenance.dump(), plain.string());
+    const std::string bytes = with_text_chunk(
+        read_file(plain), kProvenanceKeyword,
+        provenance.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), plain.string());
     fs::remove(plain);
     write_text_atomically(path, bytes);
 }

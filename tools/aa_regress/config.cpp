@@ -123,29 +123,72 @@ bool glob_match(const std::string& glob, const std::string& text) {
     return fnmatch(glob.c_str(), text.c_str(), 0) == 0;
 }
 
-std::vector<SceneCase> load_scene_folder(const fs::path& dir,
-                                         const std::vector<std::string>& techniques) {
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec))
-        throw BadInput("scene folder '" + dir.string() + "' does not exist or is not a folder");
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-        if (e.is_regular_file() && e.path().extension() == ".json" && !is_sidecar(e.path()) &&
-            e.path().filename() != "regress.lists.json")
-            files.push_back(e.path());
-    if (ec) throw BadInput("scene folder '" + dir.string() + "' cannot be listed");
-    std::sort(files.begin(), files.end());
-    // A sidecar without its scene is a typo the user wants to hear about.
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-        if (!is_sidecar(e.path())) continue;
-        const std::string n = e.path().filename().string();
-        if (!fs::exists(dir / (n.substr(0, n.size() - 13) + ".json")))
-            throw BadInput("sidecar '" + e.path().string() + "' has no scene file beside it");
+namespace {
+// The length of the valid UTF-8 sequence at text[at] (RFC 3629: no overlong forms, no
+// surrogates, at most U+10FFFF), or 0 when the byte there starts none.
+std::size_t utf8_length(const std::string& text, std::size_t at) {
+    const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+    const unsigned char c = byte(at);
+    if (c < 0x80) return 1;
+    std::size_t n = c >= 0xc2 && c <= 0xdf   ? 2
+                    : c >= 0xe0 && c <= 0xef ? 3
+                    : c >= 0xf0 && c <= 0xf4 ? 4
+                                             : 0;
+    if (n == 0 || at + n > text.size()) return 0;
+    // The second byte's range depends on the first (excludes overlong forms and surrogates).
+    const unsigned char lo = c == 0xe0 ? 0xa0 : c == 0xf0 ? 0x90 : 0x80;
+    const unsigned char hi = c == 0xed ? 0x9f : c == 0xf4 ? 0x8f : 0xbf;
+    if (byte(at + 1) < lo || byte(at + 1) > hi) return 0;
+    for (std::size_t i = 2; i < n; ++i)
+        if (byte(at + i) < 0x80 || byte(at + i) > 0xbf) return 0;
+    return n;
+}
+} // namespace
+
+bool is_utf8(const std::string& text) {
+    for (std::size_t at = 0; at < text.size();) {
+        const std::size_t n = utf8_length(text, at);
+        if (n == 0) return false;
+        at += n;
     }
-    std::vector<SceneCase> out;
-    for (const fs::path& f : files) {
-        SceneCase c{f.stem().string(), f, {}, load_scene(f), {}};
-        const fs::path sidecar = dir / (c.name + ".regress.json");
+    return true;
+}
+
+std::string printable(const std::string& text) {
+    static const char* hex = "0123456789abcdef";
+    std::string out;
+    for (std::size_t at = 0; at < text.size();) {
+        const std::size_t n = utf8_length(text, at);
+        if (n) {
+            out.append(text, at, n);
+            at += n;
+        } else {
+            const unsigned char c = static_cast<unsigned char>(text[at++]);
+            out += "\\x";
+            out += hex[c >> 4];
+            out += hex[c & 15];
+        }
+    }
+    return out;
+}
+
+namespace {
+
+// One scene file with its sidecar; bad input of either becomes the case's error.
+SceneCase load_case(const fs::path& dir, const fs::path& file,
+                    const std::vector<std::string>& techniques) {
+    SceneCase c{printable(file.stem().string()), file, {}, {}, {}, {}};
+    // Tests are named by the stem in results.json and junit.xml, which are UTF-8: a name of
+    // other bytes cannot be written there, nor typed back into --filter reliably.
+    if (!is_utf8(file.filename().string())) {
+        c.error = "scene file name '" + printable(file.string()) +
+                  "' is not UTF-8 (tests are named by it in results.json and junit.xml): "
+                  "rename the file";
+        return c;
+    }
+    try {
+        c.scene = load_scene(file);
+        const fs::path sidecar = dir / (file.stem().string() + ".regress.json");
         if (fs::exists(sidecar)) {
             c.sidecar = sidecar;
             c.variants = sidecar_variants(sidecar, techniques);
@@ -153,38 +196,106 @@ std::vector<SceneCase> load_scene_folder(const fs::path& dir,
             for (const std::string& t : techniques)
                 if (t != "reference") c.variants.push_back({t, "", {}, {}, {}, {}});
         }
-        out.push_back(std::move(c));
+    } catch (const BadInput& e) {
+        c.error = one_line(e.what());
+    } catch (const std::exception& e) { // a reader's own exception: still this scene's problem
+        c.error = "scene '" + file.string() + "': " + one_line(e.what());
+    }
+    if (!c.error.empty()) c.variants.clear();
+    return c;
+}
+
+} // namespace
+
+std::vector<SceneCase> load_scene_folder(const fs::path& dir,
+                                         const std::vector<std::string>& techniques) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+        throw BadInput("scene folder '" + dir.string() + "' does not exist or is not a folder");
+    std::vector<fs::path> files, orphans;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+        if (!e.is_regular_file()) continue;
+        const fs::path& p = e.path();
+        if (is_sidecar(p)) {
+            // A sidecar without its scene is a typo the user wants to hear about.
+            const std::string n = p.filename().string();
+            if (!fs::exists(dir / (n.substr(0, n.size() - 13) + ".json"))) orphans.push_back(p);
+        } else if (p.extension() == ".json" && p.filename() != "regress.lists.json") {
+            files.push_back(p);
+        }
+    }
+    if (ec) throw BadInput("scene folder '" + dir.string() + "' cannot be listed");
+    std::vector<SceneCase> out;
+    for (const fs::path& f : files)
+        out.push_back(load_case(dir, f, techniques));
+    for (const fs::path& p : orphans) {
+        const std::string n = p.filename().string();
+        out.push_back({printable(n.substr(0, n.size() - 13)), p, {}, {}, {}, {}});
+        out.back().error = "sidecar '" + printable(p.string()) + "' has no scene file beside it (" +
+                           printable(n.substr(0, n.size() - 13)) + ".json)";
     }
     if (out.empty()) throw BadInput("scene folder '" + dir.string() + "' holds no scene (*.json)");
+    std::sort(out.begin(), out.end(),
+              [](const SceneCase& a, const SceneCase& b) { return a.name < b.name; });
     return out;
 }
+
+namespace {
+
+// One entry of the bounds file, checked field by field so that for_run and source can read it
+// without further checks (a wrong shape there would be a raw library exception).
+void check_bounds_entry(const json& e, const std::string& where) {
+    if (!e.is_object())
+        throw BadInput(where + ": expected an object ({\"when\": {...}, metric: bound, ...})");
+    for (const auto& [key, value] : e.items()) {
+        const std::string w = where + "." + key;
+        if (key == "when") {
+            if (!value.is_object()) throw BadInput(w + ": expected an object of setting: value");
+        } else if (key == "source") {
+            if (!value.is_object()) throw BadInput(w + ": expected an object of metric: text");
+            for (const auto& [metric, text] : value.items()) {
+                if (std::find(kMetrics.begin(), kMetrics.end(), metric) == kMetrics.end())
+                    throw BadInput(w + ": unknown metric '" + metric + "'");
+                if (!text.is_string()) throw BadInput(w + "." + metric + ": expected a text");
+            }
+        } else if (key == "comment") {
+            if (!value.is_string()) throw BadInput(w + ": expected a text");
+        } else if (key == "measured") {
+            // A free-form record of measured values, never read.
+        } else if (key == "mask_dilation_px") {
+            if (!value.is_number_integer() || value.get<int>() < 0 || value.get<int>() > 8)
+                throw BadInput(w + ": expected an integer 0..8");
+        } else if (key == "edge_rmse" && value.is_object()) { // piglit's a * b^log2(samples)
+            only_fields(value, {"a", "b"}, w);
+            for (const char* k : {"a", "b"}) {
+                if (!value.contains(k)) throw BadInput(w + ": needs '" + k + "' (a * b^log2(N))");
+                const json& x = value[k];
+                if (!x.is_number() || !std::isfinite(x.get<double>()) || x.get<double>() < 0)
+                    throw BadInput(w + "." + k + ": expected a finite number >= 0");
+            }
+        } else {
+            bounds(json{{key, value}}, where);
+        }
+    }
+}
+
+} // namespace
 
 BoundsFile BoundsFile::load(const fs::path& path) {
     BoundsFile b;
     b.path = path.string();
     b.j_ = read_json(path, "bounds file");
-    only_fields(b.j_, {"comment", "techniques"}, b.path);
-    for (const auto& [technique, entries] : b.j_.at("techniques").items()) {
-        if (!entries.is_array()) throw BadInput(b.path + ": " + technique + ": expected a list");
-        for (const json& e : entries) {
-            for (const auto& [key, value] : e.items()) {
-                if (key == "when" || key == "source" || key == "measured" || key == "comment")
-                    continue;
-                if (key == "mask_dilation_px") {
-                    if (!value.is_number_integer() || value.get<int>() < 0 || value.get<int>() > 8)
-                        throw BadInput(b.path + ": " + technique +
-                                       ": mask_dilation_px: expected 0..8");
-                    continue;
-                }
-                if (key == "edge_rmse" && value.is_object()) { // piglit's a * b^log2(samples)
-                    only_fields(value, {"a", "b"}, b.path + ": " + technique + ".edge_rmse");
-                    bounds(json{{key, value.value("a", -1.0)}}, b.path + ": " + technique);
-                    bounds(json{{key, value.value("b", -1.0)}}, b.path + ": " + technique);
-                    continue;
-                }
-                bounds(json{{key, value}}, b.path + ": " + technique);
-            }
-        }
+    const std::string where = "bounds file '" + printable(b.path) + "'";
+    only_fields(b.j_, {"comment", "techniques"}, where);
+    if (!b.j_.contains("techniques"))
+        throw BadInput(where + ": techniques: missing (an object of technique: [entry, ...])");
+    if (!b.j_["techniques"].is_object())
+        throw BadInput(where + ": techniques: expected an object of technique: [entry, ...]");
+    for (const auto& [technique, entries] : b.j_["techniques"].items()) {
+        const std::string w = where + ": techniques." + technique;
+        if (!entries.is_array()) throw BadInput(w + ": expected a list of entries");
+        for (std::size_t i = 0; i < entries.size(); ++i)
+            check_bounds_entry(entries[i], w + "[" + std::to_string(i) + "]");
     }
     return b;
 }

@@ -32,16 +32,28 @@ struct Variant {
 };
 
 struct SceneCase {
-    std::string name;                    // file stem
+    std::string name;                    // file stem (printable(): see there)
     std::filesystem::path file, sidecar; // sidecar empty when there is none
     Scene scene;
     std::vector<Variant> variants;
+    // Not empty: the scene is bad input (its file or sidecar is malformed, its name is not
+    // UTF-8, a sidecar has no scene): one line naming the file and the problem. Such a scene
+    // has no variants; the run reports it as its own ERROR row and runs the others.
+    std::string error;
 };
 
 // The scenes of `dir` (every *.json but *.regress.json and regress.lists.json), sorted by
 // name, each with the variants of its sidecar or, without one, every technique's defaults.
+// A sidecar without its scene is a SceneCase named after it, with its error. Throws BadInput
+// only for the folder itself (missing, unlistable, no scene at all).
 std::vector<SceneCase> load_scene_folder(const std::filesystem::path& dir,
                                          const std::vector<std::string>& techniques);
+
+// `text` with each byte that is not part of a valid UTF-8 sequence written as \xNN (valid
+// UTF-8, non-ASCII letters included, is kept): what results.json, junit.xml and index.html may
+// hold, since JSON and XML are UTF-8. A file name of raw Latin-1 bytes, say, becomes readable.
+std::string printable(const std::string& text);
+bool is_utf8(const std::string& text);
 
 // The bounds file: per technique a list of {"when": {setting: value}, metric: bound, ...};
 // the last entry whose "when" the run's settings match wins, metric by metric. edge_rmse may be

@@ -10,7 +10,12 @@
 //       within baseline_max_abs is named as the match.
 // Nothing is written to the baselines without --update failed|missing|force (--dry-run lists
 // what would be written). Reports go to --out (results.json, junit.xml, failed/, index.html).
-// Exit: 0 pass, 1 a test failed, 2 bad input (nothing written), 77 every test skipped.
+// Bad input of the run (a flag, the bounds or list file, --out) stops it before anything is
+// rendered or written. Bad input of one scene (its file, its sidecar, args its technique
+// refuses) is that scene's ERROR row in the reports; the other scenes still run. A baseline
+// that cannot be used is its test's failure, repaired by --update failed|force.
+// Exit: 1 a test failed; else 2 bad input; else 0 something passed; else 77 (every test
+// skipped, or none selected), with a "SKIP: aa_regress: reason" line.
 // README.md, "Regress your own scenes", is the walk-through.
 #include "app/tool_main.h"
 #include "config.h"

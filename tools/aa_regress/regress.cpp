@@ -90,7 +90,18 @@ Probe probe_backend(const fs::path& program, const std::string& backend) {
                     std::to_string(r.rc);
         return p;
     }
-    const json j = json::parse(r.out);
+    json j;
+    try {
+        j = json::parse(r.out);
+    } catch (const json::exception& e) {
+        p.why = program.filename().string() + " --caps --json --backend " + backend +
+                " printed no JSON: " + one_line(e.what());
+        return p;
+    }
+    if (!j.is_object()) {
+        p.why = program.filename().string() + " --caps --json printed no JSON object";
+        return p;
+    }
     p.renderer = j.value("renderer", "");
     p.gl_version = j.value("version", "");
     p.cpu_vendor = j.value("cpu_vendor", "");
@@ -118,9 +129,50 @@ std::string describe(const json& prov) {
            s("cpu_vendor") + ", suite " + s("suite_version");
 }
 
+// One baseline file, read and checked: a problem is its `error` (that test's failure, which the
+// update modes repair by rewriting the file), never an exception that would stop the run.
+Baseline load_baseline(const fs::path& p, const std::string& ext, const Scene& scene) {
+    Baseline b{p, {}, json(), ""};
+    const std::string name = "baseline '" + printable(p.string()) + "'";
+    try {
+        std::error_code ec;
+        if (fs::is_regular_file(p, ec) && fs::file_size(p, ec) == 0 && !ec) {
+            b.error = name + " is empty (0 bytes)";
+            return b;
+        }
+        if (ext == ".png") {
+            // The chunk walk first: it says what is wrong ("truncated", "CRC error") where the
+            // codec only says that it failed.
+            if (auto prov = read_png_provenance(p)) b.provenance = *prov;
+            b.image = read_image(p);
+        } else {
+            b.image = read_image(p);
+            const fs::path side = fs::path(p).replace_extension(".json");
+            if (fs::exists(side)) {
+                std::ifstream in(side);
+                try {
+                    b.provenance = json::parse(in);
+                } catch (const json::exception&) {
+                    b.error = "baseline provenance '" + printable(side.string()) + "' is not JSON";
+                    return b;
+                }
+            }
+        }
+    } catch (const std::exception& e) {
+        std::string why = one_line(e.what());
+        b.error = why.find(p.filename().string()) == std::string::npos ? name + ": " + why : why;
+        return b;
+    }
+    if (b.image.width != scene.width || b.image.height != scene.height)
+        b.error = name + " is " + std::to_string(b.image.width) + "x" +
+                  std::to_string(b.image.height) + " but the scene renders " +
+                  std::to_string(scene.width) + "x" + std::to_string(scene.height);
+    return b;
+}
+
 // The baselines of a test: <stem>_1.ext, <stem>_2.ext, ... up to the first gap. Each is read
-// and checked now, before any rendering, so that a bad one stops the run before anything
-// is written (exit 2).
+// and checked now, before any rendering; one that cannot be used keeps its place (and number)
+// with its error.
 std::vector<Baseline> load_baselines(const fs::path& stem, const std::string& ext,
                                      const Scene& scene) {
     std::vector<Baseline> out;
@@ -128,25 +180,7 @@ std::vector<Baseline> load_baselines(const fs::path& stem, const std::string& ex
         const fs::path p = stem.string() + "_" + std::to_string(k) + ext;
         std::error_code ec;
         if (!fs::exists(p, ec)) break;
-        Baseline b{p, read_image(p), json()};
-        if (ext == ".png") {
-            if (auto prov = read_png_provenance(p)) b.provenance = *prov;
-        } else {
-            const fs::path side = fs::path(p).replace_extension(".json");
-            if (fs::exists(side)) {
-                std::ifstream in(side);
-                try {
-                    b.provenance = json::parse(in);
-                } catch (const json::exception&) {
-                    throw BadInput("baseline provenance '" + side.string() + "' is not JSON");
-                }
-            }
-        }
-        if (b.image.width != scene.width || b.image.height != scene.height)
-            throw BadInput("baseline '" + p.string() + "' is " + std::to_string(b.image.width) +
-                           "x" + std::to_string(b.image.height) + " but the scene renders " +
-                           std::to_string(scene.width) + "x" + std::to_string(scene.height));
-        out.push_back(std::move(b));
+        out.push_back(load_baseline(p, ext, scene));
     }
     return out;
 }
@@ -264,12 +298,18 @@ void check_baselines(const Test& t, const Image& image, double bound, std::optio
                      const std::string& bound_origin, Result& r) {
     r.had_baselines = !t.baselines.empty();
     r.bounds["baseline_max_abs"] = bound;
-    if (t.baselines.empty()) {
-        r.metrics["baseline"] = nullptr;
-        return;
-    }
+    r.metrics["baseline"] = nullptr;
+    // A file that cannot be used fails the test even when another matches: left alone it
+    // would stay broken unnoticed.
+    for (const Baseline& b : t.baselines)
+        if (!b.error.empty())
+            r.failures.push_back("baseline: " + b.error +
+                                 " (--update failed or --update force rewrites it)");
     double best = INFINITY;
+    std::size_t usable = 0;
     for (const Baseline& b : t.baselines) {
+        if (!b.error.empty()) continue;
+        ++usable;
         const double d = compare_images(image, b.image).all.max_abs;
         if (d < best || !r.closest) best = d, r.closest = &b;
         if (d <= bound) {
@@ -283,10 +323,10 @@ void check_baselines(const Test& t, const Image& image, double bound, std::optio
             return;
         }
     }
+    if (usable == 0) return;
     r.metrics["baseline_max_abs"] = best;
-    r.metrics["baseline"] = nullptr;
     r.failures.push_back("baseline: baseline_max_abs " + fmt(best) + " > " + fmt(bound) + " (" +
-                         bound_origin + ") against all " + std::to_string(t.baselines.size()) +
+                         bound_origin + ") against all " + std::to_string(usable) +
                          " baseline(s); closest " + r.closest->path.filename().string() +
                          " rendered by " + describe(r.closest->provenance) +
                          "; this run: " + describe(r.provenance));
@@ -295,6 +335,10 @@ void check_baselines(const Test& t, const Image& image, double bound, std::optio
 Result run_test(Context& cx, const Test& t,
                 std::map<std::string, std::unique_ptr<ServedProgram>>& servers, int index) {
     Result r;
+    if (!t.variant) { // a bad scene's row
+        r.status = "error", r.error = t.scene->error, r.exact_ok = false;
+        return r;
+    }
     const Variant& v = *t.variant;
     const bool is_reference = v.technique == "reference";
     const Probe* probe = is_reference ? nullptr : &cx.probes.at(t.backend);
@@ -341,6 +385,25 @@ Result run_test(Context& cx, const Test& t,
         r.wall_s = run.wall_s;
         if (run.rc == kExitUnavailable) {
             r.status = "skip", r.skip_reason = one_line(last_line(run.err));
+            return r;
+        }
+        if (run.rc == kExitBadInput) {
+            // The technique refused what it was given: the sidecar's args (or the scene, which
+            // it may check more strictly than aa_regress): bad input of this test, not a
+            // rendering failure.
+            r.status = "error", r.exact_ok = false;
+            const std::string said = one_line(last_line(run.err));
+            if (!v.args.empty() && !t.scene->sidecar.empty()) {
+                std::string args;
+                for (const std::string& a : v.args)
+                    args += (args.empty() ? "" : " ") + a;
+                r.error = "sidecar '" + printable(t.scene->sidecar.string()) + "': techniques." +
+                          v.technique + (v.name.empty() ? "" : " '" + v.name + "'") + " args [" +
+                          args + "]: " + v.technique + " refused them (exit 2): " + said;
+            } else {
+                r.error = "scene '" + printable(t.scene->file.string()) + "': " + v.technique +
+                          " refused it (exit 2): " + said;
+            }
             return r;
         }
         if (run.rc != 0) {
@@ -400,11 +463,12 @@ Result run_test(Context& cx, const Test& t,
 }
 
 std::string line_for(const Test& t, const Result& r) {
-    static const std::map<std::string, std::string> tag = {{"pass", "PASS "},  {"warn", "WARN "},
-                                                           {"fail", "FAIL "},  {"skip", "SKIP "},
-                                                           {"xfail", "XFAIL"}, {"xpass", "XPASS"}};
+    static const std::map<std::string, std::string> tag = {
+        {"pass", "PASS "},  {"warn", "WARN "},  {"fail", "FAIL "}, {"skip", "SKIP "},
+        {"xfail", "XFAIL"}, {"xpass", "XPASS"}, {"error", "ERROR"}};
     std::string line = tag.at(r.status) + " " + t.id;
     if (r.status == "skip") return line + ": " + r.skip_reason;
+    if (r.status == "error") return line + ": bad input: " + r.error;
     if (!r.matched.empty())
         line += " (baseline " + r.matched + ")";
     else if (r.rendered && !r.had_baselines)
@@ -433,6 +497,31 @@ void remove_stale_temporaries(const fs::path& folder) {
     }
 }
 
+// Where the update step writes a test's image: over each baseline that cannot be used (in
+// place, so the numbering keeps no gap and no broken file is left behind), else <stem>_1.
+std::vector<fs::path> update_targets(const Test& t) {
+    std::vector<fs::path> out;
+    for (const Baseline& b : t.baselines)
+        if (!b.error.empty()) out.push_back(b.path);
+    if (out.empty()) {
+        const bool is_reference = t.variant->technique == "reference";
+        out.push_back(t.baseline_stem.string() + "_1" + (is_reference ? ".exr" : ".png"));
+    }
+    return out;
+}
+
+void write_baseline(const Context& cx, const Test& t, const Result& r, const fs::path& target) {
+    fs::create_directories(target.parent_path());
+    if (t.variant->technique == "reference") {
+        write_image(target, *r.image);
+        write_text_atomically(fs::path(target).replace_extension(".json"),
+                              r.provenance.dump(1, ' ', false, json::error_handler_t::replace) +
+                                  "\n");
+    } else {
+        write_png_baseline(target, *r.image, r.provenance, cx.work);
+    }
+}
+
 // The update step, one test at a time in the tests' order. Returns the number of files
 // written (or, with --dry-run, that would be).
 int update_baselines(const Options& opt, const Context& cx, const std::vector<Test>& tests,
@@ -442,6 +531,8 @@ int update_baselines(const Options& opt, const Context& cx, const std::vector<Te
         const Test& t = tests[i];
         Result& r = results[i];
         if (!r.rendered) continue;
+        const bool unusable = std::any_of(t.baselines.begin(), t.baselines.end(),
+                                          [](const Baseline& b) { return !b.error.empty(); });
         bool write = false;
         std::string why;
         if (opt.update == "force") {
@@ -449,57 +540,135 @@ int update_baselines(const Options& opt, const Context& cx, const std::vector<Te
         } else if (opt.update == "missing" && !r.had_baselines) {
             write = r.exact_ok;
             why = "fails the exact reference";
-        } else if (opt.update == "failed" && r.had_baselines && r.matched.empty()) {
+        } else if (opt.update == "failed" && r.had_baselines && (r.matched.empty() || unusable)) {
             write = r.exact_ok;
             why = "fails the exact reference";
         } else {
             continue;
         }
-        const bool is_reference = t.variant->technique == "reference";
-        const fs::path target = t.baseline_stem.string() + "_1" + (is_reference ? ".exr" : ".png");
         if (!write) {
             r.update = "not updated: " + why + " (--update force writes it anyway)";
             std::cout << "      " << t.id << ": " << r.update << "\n";
             continue;
         }
-        ++changed;
-        if (!opt.dry_run) remove_stale_temporaries(target.parent_path());
-        if (opt.dry_run) {
-            r.update = "would write " + target.string();
-        } else {
-            fs::create_directories(target.parent_path());
-            if (is_reference) {
-                write_image(target, *r.image);
-                write_text_atomically(fs::path(target).replace_extension(".json"),
-                                      r.provenance.dump(1) + "\n");
+        for (const fs::path& target : update_targets(t)) {
+            ++changed;
+            const std::string shown = printable(target.string());
+            if (opt.dry_run) {
+                r.update = "would write " + shown;
             } else {
-                write_png_baseline(target, *r.image, r.provenance, cx.work);
+                remove_stale_temporaries(target.parent_path());
+                try {
+                    write_baseline(cx, t, r, target);
+                } catch (const std::exception& e) { // checked writable before; a disk full, say
+                    --changed;
+                    r.update = "not written: " + one_line(e.what());
+                    r.failures.push_back("update: " + shown +
+                                         " not written: " + one_line(e.what()));
+                    r.status = "fail";
+                    std::cout << "      " << t.id << ": " << r.update << "\n" << std::flush;
+                    continue;
+                }
+                r.update = "wrote " + shown;
             }
-            r.update = "wrote " + target.string();
+            // Flushed: a caller watching the output knows which files are complete.
+            std::cout << (opt.dry_run ? "DRY   " : "WROTE ") << shown << "\n" << std::flush;
         }
-        // Flushed: a caller watching the output knows which files are complete.
-        std::cout << (opt.dry_run ? "DRY   " : "WROTE ") << target.string() << "\n" << std::flush;
     }
     return changed;
 }
 
+// The ids of the tests that failed (or were bad input) in --out's results.json. Its shape is
+// checked: a file that is not aa_regress's is bad input naming it, not a library exception.
 std::vector<std::string> previous_failures(const fs::path& out_dir) {
     const fs::path path = out_dir / "results.json";
+    const std::string where = "--rerun-failed: '" + printable(path.string()) + "'";
     std::ifstream in(path);
-    if (!in)
-        throw BadInput("--rerun-failed: no earlier results '" + path.string() +
-                       "' (run once without it)");
+    if (!in) throw BadInput(where + ": no earlier results (run once without --rerun-failed)");
     json j;
     try {
         j = json::parse(in);
-    } catch (const json::exception&) {
-        throw BadInput("--rerun-failed: '" + path.string() + "' is not JSON");
+    } catch (const json::exception& e) {
+        throw BadInput(where + " is not JSON: " + one_line(e.what()));
     }
+    if (!j.is_object() || !j.contains("tests") || !j["tests"].is_array())
+        throw BadInput(where + ": tests: expected a list of {\"id\", \"status\"} (an "
+                               "aa_regress results.json)");
     std::vector<std::string> ids;
-    for (const json& t : j.value("tests", json::array()))
-        if (t.value("status", "") == "fail" || t.value("status", "") == "xpass")
-            ids.push_back(t.value("id", ""));
+    for (std::size_t i = 0; i < j["tests"].size(); ++i) {
+        const json& t = j["tests"][i];
+        if (!t.is_object() || !t.contains("id") || !t["id"].is_string() || !t.contains("status") ||
+            !t["status"].is_string())
+            throw BadInput(where + ": tests[" + std::to_string(i) +
+                           "]: expected an object with text fields id and status");
+        const std::string status = t["status"].get<std::string>();
+        if (status == "fail" || status == "xpass" || status == "error")
+            ids.push_back(t["id"].get<std::string>());
+    }
     return ids;
+}
+
+// One folder's path made comparable: absolute, links resolved as far as it exists, no "." or
+// "..", no trailing separator.
+fs::path comparable(const fs::path& p) {
+    std::error_code ec;
+    fs::path c = fs::weakly_canonical(fs::absolute(p), ec);
+    if (ec) c = fs::absolute(p);
+    c = c.lexically_normal();
+    if (c.has_parent_path() && c.filename().empty()) c = c.parent_path();
+    return c;
+}
+
+// Whether `inner` is `outer` or inside it.
+bool within(const fs::path& inner, const fs::path& outer) {
+    auto i = inner.begin();
+    for (auto o = outer.begin(); o != outer.end(); ++o, ++i)
+        if (i == inner.end() || *i != *o) return false;
+    return true;
+}
+
+// --out apart from the scenes and the baselines. Equal to the scenes folder, results.json is
+// read as a scene by the next run; inside either folder, the reports of every run travel with
+// the scenes or the accepted images (a copy, a commit); containing either, each run's removal
+// of failed/ and its reports share a tree with the inputs. All three are refused, so that the
+// two kinds of folder never mix.
+void check_out_apart(const Options& opt) {
+    const fs::path out = comparable(opt.out_dir);
+    const std::string o = "--out '" + printable(opt.out_dir.string()) + "'";
+    const auto refuse = [&](const std::string& what, const fs::path& dir) {
+        const fs::path d = comparable(dir);
+        const std::string name = what + " '" + printable(dir.string()) + "'";
+        const char* hint = ": give the reports a folder of their own";
+        if (out == d) throw BadInput(o + " is the " + name + hint);
+        if (within(out, d)) throw BadInput(o + " is inside the " + name + hint);
+        if (within(d, out)) throw BadInput(o + " contains the " + name + hint);
+    };
+    refuse("scenes folder", opt.scenes_dir);
+    refuse("baseline folder", opt.baselines_dir);
+}
+
+// That files can be made in `dir` (created with its parents when missing), tested before any
+// rendering, creating nothing: the nearest part of it that exists must be a folder that takes
+// a new entry (core/atomic_file.h's check_writable: an actual try, which root and /proc do not
+// fool). `name` is the file the run will write there, for the message.
+void check_folder_writable(const std::string& what, const fs::path& dir, const std::string& name) {
+    const std::string given = what + " '" + printable(dir.string()) + "'";
+    std::error_code ec;
+    fs::path first_missing;
+    fs::path at = fs::absolute(dir).lexically_normal();
+    if (at.has_parent_path() && at.filename().empty()) at = at.parent_path();
+    while (!fs::exists(at, ec)) {
+        if (at == at.parent_path()) throw BadInput(given + ": no part of it exists");
+        first_missing = at;
+        at = at.parent_path();
+    }
+    if (!fs::is_directory(at, ec))
+        throw BadInput(given + ": '" + printable(at.string()) + "' is not a folder");
+    try {
+        check_writable(first_missing.empty() ? at / name : first_missing);
+    } catch (const BadInput& e) {
+        throw BadInput(given + ": " + one_line(e.what()));
+    }
 }
 
 } // namespace
@@ -516,15 +685,31 @@ int run(const Options& opt) {
     for (const std::string& t : opt.techniques)
         if (std::find(techniques.begin(), techniques.end(), t) == techniques.end())
             throw BadInput("--technique: unknown technique '" + t + "'");
+    check_out_apart(opt);
     const std::vector<SceneCase> scenes = load_scene_folder(opt.scenes_dir, techniques);
     const BoundsFile bounds = BoundsFile::load(opt.bounds_file);
     const Lists lists = load_lists(opt.scenes_dir);
     std::vector<std::string> rerun;
     if (opt.rerun_failed) rerun = previous_failures(opt.out_dir);
+    // Where the run will write, tried now: found after rendering, a bad path would cost the
+    // whole run's time and leave no report.
+    check_folder_writable("--out", opt.out_dir, "results.json");
+    const bool writes_baselines = !opt.update.empty() && !opt.dry_run;
+    if (writes_baselines) check_folder_writable("--baselines", opt.baselines_dir, "baseline");
 
     // The tests, in a stable order: scenes by name, then the sidecar's order, then backends.
+    // A bad scene is one row of its own, kept where --filter's scene part (before the first
+    // '/') matches its name: its techniques are unknown, so nothing finer can be matched.
+    const std::string filter_scene = opt.filter.substr(0, opt.filter.find('/'));
+    const auto selected = [&](const std::string& id) {
+        return !opt.rerun_failed || std::find(rerun.begin(), rerun.end(), id) != rerun.end();
+    };
     std::vector<Test> tests;
-    for (const SceneCase& s : scenes)
+    for (const SceneCase& s : scenes) {
+        if (!s.error.empty() &&
+            (glob_match(filter_scene, s.name) || glob_match(opt.filter, s.name)) &&
+            selected(s.name))
+            tests.push_back(Test{s.name, s.name, &s, nullptr, "", {}, {}});
         for (const Variant& v : s.variants) {
             if (!opt.techniques.empty() && std::find(opt.techniques.begin(), opt.techniques.end(),
                                                      v.technique) == opt.techniques.end())
@@ -541,23 +726,25 @@ int run(const Options& opt) {
                 if (!glob_match(opt.filter, t.key) && !glob_match(opt.filter, t.id) &&
                     !glob_match(opt.filter, s.name + "/" + v.technique))
                     continue;
-                if (opt.rerun_failed && std::find(rerun.begin(), rerun.end(), t.id) == rerun.end())
-                    continue;
+                if (!selected(t.id)) continue;
                 tests.push_back(std::move(t));
             }
         }
-
+    }
+    // Nothing to judge is a skip (77), said as one: a 0 would pass a CI job that tests nothing.
     if (tests.empty())
-        std::cout << "no test of " << opt.scenes_dir.string() << " matches the selection ("
-                  << "--filter, --technique, --backend"
-                  << (opt.rerun_failed ? ", --rerun-failed" : "") << ")\n";
+        throw Unavailable("no test of '" + printable(opt.scenes_dir.string()) +
+                          "' matches the selection (--filter " + opt.filter +
+                          ", --technique, --backend" +
+                          (opt.rerun_failed ? ", --rerun-failed" : "") + ")");
 
     // What renders each backend: one probe per backend (its renderer names the baseline folder).
     std::map<std::string, Probe> probes;
     for (const Test& t : tests)
-        if (t.backend != "any" && !probes.count(t.backend))
+        if (t.variant && t.backend != "any" && !probes.count(t.backend))
             probes[t.backend] = probe_backend(opt.bin_dir / t.variant->technique, t.backend);
     for (Test& t : tests) {
+        if (!t.variant) continue;
         const std::string tech = t.key.substr(t.scene->name.size() + 1);
         if (t.backend == "any") {
             t.baseline_stem = opt.baselines_dir / "reference" / t.scene->name;
@@ -567,9 +754,11 @@ int run(const Options& opt) {
                               (tech + "." + t.backend);
             t.baselines = load_baselines(t.baseline_stem, ".png", t.scene->scene);
         }
+        // Every folder an update may write, not only the top one (a read-only renderer
+        // folder under a writable top, say).
+        if (writes_baselines && !t.baseline_stem.empty())
+            check_folder_writable("--baselines", t.baseline_stem.parent_path(), "baseline");
     }
-    fs::create_directories(opt.out_dir);
-    check_writable(opt.out_dir / "results.json");
 
     // --- Render and check, -j at a time; lines printed in the tests' order. ---
     const fs::path work = fs::temp_directory_path() / ("aa_regress." + std::to_string(getpid()));
@@ -618,15 +807,33 @@ int run(const Options& opt) {
     const Summary sum = write_reports(opt, tests, results, probes);
     fs::remove_all(work);
     std::cout << sum.pass << " passed, " << sum.warn << " with warnings, " << sum.fail
-              << " failed, " << sum.skip << " skipped, " << sum.xfail << " known failures";
+              << " failed, " << sum.skip << " skipped, " << sum.xfail << " known failures, "
+              << sum.error << " bad input";
     if (!opt.update.empty())
         std::cout << "; " << changed << " baseline(s) " << (opt.dry_run ? "would be " : "")
                   << "written (--update " << opt.update << ")";
     std::cout << "\n";
-    if (sum.fail)
-        std::cout << "failed images and page: " << (opt.out_dir / "index.html").string() << "\n";
+    if (sum.fail || sum.error)
+        std::cout << "failed images and page: " << printable((opt.out_dir / "index.html").string())
+                  << "\n";
+    std::cout << std::flush;
+    // Bad input of a test is also said the suite's way, one line each on stderr naming the
+    // file, so that a caller reading only stderr and the status hears of it.
+    for (std::size_t i = 0; i < tests.size(); ++i)
+        if (results[i].status == "error")
+            std::fprintf(stderr, "aa_regress: bad input: %s\n", one_line(results[i].error).c_str());
     if (sum.fail) return kExitFailure;
-    return sum.pass + sum.warn + sum.xfail ? 0 : kExitUnavailable;
+    if (sum.error) return kExitBadInput;
+    if (sum.pass + sum.warn + sum.xfail) return kExitOk;
+    std::string why;
+    for (const Result& r : results)
+        if (r.status == "skip") {
+            why = r.skip_reason;
+            break;
+        }
+    std::fprintf(stderr, "SKIP: aa_regress: every test skipped (first: %s)\n",
+                 one_line(why).c_str());
+    return kExitUnavailable;
 }
 
 } // namespace aa::regress

@@ -37,20 +37,27 @@ struct Baseline {
     std::filesystem::path path;
     Image image;
     nlohmann::json provenance; // null when the file has none
+    // Not empty: the file cannot be used (unreadable, not a complete PNG/EXR, another size than
+    // the scene): one line naming it. That is the test's failure; --update failed|force
+    // rewrites the file in place.
+    std::string error;
 };
 
 struct Test {
-    std::string id;  // scene/technique[.variant]/backend
+    std::string id;  // scene/technique[.variant]/backend; a bad scene's row: the scene's name
     std::string key; // scene/technique[.variant]
     const SceneCase* scene = nullptr;
-    const Variant* variant = nullptr;
-    std::string backend; // "any" for the reference technique (no GL)
+    const Variant* variant = nullptr; // nullptr for a bad scene's row (scene->error)
+    std::string backend;              // "any" for the reference technique (no GL)
     std::vector<Baseline> baselines;
     std::filesystem::path baseline_stem; // <folder>/<technique>[.<variant>].<backend>
 };
 
 struct Result {
-    std::string status = "pass"; // pass warn fail skip xfail xpass
+    std::string status = "pass"; // pass warn fail skip xfail xpass error
+    // status "error": the test's input is bad (its scene or sidecar, or the technique refused
+    // the sidecar's args with exit 2): one line naming the file and the problem.
+    std::string error;
     std::vector<std::string> failures, warnings;
     std::string skip_reason, known_failure_reason;
     std::string matched; // file name of the baseline that matched, "" for none

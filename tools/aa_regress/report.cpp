@@ -1,5 +1,6 @@
 #include "report.h"
 
+#include "config.h"
 #include "core/atomic_file.h"
 #include "image/compare.h"
 
@@ -22,7 +23,10 @@ constexpr double kBaselineDiffScale = 4.0 / 255.0;
 // stay black, as in the samples' --diff-out (kDiffNoiseFloor, app/sample_app.h).
 constexpr double kReferenceNoiseFloor = 0.51 / 255.0;
 
-std::string xml(const std::string& s) {
+// Text for XML/HTML (both UTF-8 here): markup escaped, control bytes blanked, bytes that are not
+// UTF-8 written as \xNN (printable()) so that the file stays well formed.
+std::string xml(const std::string& text) {
+    const std::string s = printable(text);
     std::string o;
     for (char c : s) {
         switch (c) {
@@ -90,11 +94,21 @@ std::string html_page(const std::vector<Test>& tests, const std::vector<Result>&
          "pre{color:#f88;white-space:pre-wrap} figcaption{font-size:small}</style></head><body>\n"
          "<h1>aa_regress</h1><p>"
       << s.pass << " passed, " << s.warn << " with warnings, " << s.fail << " failed, " << s.skip
-      << " skipped, " << s.xfail
-      << " known failures.</p><p>Views per failed test: side by side (test, closest baseline, "
+      << " skipped, " << s.xfail << " known failures, " << s.error
+      << " bad input.</p><p>Views per failed test: side by side (test, closest baseline, "
          "exact reference); flicker (test and baseline, or reference, alternating each half "
          "second); amplified differences (black = equal; white = 4 8-bit steps from the "
          "baseline, 0.25 from the reference).</p>\n";
+    // Bad input first: nothing was rendered for it, and it is what the user must fix.
+    bool any_error = false;
+    for (std::size_t i = 0; i < tests.size(); ++i) {
+        if (results[i].status != "error") continue;
+        if (!any_error) h << "<h2>Bad input (not run)</h2><ul>\n";
+        any_error = true;
+        h << "<li><b>" << xml(tests[i].id) << "</b>: <pre>" << xml(results[i].error)
+          << "</pre></li>\n";
+    }
+    if (any_error) h << "</ul>\n";
     for (std::size_t i = 0; i < tests.size(); ++i) {
         const Result& r = results[i];
         if ((r.status != "fail" && r.status != "xpass") || !r.image) continue;
@@ -126,7 +140,7 @@ Summary write_reports(const Options& opt, const std::vector<Test>& tests,
                       const std::map<std::string, Probe>& probes) {
     Summary s;
     json j = {{"tool", "aa_regress"},
-              {"scenes_dir", opt.scenes_dir.string()},
+              {"scenes_dir", printable(opt.scenes_dir.string())},
               {"renderers", json::object()},
               {"tests", json::array()}};
     for (const auto& [b, p] : probes)
@@ -135,7 +149,8 @@ Summary write_reports(const Options& opt, const std::vector<Test>& tests,
                              {"available", p.available},       {"why", p.why}};
     std::ostringstream cases;
     const fs::path failed_dir = opt.out_dir / "failed";
-    fs::remove_all(failed_dir); // this run's failures only
+    fs::create_directories(opt.out_dir); // checked writable before rendering
+    fs::remove_all(failed_dir);          // this run's failures only
     for (std::size_t i = 0; i < tests.size(); ++i) {
         const Test& t = tests[i];
         const Result& r = results[i];
@@ -144,15 +159,17 @@ Summary write_reports(const Options& opt, const std::vector<Test>& tests,
         if (r.status == "fail" || r.status == "xpass") ++s.fail;
         if (r.status == "skip") ++s.skip;
         if (r.status == "xfail") ++s.xfail;
+        if (r.status == "error") ++s.error;
         std::vector<std::string> files;
         if (r.status == "fail" || r.status == "xpass")
             files = write_artefacts(failed_dir / folder_name(t.id), r);
         j["tests"].push_back({{"id", t.id},
                               {"scene", t.scene->name},
-                              {"technique", t.variant->technique},
-                              {"variant", t.variant->name},
+                              {"technique", t.variant ? t.variant->technique : ""},
+                              {"variant", t.variant ? t.variant->name : ""},
                               {"backend", t.backend},
                               {"status", r.status},
+                              {"error", r.error},
                               {"failures", r.failures},
                               {"warnings", r.warnings},
                               {"skip_reason", r.skip_reason},
@@ -165,9 +182,15 @@ Summary write_reports(const Options& opt, const std::vector<Test>& tests,
                               {"update", r.update},
                               {"artefacts", files},
                               {"wall_s", r.wall_s}});
+        // A bad scene's row is the scene itself: its id has no technique part.
+        const std::string name =
+            t.id.size() > t.scene->name.size() ? t.id.substr(t.scene->name.size() + 1) : "scene";
         cases << "  <testcase classname=\"aa_regress." << xml(t.scene->name) << "\" name=\""
-              << xml(t.id.substr(t.scene->name.size() + 1)) << "\" time=\"" << r.wall_s << "\">";
-        if (r.status == "fail" || r.status == "xpass")
+              << xml(name) << "\" time=\"" << r.wall_s << "\">";
+        if (r.status == "error")
+            cases << "<error type=\"bad input\" message=\"" << xml(r.error) << "\">" << xml(r.error)
+                  << "</error>";
+        else if (r.status == "fail" || r.status == "xpass")
             cases << "<failure message=\"" << xml(r.failures.empty() ? "" : r.failures[0]) << "\">"
                   << xml(joined(r.failures)) << "</failure>";
         else if (r.status == "skip")
@@ -182,14 +205,18 @@ Summary write_reports(const Options& opt, const std::vector<Test>& tests,
                     {"warn", s.warn},
                     {"fail", s.fail},
                     {"skip", s.skip},
-                    {"known_failures", s.xfail}};
-    write_text_atomically(opt.out_dir / "results.json", j.dump(1) + "\n");
+                    {"known_failures", s.xfail},
+                    {"error", s.error}};
+    // replace: a byte that is not UTF-8 (a driver string, say) becomes U+FFFD rather than an
+    // exception that would leave no report at all; names are made printable() above.
+    write_text_atomically(opt.out_dir / "results.json",
+                          j.dump(1, ' ', false, json::error_handler_t::replace) + "\n");
     std::ostringstream x;
     x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n <testsuite "
          "name=\"aa_regress\" "
          "tests=\""
-      << tests.size() << "\" failures=\"" << s.fail << "\" skipped=\"" << s.skip + s.xfail
-      << "\">\n"
+      << tests.size() << "\" failures=\"" << s.fail << "\" errors=\"" << s.error << "\" skipped=\""
+      << s.skip + s.xfail << "\">\n"
       << cases.str() << " </testsuite>\n</testsuites>\n";
     write_text_atomically(opt.out_dir / "junit.xml", x.str());
     write_text_atomically(opt.out_dir / "index.html", html_page(tests, results, s));
