@@ -182,8 +182,8 @@ class Cases:
                                                                          3600 + 30)))
         self.motion_predicted("10 turns in one shutter (64 samples)", many,
                               ["--samples", "64"], 64)
-        # Leaving the window: a square slides 1e4 px to the right (moving primitives are culled
-        # by the guard band only when all their positions lie beyond one plane; never clipped).
+        # Leaving the window: a square slides 1e4 px to the right (out of the guard band, so the
+        # renderer moves it to each time drawn and clips it there: culled once it is past).
         sq = [tri((4, 4, 0), (20, 4, 0), (20, 20, 0)), tri((4, 4, 0), (20, 20, 0), (4, 20, 0))]
         for p in sq:
             p["motion"] = {"translate": [1e4, 0, 0]}
@@ -224,8 +224,8 @@ class Cases:
         # Under the scene, a triangle whose long edge (slope 1.1, through (32, 20)) crosses the
         # window; its other edges lie 1e10 px away.
         # A moving sliver along x + y = -100, off the window's corner, reaching 1e10 px away on
-        # one side only: no single plane of the band culls it, and the clip skips moving
-        # primitives, so it must not pull the recentring point either.
+        # one side only: no single plane of the band culls it; it is clipped at each time drawn
+        # (moving_far_cases) and must not pull the recentring point either.
         moving = [dict(tri((-1e3, 1e3 - 100, 0), (1e10, -1e10 - 100, 0), (1e10, -1e10 - 101, 0)),
                        motion={"translate": [1e-3, 0, 0]})]
 
@@ -276,6 +276,91 @@ class Cases:
                 # The floor of every emulation case here (see predicted()): measured 99.98-100%.
                 self.record(case, exp, p["fraction_within"] >= 0.99,
                             f"{100 * p['fraction_within']:.2f}% within, max {p['max_abs']:.4f}")
+
+    def moving_far_cases(self):
+        """Moving primitives reaching far outside the view: a triangle with vertices at +-9e9
+        moving by translate [1, 0, 0] came out of every sample as a white quarter of the window
+        (+-2.7e8 was right, and so was the still triangle): SceneRenderer drew moving
+        primitives unclipped, their float32 vertices 9e9 px away. It now moves a primitive to
+        the time drawn, in double, and clips it there to the guard band as a still one
+        (common/gl/scene_renderer.h). Every sample's --check passes on it; the samples that draw
+        t = 0 give the image of the same triangle still."""
+        R = 9e9
+        # The reporter's triangle: it covers the window (no still primitive sets the centre).
+        cover = [tri((-R, -R, 0), (R, -R, 0), (0, R, 0), (1, 1, 1, 1))]
+        # A long edge through (32, 20), slope 1.1, crossing the window (the other edges 9e9 px
+        # away), under a still triangle and a line: edge pixels for every check to judge.
+        edge = [tri((32 - R, 20 - 1.1 * R, 0), (32 + R, 20 + 1.1 * R, 0),
+                    (32 + R, 20 - 1.1 * R, 0), (0.5, 0.5, 0.5, 1)),
+                tri((6.3, 40.1, 0), (28.2, 44.7, 0), (12.4, 60.6, 0), (0.2, 0.5, 1, 1)),
+                {"type": "line", "vertices": [[4.2, 10.3, 0], [60.1, 30.7, 0]], "width": 6,
+                 "color": [0.9, 1, 0.9, 1]}]
+        # For motion_blur (which blurs the moving edge, so no still image compares): the same
+        # edge on a triangle whose other vertices lie 1e3 px away, which was always right.
+        near = json.loads(json.dumps(edge))
+        near[0]["vertices"] = [[32 - 1e3, 20 - 1.1e3, 0], [32 + 1e3, 20 + 1.1e3, 0],
+                               [32 + 1e3, 20 - 1.1e3, 0]]
+        paths = {}
+        for name, prims in [("cover", cover), ("edge", edge), ("near", near)]:
+            for moves in [False, True]:
+                q = json.loads(json.dumps(prims))
+                if moves:
+                    q[0]["motion"] = {"translate": [1, 0, 0]}
+                paths[name, moves] = self.scene_file(
+                    f"moving_far_{name}_{'moving' if moves else 'still'}", ortho_scene(64, 64, q))
+        runs = [("accum_jitter", ["--accum", "fbo", "--pattern", "rooks", "--samples", "8"]),
+                ("multisample", []),
+                ("polygon_smooth", []),
+                ("polygon_smooth", ["--coverage", "shader"]),
+                ("overdraw", ["--factor", "4"]),
+                ("smooth_lines", ["--coverage", "shader"]),
+                ("smooth_lines", ["--coverage", "driver"]),
+                ("texture_brush", ["--brush-size", "16"]),
+                ("motion_blur", ["--samples", "16"])]
+        for program, args in runs:
+            label = " ".join([program] + args[:2])
+            # texture_brush refuses a scene without strokes to brush (exit 2).
+            for name in ["edge"] if program == "texture_brush" else ["cover", "edge"]:
+                case = f"+-9e9 triangle moving 1 px ({name}): {label}"
+                exp = "--check passes (exit 0)"
+                if program != "motion_blur":
+                    exp += "; the image of the still triangle (t = 0 drawn), <= 1/255"
+                elif name == "edge":
+                    exp += "; the image of the edge on a triangle 1e3 px wide, <= 1/16 + 2/255"
+                out = os.path.join(self.tmp, f"moving_far_{name}_{program}_{len(self.results)}")
+                res = self.judged_sample(case, exp, program, paths[name, True],
+                                         args + ["--check"], out + "_moving.png")
+                if res is None:
+                    continue
+                p = res.get("prediction") or {}
+                measured = (f"{100 * p.get('fraction_within', 0):.2f}% within the emulation, "
+                            if p else "")
+                measured += f"max vs reference {res['metrics']['all']['max_abs']:.4f}"
+                ok = True
+                if program != "motion_blur":
+                    still, why = self.sample(program, paths[name, False], args, out + "_still.png")
+                    if still is None or "error" in still:
+                        self.record(case, exp, False, why or still["error"])
+                        continue
+                    # The moving triangle at t = 0 is the still one's very vertices, clipped
+                    # the same way: only the recentring may differ (the cover scene has no
+                    # still primitive), by float rounding far below a pixel.
+                    ok, j = self.same_images(out + "_moving.png", out + "_still.png", 1.5 * STEP)
+                    measured += f", max vs still {j.get('all', {}).get('max_abs', 'n/a')}"
+                elif name == "edge":
+                    near_res, why = self.sample(program, paths["near", True], args,
+                                                out + "_near.png")
+                    if near_res is None or "error" in near_res:
+                        self.record(case, exp, False, why or near_res["error"])
+                        continue
+                    # The cut points of the two lie on the same edge, 1e-6 px apart (double
+                    # rounding at 9e9), then round to float alike: a time sample may flip only
+                    # where the edge passes that close to a pixel centre, 1/16 of a pixel's
+                    # value with two 8-bit roundings. Measured: identical images.
+                    ok, j = self.same_images(out + "_moving.png", out + "_near.png",
+                                             1 / 16 + 2 * STEP)
+                    measured += f", max vs near {j.get('all', {}).get('max_abs', 'n/a')}"
+                self.record(case, exp, ok, measured)
 
     def files_meaning(self):
         """What the written files hold (issue 16). PNGs hold the framebuffer's values unconverted
@@ -393,7 +478,7 @@ class Cases:
         default, the usage lines name the program (not its build path), and --json's `scene`
         means the same in a sample and in refrast."""
         helps = {
-            "accum_jitter": ["--samples INT:INT in [1, 1024]=8", "=book", "=box", "=fbo",
+            "accum_jitter": ["--samples INT:INT in [1, 1024]=8", "=book", "=box", "=auto",
                              "--repeat INT:INT in [1, 1000]=3", "book: 2, 3, 4, 5, 6, 8, 9, 12, 16",
                              "scene 'perspective'"],
             "overdraw": ["--factor INT:INT in [1, 64]=4", "=box", "scene 'wedges'"],
@@ -535,6 +620,7 @@ class Cases:
                         f"max {j.get('all', {}).get('max_abs', 'n/a')}")
 
         self.far_and_huge()
+        self.moving_far_cases()
         self.motion_cases()
         self.polygon_smooth_cases()
         self.files_meaning()
@@ -739,6 +825,8 @@ def main():
     ap.add_argument("--bin", required=True)
     ap.add_argument("--backend", required=True)
     ap.add_argument("--report", help="also write the results as JSON here")
+    ap.add_argument("--only", help="run only this group of cases: a Cases method that takes no "
+                                   "arguments (far_and_huge, moving_far_cases, motion_cases, ...)")
     a = ap.parse_args()
     probe = subprocess.run([os.path.join(a.bin, "accum_jitter"), "--backend", a.backend,
                             "--caps", "--json"], capture_output=True, text=True)
@@ -747,7 +835,7 @@ def main():
         return SKIP
     with tempfile.TemporaryDirectory() as tmp:
         cases = Cases(a.bin, tmp, a.backend)
-        cases.run_all()
+        getattr(cases, a.only or "run_all")()
     counts = {"pass": 0, "fail": 0, "skip": 0}
     for r in cases.results:
         counts[r["result"]] += 1

@@ -1,6 +1,7 @@
-// SceneRenderer under motion: a turning primitive (re-uploaded in double at each new time),
-// together with translating and still ones, lands where the reference puts it
-// (Primitive::at_time in ref::to_window), seen through one sample per pixel centre.
+// SceneRenderer under motion: a turning primitive (moved in double and re-uploaded at each new
+// time), together with translating and still ones, lands where the reference puts it
+// (Primitive::at_time in ref::to_window), seen through one sample per pixel centre; so do moving
+// primitives that reach 9e9 px out or slide out of the guard band (clipped at each time).
 #include <catch2/catch.hpp>
 
 #include "gl/context.h"
@@ -9,6 +10,7 @@
 #include "reference/reference.h"
 #include "test_gl_common.h"
 
+#include <array>
 #include <cmath>
 
 using namespace aa;
@@ -85,4 +87,48 @@ TEST_CASE("motion: turning primitives land where the reference puts them", "[gl]
     CHECK(pixels_differing(at(0.3), first) == 0);
     // And the wheel really turns: t = 0 and t = 1 differ in many pixels.
     CHECK(pixels_differing(at(0.0), at(1.0)) > 100);
+}
+
+TEST_CASE("motion: moving primitives reaching far outside are clipped at the time drawn", "[gl]") {
+    // A triangle whose long edge (slope 1.13 through (24.31, 18.17): through no pixel centre at
+    // the times drawn) crosses the window, its other vertices 9e9 px away, moving 5.3 px right;
+    // between a still triangle under it and one over it, beside a square that slides 1e4 px out of
+    // the window (gone by t = 1). The far one's float32 vertices 9e9 px out once drew a wrong
+    // quarter of the window; both are now moved to the time in double and clipped as still
+    // primitives are, in file order with the others.
+    Scene s;
+    s.width = 48, s.height = 40;
+    s.projection = {Projection::Kind::Ortho, 0, 48, 0, 40, -1, 1};
+    s.background = {0, 0, 0, 1};
+    const double R = 9e9;
+    s.primitives.push_back(tri({2, 30}, {20, 31}, {6, 39}, {0, 0, 1, 1}));
+    Primitive far = tri({24.31 - R, 18.17 - 1.13 * R}, {24.31 + R, 18.17 + 1.13 * R},
+                        {24.31 + R, 18.17 - 1.13 * R}, {1, 1, 1, 1});
+    far.motion_translate = {5.3, 0, 0};
+    s.primitives.push_back(far);
+    s.primitives.push_back(tri({20, 6}, {34, 8}, {26, 22}, {1, 0, 0, 1}));
+    for (const auto& [a, b, c] : {std::array<glm::dvec2, 3>{{{2, 2}, {10, 2}, {10, 10}}},
+                                  std::array<glm::dvec2, 3>{{{2, 2}, {10, 10}, {2, 10}}}}) {
+        Primitive slide = tri(a, b, c, {0, 1, 0, 1});
+        slide.motion_translate = {1e4, 0, 0};
+        s.primitives.push_back(slide);
+    }
+    auto ctx = make_context(s.width, s.height);
+    SceneRenderer r(*ctx, s);
+    ctx->bind_default_framebuffer();
+    ref::EmulateOptions o;
+    o.geometry = ref::Geometry::Fixed;
+    o.threads = 1;
+    for (double t : {0.0, 0.5, 1e-3, 1.0}) {
+        r.clear();
+        r.draw(s.projection.matrix(), t);
+        const Image got = read_rgba(*ctx, 0, 0, s.width, s.height, ColorFormat::RGBA8);
+        const ref::Sample centre[] = {{{0.5, 0.5}, 1.0, t}};
+        INFO("t = " << t);
+        // As in the turning test: the same doubles, rounded to float after recentring; a pixel
+        // may differ only where its centre lies on or within ~1e-6 px of an edge. Measured: 0
+        // pixels of 1920 on both backends; 3 allowed for such ties. Drawn unclipped (before
+        // the fix), 683-693 of the 1920 differed at every time.
+        CHECK(pixels_differing(got, ref::render_emulated(s, centre, o)) <= 3);
+    }
 }

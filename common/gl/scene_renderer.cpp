@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <limits>
@@ -272,38 +273,24 @@ std::vector<ClipVertex> clip_to_band(std::vector<ClipVertex> poly, const GuardBa
     return poly;
 }
 
-// A primitive as the pieces to upload: triangles (3 vertices each), one segment or one point;
-// nothing when it lies outside the band. A moving primitive is only culled, when all its
-// positions over the shutter lie beyond one plane of the band: it is drawn unclipped otherwise.
-// A turning one sweeps arcs, not segments, and is never culled.
-std::vector<glm::dvec3> visible_part(const Primitive& p, const glm::dmat4& mvp,
-                                     const GuardBand& g) {
-    auto to_clip = [&](const glm::dvec3& v) { return mvp * glm::dvec4(v, 1.0); };
-    if (p.rotates()) return p.vertices;
-    if (p.moves() || p.type == PrimitiveType::Point) {
-        std::array<bool, 6> all_out;
-        all_out.fill(true);
-        for (const auto& v : p.vertices)
-            for (const glm::dvec3& at : {v, p.at_time(v, 1.0)}) {
-                const auto d = band_distances(to_clip(at), g);
-                for (int k = 0; k < 6; ++k)
-                    all_out[k] = all_out[k] && d[k] < 0;
-            }
-        for (bool out : all_out)
-            if (out) return {};
-        return p.vertices;
-    }
+// The pieces to upload of a primitive whose vertices lie at `at` (the file's vertices, or where
+// a moving primitive's are at the time drawn): triangles (3 vertices each), one segment or one
+// point; nothing when it lies outside the band. A point is culled, never cut: its disc is drawn
+// whole (the band's margin holds the widest disc) or not at all.
+std::vector<glm::dvec3> clipped_pieces(PrimitiveType type, const std::vector<glm::dvec3>& at,
+                                       const glm::dmat4& mvp, const GuardBand& g) {
     std::vector<ClipVertex> poly;
-    for (const auto& v : p.vertices)
-        poly.push_back({v, to_clip(v)});
+    for (const auto& v : at)
+        poly.push_back({v, mvp * glm::dvec4(v, 1.0)});
     const bool inside = std::all_of(poly.begin(), poly.end(), [&](const ClipVertex& q) {
         const auto d = band_distances(q.c, g);
         return std::all_of(d.begin(), d.end(), [](double x) { return x >= 0; });
     });
-    if (inside) return p.vertices; // the common case: the very vertices of the file
-    poly = clip_to_band(std::move(poly), g, mvp, p.type == PrimitiveType::Triangle);
+    if (inside) return at; // the common case: the very vertices given
     std::vector<glm::dvec3> out;
-    if (p.type == PrimitiveType::Line) {
+    if (type == PrimitiveType::Point) return out;
+    poly = clip_to_band(std::move(poly), g, mvp, type == PrimitiveType::Triangle);
+    if (type == PrimitiveType::Line) {
         if (poly.size() == 2) out = {poly[0].v, poly[1].v};
         return out;
     }
@@ -314,38 +301,62 @@ std::vector<glm::dvec3> visible_part(const Primitive& p, const glm::dmat4& mvp,
     return out;
 }
 
-// The centre of the box around what is uploaded (at both ends of any motion): after the clip
-// this lies in or near the view, whatever the coordinates of primitives outside it. Moving
-// primitives are only culled, not clipped, so one of them may still reach far outside: they
-// count only when nothing else is drawn, and cost no other primitive its precision.
-glm::dvec3
-box_centre(const std::vector<std::pair<const Primitive*, std::vector<glm::dvec3>>>& kept) {
-    constexpr double inf = std::numeric_limits<double>::infinity();
-    for (const bool with_moving : {false, true}) {
-        glm::dvec3 lo(inf), hi(-inf);
-        for (const auto& [p, vertices] : kept) {
-            if (p->moves() && !with_moving) continue;
-            for (const auto& v : vertices) {
-                lo = glm::min(lo, glm::min(v, p->at_time(v, 1.0)));
-                hi = glm::max(hi, glm::max(v, p->at_time(v, 1.0)));
-            }
-        }
-        if (lo.x <= hi.x) return 0.5 * (lo + hi);
-    }
-    return glm::dvec3(0.0);
+// The most vertices clipped_pieces() gives for one primitive: a triangle cut by the six planes
+// is a convex polygon of at most 3 + 6 corners, a fan of 7 triangles.
+int max_piece_vertices(PrimitiveType t) {
+    return t == PrimitiveType::Triangle ? 21 : t == PrimitiveType::Line ? 2 : 1;
 }
 
-// The vertex records of primitive p (its `vertices`) at time t, relative to centre. A turning
-// primitive's positions are computed here in double (Primitive::at_time, as the reference
-// does) with no motion left for the shader; any other keeps v and its translation for the
-// shader's v + t * motion.
+// How a primitive reaches the buffer.
+enum class Upload {
+    Never,    // outside the band at every time of the shutter
+    Clipped,  // still: clipped once, its pieces uploaded once
+    InShader, // translating and inside the band over the whole shutter: uploaded once as filed,
+              // the shader adds t * translate (no clip could cut anything at any time)
+    PerTime   // turning, or translating across the band's boundary: moved to the draw's time
+              // in double and clipped there, as a still primitive, at each new time
+};
+
+// A translating primitive's clip coordinates are affine in t, so each of its band distances
+// over the shutter lies between those at t = 0 and t = 1: both ends inside every plane means
+// inside all the time (the band is convex), both ends beyond one plane means never visible. A
+// turning one sweeps arcs, not segments: it is clipped at each time.
+Upload how_uploaded(const Primitive& p, const glm::dmat4& mvp, const GuardBand& g) {
+    if (!p.moves()) return Upload::Clipped;
+    if (p.rotates()) return Upload::PerTime;
+    std::array<bool, 6> all_out;
+    all_out.fill(true);
+    bool all_in = true;
+    for (const auto& v : p.vertices)
+        for (const glm::dvec3& at : {v, p.at_time(v, 1.0)}) {
+            const auto d = band_distances(mvp * glm::dvec4(at, 1.0), g);
+            for (int k = 0; k < 6; ++k) {
+                all_out[k] = all_out[k] && d[k] < 0;
+                all_in = all_in && d[k] >= 0;
+            }
+        }
+    for (bool out : all_out)
+        if (out) return Upload::Never;
+    return all_in ? Upload::InShader : Upload::PerTime;
+}
+
+struct Box {
+    glm::dvec3 lo{std::numeric_limits<double>::infinity()};
+    glm::dvec3 hi{-std::numeric_limits<double>::infinity()};
+    void add(const glm::dvec3& v) { lo = glm::min(lo, v), hi = glm::max(hi, v); }
+    bool empty() const { return !(lo.x <= hi.x); }
+    glm::dvec3 centre() const { return 0.5 * (lo + hi); }
+};
+
+// The vertex records of primitive p at `positions` relative to centre, with `motion` left for
+// the shader's v + t * motion (zero unless uploaded InShader).
 void append_vertices(std::vector<float>& data, const Primitive& p,
-                     const std::vector<glm::dvec3>& vertices, double t, const glm::dvec3& centre) {
+                     const std::vector<glm::dvec3>& positions, const glm::dvec3& motion,
+                     const glm::dvec3& centre) {
     const float param = float(p.type == PrimitiveType::Line ? p.width : p.size);
-    const glm::dvec3 motion = p.rotates() ? glm::dvec3(0.0) : p.motion_translate;
-    for (const auto& v : vertices) {
+    for (const auto& v : positions) {
         // In double: the big offsets cancel exactly here.
-        const glm::dvec3 rel = (p.rotates() ? p.at_time(v, t) : v) - centre;
+        const glm::dvec3 rel = v - centre;
         const float vertex[kFloatsPerVertex] = {float(rel.x),
                                                 float(rel.y),
                                                 float(rel.z),
@@ -359,6 +370,14 @@ void append_vertices(std::vector<float>& data, const Primitive& p,
                                                 param};
         data.insert(data.end(), vertex, vertex + kFloatsPerVertex);
     }
+}
+
+std::vector<glm::dvec3> positions_at(const Primitive& p, double t) {
+    std::vector<glm::dvec3> at;
+    at.reserve(p.vertices.size());
+    for (const auto& v : p.vertices)
+        at.push_back(p.at_time(v, t));
+    return at;
 }
 
 Context& current_or_throw() {
@@ -377,30 +396,92 @@ SceneRenderer::SceneRenderer(Context& ctx, const Scene& scene, Shading shading)
     scene_.primitives.clear();
     const glm::dmat4 mvp = scene.projection.matrix() * scene.modelview;
     const GuardBand band = guard_band(scene);
-    std::vector<std::pair<const Primitive*, std::vector<glm::dvec3>>> kept;
+    mvp_ = mvp;
+    band_ = {band.gx, band.gy, band.gz};
+    struct Kept {
+        const Primitive* p;
+        std::vector<glm::dvec3> vertices; // clipped pieces, or the file's (InShader)
+        bool in_shader;
+    };
+    std::vector<Kept> kept; // uploaded once
+    std::vector<int> order; // file order: >= 0 an index in kept, < 0 -(index in per_time_) - 1
     for (const auto& p : scene.primitives) {
         const int n = vertices_of(p.type);
         if (int(p.vertices.size()) != n)
             throw BadInput("scene '" + scene.name + "': a primitive has " +
                            std::to_string(p.vertices.size()) + " vertices, expected " +
                            std::to_string(n));
-        std::vector<glm::dvec3> part = visible_part(p, mvp, band);
-        if (!part.empty()) kept.emplace_back(&p, std::move(part));
+        switch (how_uploaded(p, mvp, band)) {
+        case Upload::Never:
+            break;
+        case Upload::Clipped: {
+            std::vector<glm::dvec3> part = clipped_pieces(p.type, p.vertices, mvp, band);
+            if (part.empty()) break;
+            order.push_back(int(kept.size()));
+            kept.push_back({&p, std::move(part), false});
+            break;
+        }
+        case Upload::InShader:
+            order.push_back(int(kept.size()));
+            kept.push_back({&p, p.vertices, true});
+            break;
+        case Upload::PerTime:
+            order.push_back(-int(per_time_.size()) - 1);
+            per_time_.push_back({p});
+            break;
+        }
     }
-    centre_ = box_centre(kept);
+
+    // The centre of the box around what is drawn: still primitives' pieces, which after the
+    // clip lie in or near the view whatever the coordinates of primitives outside it. Moving
+    // ones count only when nothing is still (both ends of an InShader one, and a PerTime one's
+    // pieces at t = 0 and 1: inside the band too); with nothing of either, the view's centre.
+    Box still, moving;
+    for (const Kept& k : kept)
+        for (const auto& v : k.vertices) {
+            (k.in_shader ? moving : still).add(v);
+            if (k.in_shader) moving.add(k.p->at_time(v, 1.0));
+        }
+    if (still.empty())
+        for (const PerTime& q : per_time_)
+            for (double t : {0.0, 1.0})
+                for (const auto& v :
+                     clipped_pieces(q.primitive.type, positions_at(q.primitive, t), mvp, band))
+                    moving.add(v);
+    if (!still.empty()) {
+        centre_ = still.centre();
+    } else if (!moving.empty()) {
+        centre_ = moving.centre();
+    } else {
+        const glm::dvec4 c = glm::inverse(mvp) * glm::dvec4(0.0, 0.0, 0.0, 1.0);
+        const glm::dvec3 view = glm::dvec3(c) / c.w;
+        if (std::isfinite(view.x) && std::isfinite(view.y) && std::isfinite(view.z)) centre_ = view;
+    }
 
     std::vector<float> data;
     data.reserve(kept.size() * 3 * kFloatsPerVertex);
-    for (const auto& [p, vertices] : kept) {
+    order_.reserve(order.size());
+    int per_time_capacity = 0; // vertices
+    for (const int o : order) {
+        const Primitive& p =
+            o >= 0 ? *kept[std::size_t(o)].p : per_time_[std::size_t(-o - 1)].primitive;
+        const LineCap caps = p.type == PrimitiveType::Line ? p.caps : LineCap::Butt;
+        if (o < 0) {
+            order_.push_back({p.type, caps, 0, 0, -o - 1});
+            per_time_capacity += max_piece_vertices(p.type);
+            continue;
+        }
+        const Kept& k = kept[std::size_t(o)];
         const int first = int(data.size() / kFloatsPerVertex);
-        const LineCap caps = p->type == PrimitiveType::Line ? p->caps : LineCap::Butt;
-        if (runs_.empty() || runs_.back().type != p->type || runs_.back().caps != caps)
-            runs_.push_back({p->type, first, 0, caps});
-        runs_.back().count += int(vertices.size());
-        // A turning primitive is uploaded at time 0 and re-uploaded by draw() at its time.
-        if (p->rotates()) turning_.push_back({first, *p});
-        append_vertices(data, *p, vertices, 0.0, centre_);
+        append_vertices(data, p, k.vertices, k.in_shader ? p.motion_translate : glm::dvec3(0.0),
+                        centre_);
+        order_.push_back({p.type, caps, first, int(k.vertices.size()), -1});
     }
+    per_time_first_ = int(data.size() / kFloatsPerVertex);
+    // The per-time region after the fixed vertices, filled by upload_per_time().
+    data.resize(data.size() + std::size_t(per_time_capacity) * kFloatsPerVertex, 0.0f);
+    build_runs();
+    if (per_time_.empty()) order_ = {}; // the runs never change: nothing to rebuild them from
 
     const bool round_caps = std::any_of(runs_.begin(), runs_.end(), [](const Run& r) {
         return r.type == PrimitiveType::Line && r.caps == LineCap::Round;
@@ -517,7 +598,7 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
     }
     if (shading_ == Shading::Plain) gl.Disable(GL_BLEND);
     gl.BindVertexArray(vao_);
-    upload_turning(time);
+    upload_per_time(time);
 
     for (Program* p : {triangles_.get(), lines_.get(), points_.get(), round_lines_.get()}) {
         if (!p) continue;
@@ -558,19 +639,45 @@ void SceneRenderer::draw(const glm::dmat4& projection, double time) {
     ctx_.check();
 }
 
-void SceneRenderer::upload_turning(double time) {
-    if (turning_.empty() || time == uploaded_time_) return; // scenes that do not turn: nothing
-    const Functions& gl = ctx_.gl();
-    gl.BindBuffer(GL_ARRAY_BUFFER, vbo_);
-    std::vector<float> data;
-    for (const Turning& q : turning_) {
-        data.clear();
-        append_vertices(data, q.primitive, q.primitive.vertices, time, centre_);
-        gl.BufferSubData(GL_ARRAY_BUFFER, GLintptr(q.first) * kFloatsPerVertex * sizeof(float),
-                         GLsizeiptr(data.size() * sizeof(float)), data.data());
+void SceneRenderer::build_runs() {
+    runs_.clear();
+    for (const Entry& e : order_) {
+        const int first = e.per_time < 0 ? e.first : per_time_[std::size_t(e.per_time)].first;
+        const int count = e.per_time < 0 ? e.count : per_time_[std::size_t(e.per_time)].count;
+        if (count == 0) continue; // clipped away at this time
+        Run* last = runs_.empty() ? nullptr : &runs_.back();
+        if (last && last->type == e.type && last->caps == e.caps &&
+            last->first + last->count == first)
+            last->count += count;
+        else
+            runs_.push_back({e.type, first, count, e.caps});
     }
-    gl.BindBuffer(GL_ARRAY_BUFFER, 0);
+}
+
+void SceneRenderer::upload_per_time(double time) {
+    if (per_time_.empty() || (per_time_uploaded_ && time == uploaded_time_)) return;
+    const GuardBand band{band_.x, band_.y, band_.z};
+    std::vector<float> data;
+    for (PerTime& q : per_time_) {
+        // Where the reference puts it at this time (Primitive::at_time, in double), then the
+        // same clip as a still primitive's.
+        const std::vector<glm::dvec3> pieces =
+            clipped_pieces(q.primitive.type, positions_at(q.primitive, time), mvp_, band);
+        q.first = per_time_first_ + int(data.size() / kFloatsPerVertex);
+        q.count = int(pieces.size());
+        append_vertices(data, q.primitive, pieces, glm::dvec3(0.0), centre_);
+    }
+    if (!data.empty()) {
+        const Functions& gl = ctx_.gl();
+        gl.BindBuffer(GL_ARRAY_BUFFER, vbo_);
+        gl.BufferSubData(GL_ARRAY_BUFFER,
+                         GLintptr(per_time_first_) * kFloatsPerVertex * sizeof(float),
+                         GLsizeiptr(data.size() * sizeof(float)), data.data());
+        gl.BindBuffer(GL_ARRAY_BUFFER, 0);
+    }
+    build_runs();
     uploaded_time_ = time;
+    per_time_uploaded_ = true;
 }
 
 void SceneRenderer::clear(const Scene& scene) {

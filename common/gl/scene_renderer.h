@@ -8,12 +8,15 @@
 //   with the depth test GL_LESS when scene.depth_test.
 //
 // Precision: scenes may sit far from the origin (1e5..1e7), where float32 vertices lose whole
-// pixels, and a primitive may reach far outside the view (1e10). The renderer first clips every
+// pixels, and a primitive may reach far outside the view (1e10). The renderer clips every
 // primitive in double to a guard band around the scene's view volume (about three windows wide
 // in each direction), then subtracts the centre of what is left from every vertex in double and
 // folds that translation into the matrix in double, so only small numbers reach float32 and a
-// far primitive costs the others nothing. Moving primitives are culled but not clipped, and
-// left out of the centre (unless nothing else is drawn): a far one costs only itself.
+// far primitive costs the others nothing. A still primitive is clipped once. A moving one is
+// clipped where it is at the time drawn: moved there in double (Primitive::at_time) and clipped
+// as a still one, again at each new time, unless its translation keeps it inside the band over
+// the whole shutter (then the shader adds t * translate to the file's vertices: no clip could
+// cut it). Moving primitives count for the centre only when nothing still is drawn.
 #pragma once
 
 #include "scene/scene.h"
@@ -65,9 +68,9 @@ class SceneRenderer {
     SceneRenderer& operator=(const SceneRenderer&) = delete;
 
     // Draws every primitive into the bound framebuffer with clip = projection * modelview *
-    // vertex, each vertex moved to Primitive::at_time(v, time) (translation alone in the
-    // vertex shader; a turning primitive's vertices are recomputed in double and re-uploaded
-    // when the time changes). Line widths and disc sizes are
+    // vertex, each vertex moved to Primitive::at_time(v, time) (translation inside the band in
+    // the vertex shader; any other moving primitive is moved and clipped in double and
+    // re-uploaded when the time changes). Line widths and disc sizes are
     // in pixels of the current viewport. In a multisampled target discs are evaluated per
     // sample. The depth test, depth function, blending, program and vertex array binding are
     // saved and restored; blending is off while it draws. Smooth flags are the caller's.
@@ -86,21 +89,37 @@ class SceneRenderer {
         int first, count; // in vertices
         LineCap caps = LineCap::Butt;
     };
-    struct Turning {
-        int first; // its first vertex in the buffer
+    // A primitive moved to the draw's time and clipped there (it turns, or its translation
+    // takes it across the band): its pieces at uploaded_time_ lie at [first, first + count).
+    struct PerTime {
         Primitive primitive;
+        int first = 0, count = 0;
     };
-    void upload_turning(double time);
+    // One primitive in file order (only while some are PerTime: the runs are rebuilt from
+    // these at each new time). per_time < 0: fixed vertices [first, first + count).
+    struct Entry {
+        PrimitiveType type;
+        LineCap caps;
+        int first, count;
+        int per_time; // index in per_time_, or -1
+    };
+    void build_runs();
+    void upload_per_time(double time);
     Context& ctx_;
     Scene scene_; // a copy without the primitives' vertex lists (kept for clear() and depth)
+    glm::dmat4 mvp_{1.0};  // the scene's projection * modelview, as clipped against
+    glm::dvec3 band_{0.0}; // the guard band's half extents in clip space (x, y, z per w)
     glm::dvec3 centre_{0.0};
     std::vector<Run> runs_;
     unsigned vao_ = 0, vbo_ = 0;
     std::unique_ptr<Program> triangles_, lines_, points_;
     std::unique_ptr<Program> round_lines_; // round-capped lines' program (when there are any)
     bool per_sample_ = false;
-    std::vector<Turning> turning_; // primitives with a rotation (usually none)
-    double uploaded_time_ = 0.0;   // the time turning_ holds in the buffer
+    std::vector<PerTime> per_time_; // usually none
+    std::vector<Entry> order_;      // empty when per_time_ is
+    int per_time_first_ = 0;        // the first vertex after the fixed ones
+    bool per_time_uploaded_ = false;
+    double uploaded_time_ = 0.0; // the time per_time_ holds in the buffer
     Shading shading_ = Shading::Plain;
 };
 
