@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include "core/errors.h"
+#include "gl/caps.h"
 #include "gl/context.h"
 #include "gl/framebuffer.h"
 #include "gl/functions.h"
@@ -17,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <random>
 
 using namespace aa;
 using namespace aa::gl;
@@ -219,4 +221,104 @@ TEST_CASE("coverage shading: square and round caps are the exact capped areas", 
     CHECK(worst <= 1.5e-4);
     // The caps' area is there (float sums of ~700 pixels: 1e-5 relative).
     CHECK(total == Approx(area).epsilon(1e-5));
+}
+
+// ---- The rasterizer's tie rule and vertex snapping, as the emulation models them ----------
+
+namespace {
+
+// Triangles on the half-pixel lattice, overlapping in painter's order: their edges run through
+// many pixel centres at many slopes, so the aliased image depends on the fill rule everywhere
+// along them; the vertices are exact at any snapping of 1/2 px or finer. All inside the window:
+// a triangle the driver clips at the window's sides gets new vertices whose edges are the old
+// ones only to float rounding, which decides their ties (the emulation clips at near and far
+// only; measured on llvmpipe: 0.1-0.25% of pixels off when vertices lie 2 px outside).
+Scene edges_through_centres(int size, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> half(0, 2 * size);
+    std::uniform_real_distribution<double> u(0.1, 1);
+    Scene s = pixel_scene(size, size);
+    s.background = {0, 0, 0, 1};
+    for (int k = 0; k < 60; ++k) {
+        auto v = [&] { return glm::dvec3(half(rng) / 2.0, half(rng) / 2.0, 0); };
+        s.primitives.push_back(build::triangle(v(), v(), v(), {u(rng), u(rng), u(rng), 1}));
+    }
+    return s;
+}
+
+ref::FillRule model_of(const FillRule& r) {
+    return r.top_edge_inside
+               ? (r.left_edge_inside ? ref::FillRule::TopLeft : ref::FillRule::TopRight)
+               : (r.left_edge_inside ? ref::FillRule::BottomLeft : ref::FillRule::BottomRight);
+}
+
+// Pixels whose RGB differ between the two images (8-bit values).
+int differing_pixels(const Image& a, const Image& b) {
+    int n = 0;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x)
+            for (int c = 0; c < 3; ++c)
+                if (aa::gl::test::byte_of(a.at(x, y)[c]) != aa::gl::test::byte_of(b.at(x, y)[c])) {
+                    ++n;
+                    break;
+                }
+    return n;
+}
+
+} // namespace
+
+TEST_CASE("the probed fill rule and snapping predict edges through pixel centres", "[gl]") {
+    constexpr int kSize = 48;
+    auto ctx = make_context(kSize, kSize);
+    const Scene scene = edges_through_centres(kSize, 5);
+    for (DrawTarget target : {DrawTarget::Fbo, DrawTarget::DefaultFramebuffer}) {
+        const FillRule rule = probe_fill_rule(*ctx, target);
+        const int bits = probe_snap_bits(*ctx, target, rule);
+        INFO((target == DrawTarget::Fbo ? "FBO" : "default framebuffer")
+             << ": rule " << rule.name() << ", snap bits " << bits);
+        REQUIRE(rule.consistent()); // every driver owns each on-edge sample once
+        REQUIRE(bits >= 0);
+        CHECK_FALSE(rule.fell_back_to_fbo);
+        if (ctx->is_llvmpipe()) {
+            // Mesa 22.3.6 llvmpipe: 8 bits (GL_SUBPIXEL_BITS says so too), bottom-left.
+            CHECK(bits == 8);
+            CHECK(rule.name() == "bottom-left");
+        }
+        Image gl;
+        if (target == DrawTarget::Fbo) {
+            gl = draw_plain(*ctx, scene, 1);
+        } else {
+            SceneRenderer r(*ctx, scene);
+            ctx->bind_default_framebuffer();
+            r.clear();
+            r.draw();
+            gl = read_rgba(*ctx, 0, 0, kSize, kSize, ColorFormat::RGBA8);
+        }
+        ref::EmulateOptions eo;
+        eo.geometry = ref::Geometry::Fixed;
+        eo.fill_rule = model_of(rule);
+        eo.subpixel_bits = bits;
+        eo.pass_quantization_bits = 8;
+        eo.threads = 1;
+        const ref::Sample centre[] = {{{0.5, 0.5}, 1.0, 0.0}};
+        const Image predicted = ref::render_emulated(scene, centre, eo);
+        // The same scene under the rule mirrored left-right: it must predict worse, or the
+        // comparison could not tell the rules apart.
+        ref::EmulateOptions other = eo;
+        other.fill_rule = model_of({.bottom_edge_inside = rule.bottom_edge_inside,
+                                    .top_edge_inside = rule.top_edge_inside,
+                                    .left_edge_inside = rule.right_edge_inside,
+                                    .right_edge_inside = rule.left_edge_inside});
+        const int wrong = differing_pixels(gl, ref::render_emulated(scene, centre, other));
+        const int missed = differing_pixels(gl, predicted);
+        INFO("pixels off: " << missed << " with the probed rule, " << wrong << " mirrored");
+        // llvmpipe's exact fixed-point edge functions: every pixel. Others (softpipe's float
+        // scanline edges) may decide a centre within float rounding of a slanted edge either
+        // way: at most 1% of the pixels, the samples' --check fraction (Outcome).
+        if (ctx->is_llvmpipe())
+            CHECK(missed == 0);
+        else
+            CHECK(missed <= kSize * kSize / 100);
+        CHECK(wrong > 2 * missed + kSize / 4);
+    }
 }

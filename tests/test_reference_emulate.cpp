@@ -23,7 +23,148 @@ EmulateOptions fixed(FillRule rule = FillRule::TopLeft, int bits = 8) {
     return o;
 }
 
+constexpr FillRule kAllRules[] = {FillRule::TopLeft, FillRule::BottomLeft, FillRule::TopRight,
+                                  FillRule::BottomRight};
+
+bool left_owns(FillRule r) {
+    return r == FillRule::TopLeft || r == FillRule::BottomLeft;
+}
+bool top_owns(FillRule r) {
+    return r == FillRule::TopLeft || r == FillRule::TopRight;
+}
+
+// How many of `triangles` claim each pixel's sample (`position` in the pixel), each drawn
+// alone: 0 or 1 per triangle, summed. Index y * width + x.
+std::vector<int> claim_counts(int w, int h, const std::vector<Primitive>& triangles, FillRule rule,
+                              glm::dvec2 position) {
+    std::vector<int> count(std::size_t(w) * h, 0);
+    const Sample sample[] = {{position, 1.0, 0.0}};
+    for (const Primitive& t : triangles) {
+        Scene one = pixel_scene(w, h);
+        one.primitives = {t};
+        const Image im = render_emulated(one, sample, fixed(rule));
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                count[std::size_t(y) * w + x] += im.at(x, y).a > 0.5f;
+    }
+    return count;
+}
+
+// The scene mirrored left-right (x -> width - x) or top-bottom (y -> height - y).
+Scene mirrored(Scene s, bool in_x, bool in_y) {
+    for (Primitive& p : s.primitives)
+        for (auto& v : p.vertices) {
+            if (in_x) v.x = s.width - v.x;
+            if (in_y) v.y = s.height - v.y;
+        }
+    return s;
+}
+
+Image mirrored(const Image& im, bool in_x, bool in_y) {
+    Image out(im.width, im.height);
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x)
+            out.set(in_x ? im.width - 1 - x : x, in_y ? im.height - 1 - y : y, im.at(x, y));
+    return out;
+}
+
 } // namespace
+
+TEST_CASE("emulate: each fill rule on a square's edges, worked by hand") {
+    // The square [1, 3]^2 as two triangles (diagonal (1,1)-(3,3)), sampled at the integer
+    // lattice (pixel (i, j) samples (i, j)): the 9 samples with x, y in {1, 2, 3} lie inside
+    // or on an edge. A left-owning rule keeps x = 1 and drops x = 3, a right-owning one the
+    // reverse; a top-owning rule keeps y = 3 and drops y = 1. So the claimed samples are
+    //   top-left     x in {1, 2}, y in {2, 3}     top-right     x in {2, 3}, y in {2, 3}
+    //   bottom-left  x in {1, 2}, y in {1, 2}     bottom-right  x in {2, 3}, y in {1, 2}
+    // (the diagonal's (2, 2) by one of the two triangles, the corners by the rule on both axes).
+    const std::vector<Primitive> square = {triangle({1, 1}, {3, 1}, {3, 3}),
+                                           triangle({1, 1}, {3, 3}, {1, 3})};
+    struct Case {
+        FillRule rule;
+        int x0, y0; // the claimed 2 x 2 block starts here
+    };
+    for (const Case c : {Case{FillRule::TopLeft, 1, 2}, Case{FillRule::TopRight, 2, 2},
+                         Case{FillRule::BottomLeft, 1, 1}, Case{FillRule::BottomRight, 2, 1}}) {
+        const std::vector<int> n = claim_counts(5, 5, square, c.rule, {0.0, 0.0});
+        for (int y = 0; y < 5; ++y)
+            for (int x = 0; x < 5; ++x) {
+                INFO("rule " << int(c.rule) << " sample (" << x << ", " << y << ")");
+                const bool in_block = x >= c.x0 && x <= c.x0 + 1 && y >= c.y0 && y <= c.y0 + 1;
+                CHECK(n[std::size_t(y) * 5 + x] == (in_block ? 1 : 0));
+            }
+    }
+}
+
+TEST_CASE("emulate: a fan sharing edges of every orientation claims each sample once") {
+    // 24 triangles around the lattice point (8, 8), to the 24 lattice points of the square ring
+    // |dx|, |dy| <= 3 around it: shared edges run through (8, 8) at every slope of p/q with
+    // |p|, |q| <= 3 (horizontal, vertical, diagonals, steep and shallow), each traversed one way
+    // by one triangle and the other way by its neighbour, and several pass through further
+    // lattice samples ((9, 9), (10, 10), (8, 9), ...). Sampling the lattice: every sample
+    // strictly inside the square [5, 11]^2, the shared vertex (8, 8) included, must be claimed
+    // by exactly one triangle; one on the square's border is claimed once or not at all, as
+    // moving it by (+e, -e^2) (top-left; the signs follow the rule's sides) into or out of
+    // the square says: a tie rule is that infinitesimal nudge of the sample.
+    std::vector<glm::dvec2> ring;
+    for (int k = -3; k < 3; ++k)
+        ring.push_back({8 + k, 5}); // bottom, going right
+    for (int k = -3; k < 3; ++k)
+        ring.push_back({11, 8 + k}); // right, going up
+    for (int k = 3; k > -3; --k)
+        ring.push_back({8 + k, 11}); // top, going left
+    for (int k = 3; k > -3; --k)
+        ring.push_back({5, 8 + k}); // left, going down
+    REQUIRE(ring.size() == 24);
+    std::vector<Primitive> fan;
+    for (std::size_t k = 0; k < ring.size(); ++k)
+        fan.push_back(triangle({8, 8}, ring[k], ring[(k + 1) % ring.size()]));
+    for (FillRule rule : kAllRules) {
+        const double ex = left_owns(rule) ? 1e-3 : -1e-3, ey = top_owns(rule) ? -1e-6 : 1e-6;
+        const std::vector<int> n = claim_counts(16, 16, fan, rule, {0.0, 0.0});
+        int claimed = 0;
+        for (int y = 0; y < 16; ++y)
+            for (int x = 0; x < 16; ++x) {
+                const double px = x + ex, py = y + ey;
+                const bool nudged_inside = px > 5 && px < 11 && py > 5 && py < 11;
+                INFO("rule " << int(rule) << " sample (" << x << ", " << y << ")");
+                CHECK(n[std::size_t(y) * 16 + x] == (nudged_inside ? 1 : 0));
+                claimed += n[std::size_t(y) * 16 + x];
+            }
+        CHECK(claimed == 36); // 6 x 6: one border row and one column of the 7 x 7 lattice
+    }
+}
+
+TEST_CASE("emulate: mirroring a scene swaps the sides of its fill rule") {
+    // Triangles on the half-pixel lattice (exact at any snapping, and their edges run through
+    // many pixel centres), overlapping in painter's order, sampled at the pixel centres. The
+    // mirror image of a scene under a rule is the image of the mirrored scene under the rule
+    // with that axis's side swapped: left-right swaps Left and Right, top-bottom Top and Bottom.
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> half(-4, 2 * 16 + 4);
+    std::uniform_real_distribution<double> u(0, 1);
+    Scene s = pixel_scene(16, 16);
+    for (int k = 0; k < 40; ++k) {
+        auto v = [&] { return glm::dvec2(half(rng) / 2.0, half(rng) / 2.0); };
+        s.primitives.push_back(triangle(v(), v(), v(), {u(rng), u(rng), u(rng), 1}));
+    }
+    const Sample centre[] = {{{0.5, 0.5}, 1.0, 0.0}};
+    auto swapped = [](FillRule r, bool in_x, bool in_y) {
+        const bool left = left_owns(r) != in_x, top = top_owns(r) != in_y;
+        return top ? (left ? FillRule::TopLeft : FillRule::TopRight)
+                   : (left ? FillRule::BottomLeft : FillRule::BottomRight);
+    };
+    for (FillRule rule : kAllRules)
+        for (const auto& [in_x, in_y] : {std::pair{true, false}, {false, true}, {true, true}}) {
+            INFO("rule " << int(rule) << " mirrored in x " << in_x << ", in y " << in_y);
+            const Image direct = render_emulated(s, centre, fixed(rule));
+            const Image other =
+                render_emulated(mirrored(s, in_x, in_y), centre, fixed(swapped(rule, in_x, in_y)));
+            CHECK(mirrored(other, in_x, in_y).rgba == direct.rgba);
+            // Not vacuous: the scene has samples on edges, so the swapped rule alone differs.
+            CHECK(render_emulated(s, centre, fixed(swapped(rule, in_x, in_y))).rgba != direct.rgba);
+        }
+}
 
 TEST_CASE("emulate: a sample on a shared vertical edge is hit exactly once") {
     // Shared edge x = 2 from (2,-1) to (2,2): the right triangle's left edge. The right one is
@@ -32,10 +173,15 @@ TEST_CASE("emulate: a sample on a shared vertical edge is hit exactly once") {
     s.primitives.push_back(triangle({2, -1}, {4, -1}, {2, 2}, kGreen)); // right of x = 2
     s.primitives.push_back(triangle({0, -1}, {2, -1}, {2, 2}, kRed));   // left of x = 2
     const Sample on_edge[] = {{{0.0, 0.5}, 1.0, 0.0}};                  // pixel 2 samples (2, 0.5)
-    for (FillRule rule : {FillRule::TopLeft, FillRule::BottomLeft}) {
+    for (FillRule rule : kAllRules) {
         const Image im = render_emulated(s, on_edge, fixed(rule));
-        CHECK(im.at(2, 0) == glm::vec4(kGreen)); // left edges own their samples, both rules
-        CHECK(im.at(1, 0) == glm::vec4(kRed));   // (1, 0.5) is inside the left one
+        // Left-owning rules: the right triangle's left edge owns (2, 0.5). Right-owning ones:
+        // the left triangle's right edge (claim_counts' tests below show it is not a double
+        // hit).
+        CHECK(im.at(2, 0) == glm::vec4(left_owns(rule) ? kGreen : kRed));
+        // (1, 0.5) lies ON the left triangle's slanted edge (0,-1)-(2,2), a left edge of it:
+        // inside by the left-owning rules, outside (background) by the right-owning ones.
+        CHECK(im.at(1, 0) == glm::vec4(left_owns(rule) ? kRed : kClear));
     }
 }
 
@@ -51,6 +197,11 @@ TEST_CASE("emulate: a sample on a shared horizontal edge follows the fill rule")
     Scene bottom_left = pixel_scene(1, 4);
     bottom_left.primitives = {upper, lower};
     CHECK(render_emulated(bottom_left, on_edge, fixed(FillRule::BottomLeft)).at(0, 2) ==
+          glm::vec4(kGreen));
+    // The right-owning rules decide horizontal edges as their left-owning twins.
+    CHECK(render_emulated(top_left, on_edge, fixed(FillRule::TopRight)).at(0, 2) ==
+          glm::vec4(kRed));
+    CHECK(render_emulated(bottom_left, on_edge, fixed(FillRule::BottomRight)).at(0, 2) ==
           glm::vec4(kGreen));
 }
 
@@ -78,7 +229,7 @@ TEST_CASE("emulate: a tiling hits every sample on its vertices and edges exactly
     Scene reversed = s;
     std::reverse(reversed.primitives.begin(), reversed.primitives.end());
     const Sample lattice[] = {{{0.0, 0.0}, 1.0, 0.0}};
-    for (FillRule rule : {FillRule::TopLeft, FillRule::BottomLeft}) {
+    for (FillRule rule : kAllRules) {
         const Image a = render_emulated(s, lattice, fixed(rule));
         const Image b = render_emulated(reversed, lattice, fixed(rule));
         int misses = 0, doubles = 0;

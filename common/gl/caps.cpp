@@ -6,6 +6,8 @@
 #include "gl/functions.h"
 #include "gl/shader.h"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -264,45 +266,105 @@ std::string FillRule::name() const {
            (left_edge_inside ? "left" : "right");
 }
 
+namespace {
+
+// The n x n corner of `target` a fill-rule or snapping probe draws into, bound with everything
+// that could change a pixel (blending, depth, scissor) off, and put back afterwards. The
+// default framebuffer gives at most kProbeSize pixels a side of its lower-left corner.
+class ProbeTarget {
+  public:
+    ProbeTarget(Context& ctx, DrawTarget target)
+        : ctx_(ctx), gl_(ctx.gl()), saved_(gl_), no_blend_(gl_, GL_BLEND, false),
+          no_depth_(gl_, GL_DEPTH_TEST, false), no_scissor_(gl_, GL_SCISSOR_TEST, false),
+          drawer_(ctx) {
+        size_ = std::min({kProbeSize, ctx.width(), ctx.height()});
+        if (target == DrawTarget::DefaultFramebuffer && size_ >= 3) {
+            ctx.bind_default_framebuffer();
+        } else {
+            fell_back_ = target == DrawTarget::DefaultFramebuffer;
+            size_ = kProbeSize;
+            fb_ = std::make_unique<Framebuffer>(ctx, FramebufferConfig{.width = kProbeSize,
+                                                                       .height = kProbeSize,
+                                                                       .samples = 1,
+                                                                       .color = ColorFormat::RGBA8,
+                                                                       .depth = false});
+            fb_->bind();
+        }
+        gl_.Viewport(0, 0, size_, size_);
+    }
+    int size() const { return size_; }
+    bool fell_back_to_fbo() const { return fell_back_; }
+    // Whether pixel (x, y) is lit after drawing `triangles` (window pixels) alone.
+    bool covered(const std::vector<glm::vec2>& triangles, int x, int y) {
+        gl_.ClearColor(0, 0, 0, 0);
+        gl_.Clear(GL_COLOR_BUFFER_BIT);
+        drawer_.draw(GL_TRIANGLES, triangles, size_);
+        return read_rgba(ctx_, x, y, 1, 1, ColorFormat::RGBA8).at(0, 0).r > 0.5f;
+    }
+
+  private:
+    Context& ctx_;
+    const Functions& gl_;
+    SavedState saved_;
+    EnableGuard no_blend_, no_depth_, no_scissor_;
+    ProbeDrawer drawer_;
+    std::unique_ptr<Framebuffer> fb_;
+    int size_ = kProbeSize;
+    bool fell_back_ = false;
+};
+
+} // namespace
+
 FillRule probe_fill_rule(Context& ctx, DrawTarget target) {
     ctx.make_current();
-    const Functions& gl = ctx.gl();
-    SavedState saved(gl);
-    EnableGuard no_blend(gl, GL_BLEND, false);
-    EnableGuard no_depth(gl, GL_DEPTH_TEST, false);
-    EnableGuard no_scissor(gl, GL_SCISSOR_TEST, false);
-    ProbeDrawer drawer(ctx);
-    std::unique_ptr<Framebuffer> fb;
-    if (target == DrawTarget::DefaultFramebuffer && ctx.width() >= kProbeSize &&
-        ctx.height() >= kProbeSize) {
-        ctx.bind_default_framebuffer();
-        gl.Viewport(0, 0, kProbeSize, kProbeSize);
-    } else {
-        fb = std::make_unique<Framebuffer>(ctx, FramebufferConfig{.width = kProbeSize,
-                                                                  .height = kProbeSize,
-                                                                  .samples = 1,
-                                                                  .color = ColorFormat::RGBA8,
-                                                                  .depth = false});
-        fb->bind();
-    }
-    auto covered = [&](const std::vector<glm::vec2>& tri, int x, int y) {
-        gl.ClearColor(0, 0, 0, 0);
-        gl.Clear(GL_COLOR_BUFFER_BIT);
-        drawer.draw(GL_TRIANGLES, tri, kProbeSize);
-        return read_rgba(ctx, x, y, 1, 1, ColorFormat::RGBA8).at(0, 0).r > 0.5f;
-    };
-    // Vertices on pixel centres: row 8 and column 8 centres lie ON the lower-left triangle's
-    // bottom and left edges, row 20 and column 20 centres on the upper-right one's top and
-    // right edges (window coordinates, y up; pixel (i, j) has its centre at (i+.5, j+.5)).
-    const std::vector<glm::vec2> lower_left = {{8.5f, 8.5f}, {20.5f, 8.5f}, {8.5f, 20.5f}};
-    const std::vector<glm::vec2> upper_right = {{20.5f, 8.5f}, {20.5f, 20.5f}, {8.5f, 20.5f}};
+    ProbeTarget probe(ctx, target);
+    // Vertices on the centres of pixels lo and hi (lo + 2 <= hi; pixel (i, j) has its centre at
+    // (i+.5, j+.5), window coordinates, y up): row lo and column lo centres lie ON the
+    // lower-left triangle's bottom and left edges, row hi and column hi centres on the
+    // upper-right one's top and right edges. The test pixel mid along each edge lies strictly
+    // inside the other two edges (lo < mid < hi and the centres' x + y below the hypotenuse's).
+    const int n = probe.size(), lo = (n - 3) / 4, hi = n - 1 - lo, mid = (lo + hi) / 2;
+    const float a = float(lo) + 0.5f, b = float(hi) + 0.5f;
+    const std::vector<glm::vec2> lower_left = {{a, a}, {b, a}, {a, b}};
+    const std::vector<glm::vec2> upper_right = {{b, a}, {b, b}, {a, b}};
     FillRule r;
-    r.bottom_edge_inside = covered(lower_left, 12, 8);
-    r.left_edge_inside = covered(lower_left, 8, 12);
-    r.top_edge_inside = covered(upper_right, 16, 20);
-    r.right_edge_inside = covered(upper_right, 20, 16);
+    r.bottom_edge_inside = probe.covered(lower_left, mid, lo);
+    r.left_edge_inside = probe.covered(lower_left, lo, mid);
+    r.top_edge_inside = probe.covered(upper_right, mid, hi);
+    r.right_edge_inside = probe.covered(upper_right, hi, mid);
+    r.fell_back_to_fbo = probe.fell_back_to_fbo();
     ctx.check();
     return r;
+}
+
+int probe_snap_bits(Context& ctx, DrawTarget target, const FillRule& rule) {
+    if (!rule.consistent()) return -1;
+    ctx.make_current();
+    ProbeTarget probe(ctx, target);
+    // A rectangle over the whole height whose owning vertical edge (left: it starts at the
+    // edge and reaches the right border; right: it ends there) lies eps right (left edge) or
+    // left (right edge) of the centre of pixel (col, row), i.e. just OUTSIDE that centre.
+    // Snapping to 1/2^b moves the edge onto the centre when eps < 2^-b / 2, which with
+    // eps = 0.75 / 2^k is k >= b + 1 (never a tie: 0.75 is no power of two). The inner
+    // diagonal stays far from the test centre (it lies mid-height, the diagonal mid-width).
+    const int n = probe.size(), row = n / 2;
+    const bool left = rule.left_edge_inside;
+    const int col = left ? n / 4 : n - 1 - n / 4;
+    const float centre = float(col) + 0.5f, far = left ? float(n) : 0.0f, top = float(n);
+    int first_snapped = 0;
+    for (int k = 1; k <= kMaxSnapProbeBits; ++k) {
+        const float eps = std::ldexp(0.75f, -k);
+        const float edge = left ? centre + eps : centre - eps;
+        const std::vector<glm::vec2> rect = {{edge, 0}, {far, 0},   {far, top},
+                                             {edge, 0}, {far, top}, {edge, top}};
+        const bool covered = probe.covered(rect, col, row);
+        if (covered && first_snapped == 0) first_snapped = k;
+        if (!covered && first_snapped != 0) return -1; // snapped at a coarser k, not here
+    }
+    ctx.check();
+    if (first_snapped == 0) return 0;
+    if (first_snapped == 1) return -1; // moved 3/8 px: no snapping grid does that
+    return first_snapped - 1;
 }
 
 Caps probe_caps(Context& ctx) {
@@ -381,6 +443,8 @@ Caps probe_caps(Context& ctx) {
     }
     c.fill_rule_fbo = probe_fill_rule(ctx, DrawTarget::Fbo);
     c.fill_rule_default = probe_fill_rule(ctx, DrawTarget::DefaultFramebuffer);
+    c.snap_bits_fbo = probe_snap_bits(ctx, DrawTarget::Fbo, c.fill_rule_fbo);
+    c.snap_bits_default = probe_snap_bits(ctx, DrawTarget::DefaultFramebuffer, c.fill_rule_default);
     c.state_restored = watched_state(gl) == before;
     ctx.check();
     return c;
@@ -399,7 +463,8 @@ nlohmann::json to_json(const Caps& c) {
                     {"bottom_edge_inside", r.bottom_edge_inside},
                     {"top_edge_inside", r.top_edge_inside},
                     {"left_edge_inside", r.left_edge_inside},
-                    {"right_edge_inside", r.right_edge_inside}};
+                    {"right_edge_inside", r.right_edge_inside},
+                    {"fell_back_to_fbo", r.fell_back_to_fbo}};
     };
     json counts = json::array();
     for (const auto& s : c.sample_counts) {
@@ -421,6 +486,8 @@ nlohmann::json to_json(const Caps& c) {
         {"debug_output", c.debug_output},
         {"max_samples", c.max_samples},
         {"subpixel_bits", c.subpixel_bits},
+        {"snap_bits_fbo", c.snap_bits_fbo},
+        {"snap_bits_default_framebuffer", c.snap_bits_default},
         {"max_renderbuffer_size", c.max_renderbuffer_size},
         {"max_texture_size", c.max_texture_size},
         {"multisample_enabled", c.multisample_enabled},
@@ -446,6 +513,11 @@ nlohmann::json to_json(const Caps& c) {
 std::string to_text(const Caps& c) {
     std::ostringstream s;
     auto yes = [](bool b) { return b ? "yes" : "no"; };
+    auto snap = [](int bits) {
+        return bits < 0    ? std::string("no model")
+               : bits == 0 ? std::string("unsnapped")
+                           : std::to_string(bits) + " bits";
+    };
     auto coverage = [&](const char* name, const CoverageProbe& p) {
         s << name << (p.fractional() ? "REALLY fractional" : "NOT fractional") << " ("
           << p.partial_pixels << " partial of " << p.covered_pixels << " covered pixels"
@@ -459,7 +531,8 @@ std::string to_text(const Caps& c) {
       << "cpu:                " << c.cpu_vendor << " / " << c.cpu_model << "\n"
       << "debug output:       " << yes(c.debug_output) << "\n"
       << "GL_MAX_SAMPLES:     " << c.max_samples << "\n"
-      << "GL_SUBPIXEL_BITS:   " << c.subpixel_bits << "\n"
+      << "GL_SUBPIXEL_BITS:   " << c.subpixel_bits << " (drawn: " << snap(c.snap_bits_fbo)
+      << " in an FBO, " << snap(c.snap_bits_default) << " in the default framebuffer)\n"
       << "max renderbuffer:   " << c.max_renderbuffer_size << ", max texture " << c.max_texture_size
       << "\n"
       << "GL_MULTISAMPLE on:  " << yes(c.multisample_enabled) << "\n";
@@ -485,7 +558,9 @@ std::string to_text(const Caps& c) {
       << yes(c.msaa_dies_after_smooth_line) << "\n";
     s << "fill rule (FBO):    " << c.fill_rule_fbo.name() << " (GL window coordinates, y up)\n"
       << "fill rule (default):"
-      << " " << c.fill_rule_default.name() << "\n"
+      << " " << c.fill_rule_default.name()
+      << (c.fill_rule_default.fell_back_to_fbo ? " (window too small: measured in an FBO)" : "")
+      << "\n"
       << "state restored:     " << yes(c.state_restored) << "\n";
     return s.str();
 }

@@ -30,13 +30,21 @@ double edge_value(const glm::dvec2& p, const glm::dvec2& q, const glm::dvec2& s)
     return -cross(p - q, s - q);
 }
 
-// Whether edge p->q of a counter-clockwise triangle (y up) owns the samples lying on it.
+// Whether edge p->q of a counter-clockwise triangle (y up) owns the samples lying on it. With
+// the edge function E(s) = a x + b y + c, positive inside, the interior normal (a, b) is
+// (-d.y, d.x) for d = q - p. A non-horizontal edge is a left edge when its interior lies to
+// its right (a > 0, d.y < 0) and a right edge otherwise (a < 0); a horizontal one (a = 0) is a
+// top edge when the interior lies below it (b < 0, d.x < 0) and a bottom edge otherwise. The
+// rule names the side that owns: x-side for slanted and vertical edges, y-side for horizontal.
+// Each edge shared by two triangles is a left edge of one and a right edge of the other (or top
+// and bottom), so whichever side owns, a sample on it is counted exactly once.
 bool owns_samples(const glm::dvec2& p, const glm::dvec2& q, FillRule rule) {
     const glm::dvec2 d = q - p;
-    if (d.y < 0) return true; // a left edge: the interior lies to its right
-    if (d.y > 0) return false;
-    // horizontal: going left means the interior is below it (a top edge), right: above it
-    return rule == FillRule::TopLeft ? d.x < 0 : d.x > 0;
+    const bool left_owns = rule == FillRule::TopLeft || rule == FillRule::BottomLeft;
+    const bool top_owns = rule == FillRule::TopLeft || rule == FillRule::TopRight;
+    if (d.y < 0) return left_owns;  // a left edge
+    if (d.y > 0) return !left_owns; // a right edge
+    return d.x < 0 ? top_owns : !top_owns;
 }
 
 // Steps per pixel of the vertex grid (0: no snapping).

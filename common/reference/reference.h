@@ -117,9 +117,14 @@ std::vector<double> pixel_areas(const WindowScene& scene, int i, int j);
 
 using Sample = WeightedSample; // patterns/weighted_sample.h: one type for patterns and reference
 
-// Which edges own the samples lying exactly on them (window coordinates, y up). A sample on
-// an edge counts if the edge is a left edge, or a horizontal edge on the named side.
-enum class FillRule { TopLeft, BottomLeft };
+// Which edges own the samples lying exactly on them (window coordinates, y up), named as
+// D3D's "top-left" is: a sample on a non-horizontal edge counts if the edge is on the named x
+// side of the primitive (TopLeft: a LEFT edge, the interior to its right); on a horizontal
+// edge, if the edge is on the named y side (TopLeft: a TOP edge, the interior below it).
+// Mirroring a scene left-right swaps Left and Right, top-bottom swaps Top and Bottom. Measured
+// (gl::probe_fill_rule) on Mesa 22.3: llvmpipe bottom-left everywhere; softpipe bottom-right in
+// FBOs and EGL's window, top-right in OSMesa's (whose rows it stores top-down).
+enum class FillRule { TopLeft, BottomLeft, TopRight, BottomRight };
 
 enum class Geometry {
     Jittered, // accumulation: geometry moved by (0.5, 0.5) - position, sampled at pixel centres
@@ -128,9 +133,12 @@ enum class Geometry {
 
 struct EmulateOptions {
     FillRule fill_rule = FillRule::TopLeft;
-    int subpixel_bits = 8; // window positions snap to 1/2^bits pixel (GL: 8); 0 = no snapping
+    // Window positions snap to 1/2^bits pixel, rounding to nearest (llvmpipe: 8); 0 = no
+    // snapping (softpipe's float rasterizer). Samples set it from the driver's measured value
+    // (gl::probe_snap_bits), never from this default.
+    int subpixel_bits = 8;
     // When > 0, overrides subpixel_bits: positions snap to 1/subpixel_scale pixel. Overdraw by a
-    // factor K that is not a power of two snaps to 1/(256 K) of the final pixel.
+    // factor K snaps to 1/(2^bits K) of the final pixel, K not necessarily a power of two.
     double subpixel_scale = 0.0;
     Geometry geometry = Geometry::Jittered;
     int pass_quantization_bits = 0; // 8: each sample's colour rounded as an RGBA8 buffer does

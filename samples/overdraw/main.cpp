@@ -186,9 +186,10 @@ int main(int argc, char** argv) {
         app.set_reference(out, scene, filter);
         // The big window is an FBO: the fill rule is measured in one.
         if (auto eo = app.emulation(*ctx, gl::DrawTarget::Fbo, ref::Geometry::Fixed)) {
-            // GL snaps the big window's vertices to 1/256 of a big pixel: 1/(256 K) of an
-            // output pixel.
-            eo->subpixel_scale = 256.0 * factor;
+            // GL snaps the big window's vertices to 1/2^b of a big pixel (b measured: 8 on
+            // llvmpipe, 0 = unsnapped on softpipe): 1/(2^b K) of an output pixel.
+            if (eo->subpixel_bits > 0)
+                eo->subpixel_scale = std::ldexp(1.0, eo->subpixel_bits) * factor;
             out.prediction = ref::render_emulated(scene, supersample_grid(factor, filter), *eo);
         }
 

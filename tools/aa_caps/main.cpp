@@ -4,6 +4,7 @@
 //   aa_caps --backend osmesa|egl [--device D] [--json] [--list-devices] [--bench]
 #include "app/tool_main.h"
 #include "core/errors.h"
+#include "core/json_text.h"
 #include "core/timing.h"
 #include "gl/accumulator.h"
 #include "gl/caps.h"
@@ -143,7 +144,7 @@ int main(int argc, char** argv) {
                     std::printf("%d: %s%s\n", d.index, d.name.c_str(),
                                 d.software ? " (software)" : "");
             }
-            if (json) std::cout << out.dump(2) << "\n";
+            if (json) std::cout << aa::json_text(out, 2) << "\n";
             return aa::kExitOk;
         }
         aa::gl::ContextConfig cfg;
@@ -162,7 +163,7 @@ int main(int argc, char** argv) {
             out["bench"] = bench(cfg);
             if (!json) print_bench_text(out["bench"]);
         }
-        if (json) std::cout << out.dump(2) << "\n";
+        if (json) std::cout << aa::json_text(out, 2) << "\n";
         return aa::kExitOk;
     });
 }
