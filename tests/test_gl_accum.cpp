@@ -1,4 +1,5 @@
-// The accumulation buffer, both paths, against exact models of their arithmetic.
+// The accumulation buffer, every path, against exact models of their arithmetic, and the two
+// float paths against each other (the same bits).
 #include <catch2/catch.hpp>
 
 #include "core/errors.h"
@@ -12,6 +13,7 @@
 #include "test_gl_common.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -69,8 +71,36 @@ glm::ivec4 colour_b(int k) {
 TEST_CASE("accum path names parse", "[gl][accum]") {
     CHECK(parse_accum_path("legacy") == AccumPath::Legacy);
     CHECK(parse_accum_path("FBO") == AccumPath::FloatFbo);
+    CHECK(parse_accum_path("fbo-blend") == AccumPath::FloatBlend);
+    CHECK(parse_accum_path("Auto") == AccumPath::Auto);
     CHECK(to_string(AccumPath::FloatFbo) == "fbo");
+    CHECK(to_string(AccumPath::FloatBlend) == "fbo-blend");
+    for (const std::string& name : accum_path_names())
+        CHECK(to_string(parse_accum_path(name)) == name);
     CHECK_THROWS_AS(parse_accum_path("float"), BadInput);
+    CHECK_THROWS_AS(parse_accum_path("blend"), BadInput);
+}
+
+TEST_CASE("auto accumulation takes the ladder's first path the context has", "[gl][accum]") {
+    const int w = 8, h = 4;
+    auto ctx = make_context(w, h);
+    // imageLoad where GL 4.2 gives it (llvmpipe), else the GL 3.0 blend (softpipe's 3.3).
+    const AccumPath float_path =
+        ctx->gl_at_least(4, 2) ? AccumPath::FloatFbo : AccumPath::FloatBlend;
+    CHECK(resolve_accum_path(*ctx, AccumPath::Auto, w, h) == float_path);
+    const Accumulator automatic(*ctx, AccumPath::Auto, w, h);
+    CHECK(automatic.path() == float_path);
+    CHECK(automatic.batch() > 1);
+    // A concrete path is kept as asked, whether or not the context can run it.
+    CHECK(resolve_accum_path(*ctx, AccumPath::FloatFbo, w, h) == AccumPath::FloatFbo);
+    CHECK(resolve_accum_path(*ctx, AccumPath::Legacy, w, h) == AccumPath::Legacy);
+    if (backend() == Backend::OSMesa) {
+        // A context made with the book's buffer gets glAccum, for a target of its size only.
+        auto with_buffer = make_context(w, h, true);
+        REQUIRE(with_buffer->has_accum_buffer());
+        CHECK(Accumulator(*with_buffer, AccumPath::Auto, w, h).path() == AccumPath::Legacy);
+        CHECK(resolve_accum_path(*with_buffer, AccumPath::Auto, w, h + 1) == float_path);
+    }
 }
 
 TEST_CASE("legacy glAccum: OSMesa's 16-bit buffer, or Unavailable on EGL", "[gl][accum]") {
@@ -81,7 +111,7 @@ TEST_CASE("legacy glAccum: OSMesa's 16-bit buffer, or Unavailable on EGL", "[gl]
             Accumulator acc(*ctx, AccumPath::Legacy, w, h);
             FAIL("no exception");
         } catch (const Unavailable& e) {
-            CHECK(std::string(e.what()) == "egl has no accumulation buffer: use --accum fbo");
+            CHECK(std::string(e.what()) == "egl has no accumulation buffer: use --accum auto");
         }
         return;
     }
@@ -142,24 +172,33 @@ TEST_CASE("legacy glAccum: OSMesa's 16-bit buffer, or Unavailable on EGL", "[gl]
     }
 }
 
-// The float path's configurations: batch 1 (one layer, one add per pass), 3 (does not divide
-// 256), 16 and 0 (the default batch). A context below GL 4.2 throws Unavailable: skipped.
-std::unique_ptr<Accumulator> make_float(Context& ctx, int w, int h, AccumOptions o) {
+// A float path's accumulator, or nullptr where the context lacks the path (FloatFbo below GL
+// 4.2, e.g. softpipe): that configuration is skipped with a warning.
+std::unique_ptr<Accumulator> make_float(Context& ctx, int w, int h, AccumOptions o,
+                                        AccumPath path = AccumPath::FloatFbo) {
     try {
-        return std::make_unique<Accumulator>(ctx, AccumPath::FloatFbo, w, h, o);
+        return std::make_unique<Accumulator>(ctx, path, w, h, o);
     } catch (const Unavailable& e) {
-        WARN("skipped: " << e.what());
+        WARN("skipped " << to_string(path) << ": " << e.what());
         return nullptr;
     }
 }
 
+// The float paths every float test runs on.
+AccumPath float_path_generator() {
+    return GENERATE(AccumPath::FloatFbo, AccumPath::FloatBlend);
+}
+
+// The float paths' configurations: batch 1 (one layer, one add per pass), 3 (does not divide
+// 256), 16 and 0 (the default batch).
 TEST_CASE("float FBO accumulation: 256 passes of 1/256 sum exactly as float32 does",
           "[gl][accum]") {
+    const AccumPath path = float_path_generator();
     const int batch = GENERATE(1, 3, 16, 0);
-    INFO("batch option " << batch);
+    INFO(to_string(path) << ", batch option " << batch);
     const int w = 6, h = 3;
     auto ctx = make_context(w, h);
-    auto made = make_float(*ctx, w, h, AccumOptions{.batch = batch});
+    auto made = make_float(*ctx, w, h, AccumOptions{.batch = batch}, path);
     if (!made) return;
     Accumulator& acc = *made;
     const int passes = 256;
@@ -198,12 +237,25 @@ TEST_CASE("float FBO accumulation: 256 passes of 1/256 sum exactly as float32 do
 
 TEST_CASE("float FBO accumulation neither clamps nor wraps, and takes negative weights",
           "[gl][accum]") {
+    const AccumPath path = float_path_generator();
     const int batch = GENERATE(1, 2, 0);
-    INFO("batch option " << batch);
+    // The caller's colour clamping on (compatibility contexts: GL_CLAMP_FRAGMENT_COLOR and
+    // GL_CLAMP_READ_COLOR = GL_TRUE clamp float colours to [0, 1]): the paths turn it off.
+    const bool caller_clamps = GENERATE(false, true);
+    INFO(to_string(path) << ", batch option " << batch << (caller_clamps ? ", clamping on" : ""));
     auto ctx = make_context(4, 4);
-    auto made = make_float(*ctx, 4, 4, AccumOptions{.batch = batch});
+    auto made = make_float(*ctx, 4, 4, AccumOptions{.batch = batch}, path);
     if (!made) return;
     Accumulator& acc = *made;
+    const auto clamp_color = reinterpret_cast<PFNGLCLAMPCOLORPROC>(
+        aa::gl::detail::proc_address(ctx->backend(), "glClampColor"));
+    constexpr GLenum kClampFragment = 0x891B; // GL_CLAMP_FRAGMENT_COLOR, compatibility only
+    if (caller_clamps) {
+        REQUIRE(clamp_color);
+        clamp_color(kClampFragment, GL_TRUE);
+        clamp_color(GL_CLAMP_READ_COLOR, GL_TRUE);
+        ctx->check();
+    }
     for (int i = 0; i < 2; ++i) {
         acc.begin_pass();
         fill_pass(*ctx, 4, 4, {255, 255, 255, 255}, {255, 255, 255, 255});
@@ -216,31 +268,64 @@ TEST_CASE("float FBO accumulation neither clamps nor wraps, and takes negative w
     const Image img = acc.result();
     CHECK(img.at(0, 0).r == 0.5f);
     CHECK(img.at(3, 0).r == 2.0f);
+    // A sum that stays negative: -0.5 of white first (the first add after reset), then 0.25.
+    acc.reset();
+    acc.begin_pass();
+    fill_pass(*ctx, 4, 4, {255, 255, 255, 255}, {51, 51, 51, 51});
+    acc.add(-0.5);
+    acc.begin_pass();
+    fill_pass(*ctx, 4, 4, {255, 255, 255, 255}, {255, 255, 255, 255});
+    acc.add(0.25);
+    const Image negative = acc.result();
+    // Weights that differ: term by term, term = fl(v * fl(w / 255)), in float (accumulator.md).
+    auto term = [](int v, double w) { return float(v) * float(w / 255.0); };
+    CHECK(negative.at(0, 0).g == term(255, -0.5) + term(255, 0.25));
+    CHECK(negative.at(0, 0).g < -0.2f);
+    CHECK(negative.at(3, 3).g == term(51, -0.5) + term(255, 0.25));
     acc.reset();
     CHECK(acc.result().at(2, 2).r == 0.0f);
+    if (caller_clamps) {
+        GLint fragment = 0, read = 0;
+        ctx->gl().GetIntegerv(kClampFragment, &fragment);
+        ctx->gl().GetIntegerv(GL_CLAMP_READ_COLOR, &read);
+        CHECK(fragment == GL_TRUE); // put back
+        CHECK(read == GL_TRUE);
+        clamp_color(kClampFragment, GL_FIXED_ONLY);
+        clamp_color(GL_CLAMP_READ_COLOR, GL_FIXED_ONLY);
+        ctx->check();
+    }
 }
 
 TEST_CASE("batched accumulation: the batch used, reset() and result() in mid-batch",
           "[gl][accum]") {
+    const AccumPath path = float_path_generator();
+    INFO(to_string(path));
     const int w = 4, h = 2;
     auto ctx = make_context(w, h);
-    if (!ctx->gl_at_least(4, 2)) {
-        WARN("skipped: the float path needs GL 4.2, this context has " << ctx->gl_version());
+    if (path == AccumPath::FloatFbo && !ctx->gl_at_least(4, 2)) {
+        WARN("skipped: the imageLoad path needs GL 4.2, this context has " << ctx->gl_version());
         return;
     }
-    SECTION("the default is kDefaultAccumBatch, capped by the image units") {
-        GLint fragment_images = 0, images = 0;
-        ctx->gl().GetIntegerv(GL_MAX_FRAGMENT_IMAGE_UNIFORMS, &fragment_images);
-        ctx->gl().GetIntegerv(GL_MAX_IMAGE_UNITS, &images);
-        const int cap = std::min({int(fragment_images), int(images)}) - 1; // one for the sum
-        const Accumulator automatic(*ctx, AccumPath::FloatFbo, w, h);
+    SECTION("the default is kDefaultAccumBatch, capped by the reader's units") {
+        int cap = 0;
+        if (path == AccumPath::FloatFbo) {
+            GLint fragment_images = 0, images = 0;
+            ctx->gl().GetIntegerv(GL_MAX_FRAGMENT_IMAGE_UNIFORMS, &fragment_images);
+            ctx->gl().GetIntegerv(GL_MAX_IMAGE_UNITS, &images);
+            cap = std::min({int(fragment_images), int(images)}) - 1; // one for the sum
+        } else {
+            GLint textures = 0; // texelFetch reads each layer on its own unit
+            ctx->gl().GetIntegerv(GL_MAX_TEXTURE_IMAGE_UNITS, &textures);
+            cap = int(textures);
+        }
+        const Accumulator automatic(*ctx, path, w, h);
         CHECK(automatic.batch() == std::min(kDefaultAccumBatch, cap));
-        const Accumulator many(*ctx, AccumPath::FloatFbo, w, h, {.batch = 1000});
+        const Accumulator many(*ctx, path, w, h, {.batch = 1000});
         CHECK(many.batch() == std::min(cap, 64)); // kMaxBatch keeps the 16-bit lanes exact
-        const Accumulator one(*ctx, AccumPath::FloatFbo, w, h, {.batch = 1});
+        const Accumulator one(*ctx, path, w, h, {.batch = 1});
         CHECK(one.batch() == 1);
     }
-    Accumulator acc(*ctx, AccumPath::FloatFbo, w, h, {.batch = 4});
+    Accumulator acc(*ctx, path, w, h, {.batch = 4});
     REQUIRE(acc.batch() == 4);
     auto add_value = [&](int v, double weight) {
         acc.begin_pass();
@@ -282,9 +367,13 @@ TEST_CASE("batched accumulation: the batch used, reset() and result() in mid-bat
 }
 
 TEST_CASE("batched accumulation restores the caller's GL state", "[gl][accum]") {
+    const AccumPath path = float_path_generator();
+    // The blend path adds equal weights in one draw, weights that differ in one per layer.
+    const bool equal_weights = GENERATE(true, false);
+    INFO(to_string(path) << (equal_weights ? ", equal weights" : ", weights that differ"));
     auto ctx = make_context(4, 4);
     const auto& gl = ctx->gl();
-    auto made = make_float(*ctx, 4, 4, AccumOptions{.batch = 3});
+    auto made = make_float(*ctx, 4, 4, AccumOptions{.batch = 3}, path);
     if (!made) return;
     Accumulator& acc = *made;
     GLuint tex = 0;
@@ -292,7 +381,7 @@ TEST_CASE("batched accumulation restores the caller's GL state", "[gl][accum]") 
     gl.ActiveTexture(GL_TEXTURE2);
     gl.BindTexture(GL_TEXTURE_2D, tex);
     gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 4, 4, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
-    // Image unit 1, which the imageLoad reader uses for layer 1.
+    // Texture unit 2 and image unit 1, which the readers use for layers 2 and 1.
     auto bind_image = reinterpret_cast<PFNGLBINDIMAGETEXTUREPROC>(
         aa::gl::detail::proc_address(ctx->backend(), "glBindImageTexture"));
     auto get_indexed = reinterpret_cast<PFNGLGETINTEGERI_VPROC>(
@@ -304,10 +393,17 @@ TEST_CASE("batched accumulation restores the caller's GL state", "[gl][accum]") 
     gl.Scissor(0, 0, 1, 1);
     gl.Enable(GL_BLEND);
     gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    auto blend_equation_separate = reinterpret_cast<PFNGLBLENDEQUATIONSEPARATEPROC>(
+        aa::gl::detail::proc_address(ctx->backend(), "glBlendEquationSeparate"));
+    REQUIRE(blend_equation_separate);
+    blend_equation_separate(GL_FUNC_REVERSE_SUBTRACT, GL_MAX);
     gl.ColorMask(GL_TRUE, GL_FALSE, GL_TRUE, GL_TRUE);
+    // Weights whose passes sum to 1 either way: 4 x 0.25, or 0.25 + 0.5 + 0.125 + 0.125.
+    const double weights[2][4] = {{0.25, 0.25, 0.25, 0.25}, {0.25, 0.5, 0.125, 0.125}};
+    const double* w = weights[equal_weights ? 0 : 1];
     for (int i = 0; i < 4; ++i) { // one batch of 3 issued by add(), one more by result()
         acc.begin_pass();
-        acc.add(0.25);
+        acc.add(w[i]);
     }
     // The full-screen add ignored scissor and mask: every pixel and channel was written.
     gl.Disable(GL_SCISSOR_TEST);
@@ -318,7 +414,7 @@ TEST_CASE("batched accumulation restores the caller's GL state", "[gl][accum]") 
         fill_pass(*ctx, 4, 4, {255, 255, 255, 255}, {255, 255, 255, 255});
         gl.Enable(GL_SCISSOR_TEST);
         gl.ColorMask(GL_TRUE, GL_FALSE, GL_TRUE, GL_TRUE);
-        acc.add(0.25);
+        acc.add(w[i]);
         gl.Disable(GL_SCISSOR_TEST);
         gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     }
@@ -326,7 +422,12 @@ TEST_CASE("batched accumulation restores the caller's GL state", "[gl][accum]") 
     gl.ColorMask(GL_TRUE, GL_FALSE, GL_TRUE, GL_TRUE);
     const Image img = acc.result();
     CHECK(img.at(3, 3).g == 1.0f); // 4 x 0.25 x 255/255, each step exact in float
-    GLint active = 0, bound = 0, src = 0, dst = 0;
+    GLint active = 0, bound = 0, src = 0, dst = 0, equation_rgb = 0, equation_alpha = 0;
+    gl.GetIntegerv(GL_BLEND_EQUATION_RGB, &equation_rgb);
+    gl.GetIntegerv(GL_BLEND_EQUATION_ALPHA, &equation_alpha);
+    CHECK(equation_rgb == GL_FUNC_REVERSE_SUBTRACT);
+    CHECK(equation_alpha == GL_MAX);
+    blend_equation_separate(GL_FUNC_ADD, GL_FUNC_ADD);
     GLboolean mask[4] = {};
     gl.GetIntegerv(GL_ACTIVE_TEXTURE, &active);
     gl.ActiveTexture(GL_TEXTURE2);
@@ -359,40 +460,64 @@ TEST_CASE("batched accumulation restores the caller's GL state", "[gl][accum]") 
     ctx->check();
 }
 
-TEST_CASE("batched accumulation of a rendered scene equals the unbatched one", "[gl][accum]") {
-    // A real scene (depth test, many edges) with 37 jittered passes: 37 is prime, so no batch
-    // divides it. Two weightings: all weights different (one negative), which every batch adds
-    // term by term, and all equal, which batches sum as integers.
-    const bool equal_weights = GENERATE(false, true);
-    INFO((equal_weights ? "equal weights" : "different weights"));
-    const Scene scene = random_triangles_scene(64, 48, 300, 7, 12.0);
-    auto ctx = make_context(scene.width, scene.height);
-    SceneRenderer renderer(*ctx, scene);
+namespace {
+
+// 37 jittered passes of a real scene (depth test, many edges), added into each accumulator:
+// 37 is prime, so no batch divides it. Two weightings: all weights different (one negative,
+// and with `negative_first` the first too), which every batch adds term by term, and all equal,
+// which batches sum as integers. Returns sum |w|.
+double accumulate_scene(Context& ctx, const Scene& scene,
+                        std::vector<std::unique_ptr<Accumulator>>& accumulators, bool equal_weights,
+                        bool negative_first = false) {
+    SceneRenderer renderer(ctx, scene);
     const int passes = 37;
-    std::vector<std::unique_ptr<Accumulator>> variants;
-    for (int batch : {1, 0, 5, 16})
-        if (auto acc = make_float(*ctx, scene.width, scene.height, {.batch = batch}))
-            variants.push_back(std::move(acc));
-    if (variants.empty()) return;
-    REQUIRE(variants[0]->batch() == 1);
     double sum_abs_weight = 0;
     for (int k = 0; k < passes; ++k) {
         const glm::dvec2 position((k * 0.618034) - std::floor(k * 0.618034), (k + 0.5) / passes);
-        const double weight = equal_weights ? 1.0 / passes
-                              : k == 11     ? -0.1
-                                            : (1.1 + 0.01 * k) / (passes - 1);
+        const double weight = equal_weights                ? 1.0 / passes
+                              : k == 11                    ? -0.1
+                              : (k == 0 && negative_first) ? -0.3
+                                                           : (1.1 + 0.01 * k) / (passes - 1);
         sum_abs_weight += std::abs(weight);
         const glm::dmat4 projection =
             jittered_projection(scene.projection, shift_for_sample_position(position), scene.width,
                                 scene.height)
                 .matrix();
-        for (auto& acc : variants) {
+        for (auto& acc : accumulators) {
             acc->begin_pass();
             renderer.clear(scene);
             renderer.draw(projection);
             acc->add(weight);
         }
     }
+    return sum_abs_weight;
+}
+
+// Bit patterns of the image's floats: "the same bits" compares these (== would let -0 be 0).
+std::vector<std::uint32_t> bits_of(const Image& img) {
+    std::vector<std::uint32_t> out;
+    out.reserve(img.rgba.size());
+    for (float c : img.rgba)
+        out.push_back(std::bit_cast<std::uint32_t>(c));
+    return out;
+}
+
+} // namespace
+
+TEST_CASE("batched accumulation of a rendered scene equals the unbatched one", "[gl][accum]") {
+    const AccumPath path = float_path_generator();
+    const bool equal_weights = GENERATE(false, true);
+    INFO(to_string(path) << (equal_weights ? ", equal weights" : ", different weights"));
+    const Scene scene = random_triangles_scene(64, 48, 300, 7, 12.0);
+    auto ctx = make_context(scene.width, scene.height);
+    const int passes = 37;
+    std::vector<std::unique_ptr<Accumulator>> variants;
+    for (int batch : {1, 0, 5, 16})
+        if (auto acc = make_float(*ctx, scene.width, scene.height, {.batch = batch}, path))
+            variants.push_back(std::move(acc));
+    if (variants.empty()) return;
+    REQUIRE(variants[0]->batch() == 1);
+    const double sum_abs_weight = accumulate_scene(*ctx, scene, variants, equal_weights);
     const Image reference = variants[0]->result();
     float mean = 0;
     for (float c : reference.rgba)
@@ -418,4 +543,45 @@ TEST_CASE("batched accumulation of a rendered scene equals the unbatched one", "
             CHECK(worst <= 1e-6);
         }
     }
+}
+
+TEST_CASE("the GL 3.0 blend path gives the imageLoad path's bits", "[gl][accum]") {
+    // The same passes and weights into FloatFbo and FloatBlend with the same batch: both round
+    // the same float operations in the same order (accumulator.md), so the sums must agree bit
+    // for bit, batch by batch and for both weightings. Needs GL 4.2 for the imageLoad side
+    // (llvmpipe); on softpipe the blend path is checked against the models above alone.
+    const bool equal_weights = GENERATE(false, true);
+    const bool negative_first = GENERATE(false, true); // a first term of -0 where v = 0
+    const int batch = GENERATE(1, 5, 16, 0);
+    INFO((equal_weights ? "equal weights" : "different weights")
+         << (negative_first ? ", the first weight negative" : "") << ", batch option " << batch);
+    if (equal_weights && negative_first) return; // equal weights have no negative one
+    const Scene scene = random_triangles_scene(64, 48, 300, 7, 12.0);
+    auto ctx = make_context(scene.width, scene.height);
+    std::vector<std::unique_ptr<Accumulator>> both;
+    both.push_back(
+        make_float(*ctx, scene.width, scene.height, {.batch = batch}, AccumPath::FloatFbo));
+    if (!both.back()) return;
+    both.push_back(
+        make_float(*ctx, scene.width, scene.height, {.batch = batch}, AccumPath::FloatBlend));
+    REQUIRE(both.back());
+    REQUIRE(both[0]->batch() == both[1]->batch()); // the same batch boundaries
+    accumulate_scene(*ctx, scene, both, equal_weights, negative_first);
+    const Image image_load = both[0]->result(), blend = both[1]->result();
+    float mean = 0;
+    for (float c : blend.rgba)
+        mean += c;
+    CHECK(mean / float(blend.rgba.size()) > 0.05f); // the scene really drew something
+    const std::vector<std::uint32_t> a = bits_of(image_load), b = bits_of(blend);
+    REQUIRE(a.size() == b.size());
+    std::size_t differ = 0, first = a.size();
+    for (std::size_t i = 0; i < a.size(); ++i)
+        if (a[i] != b[i]) {
+            ++differ;
+            first = std::min(first, i);
+        }
+    INFO("first difference at float " << first << ": "
+                                      << image_load.rgba[std::min(first, a.size() - 1)] << " vs "
+                                      << blend.rgba[std::min(first, a.size() - 1)]);
+    CHECK(differ == 0);
 }

@@ -13,6 +13,14 @@ def checks(t):
         t.prediction_case(f"{accum} perspective book8 tent vs emulation",
                           ["--accum", accum, "--pattern", "book", "--samples", "8", "--filter",
                            "tent"], 8)
+    # The GL 3.0 path (additive blending into the float sum; bit-equal to fbo on llvmpipe,
+    # tests/test_gl_accum.cpp): an asymmetric set, a large one and unequal weights.
+    for name, args, n in [("perspective book3", ["--pattern", "book", "--samples", "3"], 3),
+                          ("wedges halton16", ["--builtin", "wedges", "--pattern", "halton",
+                                               "--samples", "16"], 16),
+                          ("perspective book8 tent", ["--pattern", "book", "--samples", "8",
+                                                      "--filter", "tent"], 8)]:
+        t.prediction_case(f"fbo-blend {name} vs emulation", ["--accum", "fbo-blend"] + args, n)
 
     # Convergence: edge RMSE against the exact reference falls with N (box filter).
     for scene in ["perspective", "wedges"]:

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     SampleApp app("accum_jitter", "Accumulation-buffer jitter antialiasing (book 10.2.2)");
     int samples = 8;
     std::uint64_t seed = 1;
-    std::string pattern_name = "book", filter_name = "box", accum_name = "fbo";
+    std::string pattern_name = "book", filter_name = "box", accum_name = "auto";
     app.cli()
         .add_option("--samples", samples,
                     "passes (samples per pixel): the counts --pattern has (" +
@@ -68,9 +68,11 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"box", "tent", "gaussian"}));
     app.cli()
         .add_option("--accum", accum_name,
-                    "legacy (glAccum; OSMesa only) or fbo (float FBO, on every backend)")
+                    "legacy (glAccum; OSMesa only), fbo (float FBO read with imageLoad, GL 4.2), "
+                    "fbo-blend (float FBO summed by blending, GL 3.0; the same bits as fbo) or "
+                    "auto (fbo where the context has GL 4.2, else fbo-blend; --json names it)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"legacy", "fbo"}));
+        ->check(CLI::IsMember(gl::accum_path_names()));
 
     app.cli().footer("Without --scene or --builtin: the built-in scene 'perspective'.");
     return app.run(argc, argv, [&](SampleApp& app) {
@@ -79,18 +81,20 @@ int main(int argc, char** argv) {
         const Filter filter = filter_from_name(filter_name);
         const Pattern pattern = make_pattern(pattern_name, samples, seed);
         const std::vector<WeightedSample> passes = weighted_samples(pattern, filter);
-        const gl::AccumPath path = gl::parse_accum_path(accum_name);
+        const gl::AccumPath asked = gl::parse_accum_path(accum_name);
 
         // GL memory per pixel, measured with the frame's peak resident memory (README,
         // "Limits"): legacy, the window's colour, depth and 16-bit accumulation buffer and the
         // float read-back; fbo, besides the window, the batch of RGBA8 pass layers, two RGBA32F
-        // sums and the read-back.
-        const bool legacy = path == gl::AccumPath::Legacy;
+        // sums and the read-back (fbo-blend has one sum: 124 is the float paths' most, and
+        // auto's, which takes a float path on a context made without an accumulation buffer).
+        const bool legacy = asked == gl::AccumPath::Legacy;
         const FrameNeeds needs{scene.width, scene.height, legacy ? 32.0 : 124.0,
                                legacy ? 0 : scene.width, legacy ? 0 : scene.height};
         auto ctx = app.context(scene, needs, legacy);
         gl::SceneRenderer renderer(*ctx, scene);
-        gl::Accumulator accum(*ctx, path, scene.width, scene.height);
+        gl::Accumulator accum(*ctx, asked, scene.width, scene.height);
+        const gl::AccumPath path = accum.path(); // auto resolved: what --json reports
 
         // --- The technique: one jittered pass per sample, weighted into the accumulator. ---
         auto render_frame = [&] {
@@ -110,7 +114,8 @@ int main(int argc, char** argv) {
 
         Outcome out;
         out.technique = "accum_jitter";
-        out.settings = {{"pattern", pattern_name}, {"filter", filter_name}, {"accum", accum_name}};
+        out.settings = {
+            {"pattern", pattern_name}, {"filter", filter_name}, {"accum", gl::to_string(path)}};
         if (seed != 1) out.settings["seed"] = seed; // the default stays out: old results match
         out.samples_per_pixel = samples;
         out.frame_ms = app.time_frames([&] { out.image = render_frame(); });

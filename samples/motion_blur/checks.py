@@ -29,6 +29,10 @@ def images(t, runs):
 
 def checks(t):
     paths = ["fbo", "legacy"]
+    # The GL 3.0 path (additive blending into the float sum) on each optimisation.
+    for opt in ["none", "accum", "restore"]:
+        t.prediction_case(f"fbo-blend {opt} rolling N=16 vs emulation",
+                          ["--accum", "fbo-blend", "--static-opt", opt, "--samples", "16"], 16)
     # Prediction: every optimisation, both accumulation paths, the three weightings, spatial
     # patterns, painter's order and the depth test, translation and rotation.
     for accum in paths:

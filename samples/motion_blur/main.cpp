@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
     int samples = 8, slabs = 64, frame = 0;
     double shutter = 1.0;
     std::uint64_t seed = 1;
-    std::string weights_text = "box", pattern_name, static_name = "none", accum_name = "fbo";
+    std::string weights_text = "box", pattern_name, static_name = "none", accum_name = "auto";
     app.cli()
         .add_option("--samples", samples, "time samples t_k = (k + 0.5) / N over the shutter")
         ->capture_default_str()
@@ -130,9 +130,11 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"none", "accum", "restore"}));
     app.cli()
         .add_option("--accum", accum_name,
-                    "legacy (glAccum; OSMesa only) or fbo (float FBO, on every backend)")
+                    "legacy (glAccum; OSMesa only), fbo (float FBO read with imageLoad, GL 4.2), "
+                    "fbo-blend (float FBO summed by blending, GL 3.0; the same bits as fbo) or "
+                    "auto (fbo where the context has GL 4.2, else fbo-blend; --json names it)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"legacy", "fbo"}));
+        ->check(CLI::IsMember(gl::accum_path_names()));
     app.cli()
         .add_option("--shutter-slabs", slabs,
                     "slabs of the reference's time integral (midpoint rule; README)")
@@ -170,16 +172,17 @@ int main(int argc, char** argv) {
         const Scene scene = frame == 0 && shutter == 1.0
                                 ? app.scene(default_scene)
                                 : ref::shutter_scene(app.scene(default_scene), frame, shutter);
-        const gl::AccumPath path = gl::parse_accum_path(accum_name);
+        const gl::AccumPath asked = gl::parse_accum_path(accum_name);
 
         // GL memory per pixel as accum_jitter's (README there, "Limits"), plus for restore the
-        // saved RGBA8 colour and depth/stencil (8 B).
-        const bool legacy = path == gl::AccumPath::Legacy;
+        // saved RGBA8 colour and depth/stencil (8 B). Auto takes a float path here (no
+        // accumulation buffer is asked for).
+        const bool legacy = asked == gl::AccumPath::Legacy;
         const double restore_bytes = opt == gl::StaticOpt::Restore ? 8.0 : 0.0;
         const FrameNeeds needs{scene.width, scene.height, (legacy ? 32.0 : 124.0) + restore_bytes,
                                legacy ? 0 : scene.width, legacy ? 0 : scene.height};
         auto ctx = app.context(scene, needs, legacy);
-        gl::Accumulator accum(*ctx, path, scene.width, scene.height);
+        gl::Accumulator accum(*ctx, asked, scene.width, scene.height);
         gl::MotionBlur blur(*ctx, scene, opt, accum);
 
         // --- The technique (gl/motion_blur.cpp): one frame per time sample, each added with
@@ -194,7 +197,7 @@ int main(int argc, char** argv) {
         out.technique = "motion_blur";
         out.settings = {{"time_weights", weights.name() == "steps" ? weights_text : weights.name()},
                         {"static_opt", static_name},
-                        {"accum", accum_name},
+                        {"accum", gl::to_string(accum.path())}, // auto resolved
                         {"pattern", pattern_name.empty() ? "centre" : pattern_name}};
         if (seed != 1) out.settings["seed"] = seed;
         if (slabs != 64) out.settings["shutter_slabs"] = slabs;

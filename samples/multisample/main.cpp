@@ -377,7 +377,8 @@ int main(int argc, char** argv) {
         if (sprite_demo) sprite_surface.emplace(*ctx, sprite, shader_mask);
         const PassOffsets jitter = pass_offsets(positions, passes);
         std::optional<gl::Accumulator> accum;
-        if (passes > 1) accum.emplace(*ctx, gl::AccumPath::FloatFbo, scene.width, scene.height);
+        // The best float path the context has (auto: no accumulation buffer was asked for).
+        if (passes > 1) accum.emplace(*ctx, gl::AccumPath::Auto, scene.width, scene.height);
 
         // --- The technique: the scene drawn into the multisampled target, then resolved. ---
         // One pass into the multisampled target, with the coverage controls and smooth flags
@@ -399,7 +400,7 @@ int main(int argc, char** argv) {
                 sprite_surface->draw(msaa.width(), msaa.height());
             else
                 renderer.draw(projection.matrix());
-            gl.Disable(GL_SAMPLE_SHADING);
+            if (sample_shading) gl.Disable(GL_SAMPLE_SHADING); // GL 4.0: unknown to softpipe
             controls.disable(gl);
             smooth_flags(gl, false);
         };
@@ -464,6 +465,7 @@ int main(int argc, char** argv) {
             for (const glm::dvec2& q : jitter.positions)
                 all.push_back({q.x, q.y});
             out.settings["passes"] = passes;
+            out.settings["accum"] = gl::to_string(accum->path());
             out.settings["pass_offsets"] = offsets;
             out.settings["effective_positions"] = all;
             out.settings["pattern_edge_rms"] = jitter.edge.rms;

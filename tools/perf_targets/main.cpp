@@ -7,7 +7,9 @@
 // On the benchmark scene (built-in random2000: 1024^2, 2000 seeded triangles drawn from one
 // vertex buffer) it measures, per accumulation variant (legacy glAccum where the backend has
 // it; fbo = the float path as the samples use it, batched; fbo-k1 = the float path with one
-// layer, one add per pass; --sweep adds other batch sizes K)
+// layer, one add per pass; fbo-blend = the GL 3.0 float path (texelFetch, additive blending),
+// batched as fbo, with its frame time / fbo's printed after the table; --sweep adds other
+// batch sizes K)
 //   (a) N jittered passes with accumulation / the same N passes without: the median over the
 //       repeats of the ratio of two ADJACENT runs (paired, so slow drift of the machine's load
 //       cancels), wall time; CPU time (the process's, llvmpipe's threads included) beside it
@@ -115,7 +117,7 @@ struct Options {
 
 // One accumulation configuration under test.
 struct Variant {
-    std::string name; // "legacy", "fbo", "fbo-k1", "fbo-k8"
+    std::string name; // "legacy", "fbo", "fbo-k1", "fbo-k8", "fbo-blend"
     gl::AccumPath path = gl::AccumPath::FloatFbo;
     gl::AccumOptions options;
 };
@@ -128,7 +130,7 @@ struct Variant {
 //            accumulation buffer (8 + 8 B); per frame: its clear in reset() (8 B).
 //   fbo K    per pass: read its RGBA8 layer once (4 B); per batch of K (ceil(N / K) of them):
 //            write the RGBA32F sum (16 B) and, except for the first batch after reset(), read
-//            the old one (16 B).
+//            the old one (16 B). fbo-blend the same (the blend reads the sum it writes).
 double accum_frame_bytes_per_pixel(const gl::Accumulator& acc, int n) {
     if (acc.path() == gl::AccumPath::Legacy) return n * (4.0 + 8.0 + 8.0) + 8.0;
     const int batches = (n + acc.batch() - 1) / acc.batch();
@@ -416,7 +418,8 @@ std::vector<Variant> wanted_variants(const Options& o) {
     using gl::AccumPath;
     std::vector<Variant> v = {{"legacy", AccumPath::Legacy, {}},
                               {"fbo", AccumPath::FloatFbo, {}},
-                              {"fbo-k1", AccumPath::FloatFbo, {.batch = 1}}};
+                              {"fbo-k1", AccumPath::FloatFbo, {.batch = 1}},
+                              {"fbo-blend", AccumPath::FloatBlend, {}}};
     if (!o.sweep) return v;
     for (int k : {2, 4, 8, 16, 24, 31})
         v.push_back({"fbo-k" + std::to_string(k), AccumPath::FloatFbo, {.batch = k}});
@@ -583,7 +586,7 @@ std::pair<std::string, double> measure_overhead(const Options& o, GlBench& bench
             accum[v.name].push(t);
             ratio_wall[v.name].push_back(t.wall_ms / p.wall_ms);
             ratio_cpu[v.name].push_back(t.cpu_ms / p.cpu_ms);
-            if (v.path == gl::AccumPath::FloatFbo && bench.accumulator(v).batch() > 1)
+            if (v.path != gl::AccumPath::Legacy && bench.accumulator(v).batch() > 1)
                 floor_ratio[v.name].push_back(timed([&] { bench.frame_kept(v, N); }).wall_ms /
                                               p.wall_ms);
         }
@@ -618,6 +621,23 @@ std::pair<std::string, double> measure_overhead(const Options& o, GlBench& bench
                  "%.1f ms CPU; best %.3f x%s",
                  o.repeat, cpu, median(a.wall), median(plain.wall), median(a.cpu),
                  median(plain.cpu), best(a.wall) / best(plain.wall), floor.c_str())});
+    }
+    // The GL 3.0 path against the imageLoad one, paired within each repeat: frame time
+    // fbo-blend / fbo, and the accumulation's own cost, (t - plain) / (t_fbo - plain).
+    if (accum.count("fbo") && accum.count("fbo-blend")) {
+        std::vector<double> frame, overhead;
+        for (int r = 0; r < o.repeat; ++r) {
+            const double blend = accum["fbo-blend"].wall[std::size_t(r)];
+            const double image = accum["fbo"].wall[std::size_t(r)];
+            const double p = plain.wall[std::size_t(r)];
+            frame.push_back(blend / image);
+            overhead.push_back((blend - p) / (image - p));
+        }
+        meas["blend_vs_fbo"] = {{"frame_ratio_median", median(frame)},
+                                {"overhead_ratio_median", median(overhead)},
+                                {"frame_ratios", frame},
+                                {"overhead_ratios", overhead},
+                                {"passes", N}};
     }
 
     return {fastest, fastest_gl};
@@ -701,6 +721,16 @@ void print_report(const std::vector<Target>& targets,
                     t.detail.c_str());
     for (const auto& [name, why] : unavailable)
         std::printf("(%s not measured: %s)\n", name.c_str(), why.c_str());
+    if (meas.contains("blend_vs_fbo")) {
+        const nlohmann::json& b = meas["blend_vs_fbo"];
+        std::printf("(GL 3.0 path / imageLoad path, %d passes, medians of paired ratios: frame "
+                    "time fbo-blend / fbo %.3f x; accumulation cost (frame - plain) %.3f x; add "
+                    "step alone %.3f vs %.3f ms per pass)\n",
+                    b["passes"].get<int>(), b["frame_ratio_median"].get<double>(),
+                    b["overhead_ratio_median"].get<double>(),
+                    meas["accum_step_ms_median"].value("fbo-blend", 0.0),
+                    meas["accum_step_ms_median"].value("fbo", 0.0));
+    }
     std::printf("(load average %s at the start, %s at the end)\n",
                 meas["load_average_start"].get<std::string>().c_str(),
                 meas["load_average_end"].get<std::string>().c_str());
