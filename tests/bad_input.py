@@ -266,7 +266,11 @@ CASES = sample_cases("accum_jitter") + [
     dict(prog="motion_blur", name="samples text", args=["--samples", "many"],
          words=["--samples"]),
     dict(prog="motion_blur", name="weights sum to zero", args=["--time-weights", "1,-1"],
-         words=["--time-weights", "zero"]),
+         words=["--time-weights", "negative"]),
+    dict(prog="motion_blur", name="weight negative", args=["--time-weights", "1,-0.5"],
+         words=["--time-weights", "weight 2 is negative"]),
+    dict(prog="motion_blur", name="weights all negative", args=["--time-weights", "-1,-1"],
+         words=["--time-weights", "negative"]),
     dict(prog="motion_blur", name="weights all zero", args=["--time-weights", "0,0,0"],
          words=["--time-weights", "zero"]),
     dict(prog="motion_blur", name="weights not finite", args=["--time-weights", "1,inf"],
@@ -322,11 +326,39 @@ CASES = sample_cases("accum_jitter") + [
     dict(prog="texture_brush", name="unknown blend", args=["--blend", "screen"],
          words=["--blend"]),
     dict(prog="texture_brush", name="check outside the matched sizes",
-         args=["--check", "--brush-size", "256"], words=["--check", "texels"]),
+         args=["--check", "--brush-size", "256", "--layout", "grid"],
+         words=["--check", "texels"]),
     dict(prog="texture_brush", name="screen size 0", args=["--screen-size", "0"],
          words=["--screen-size"]),
+    dict(prog="texture_brush", name="screen size too large",
+         args=["--layout", "sizes", "--screen-size", "512"], words=["--screen-size", "128"]),
+    dict(prog="texture_brush", name="screen size without the sizes layout",
+         args=["--screen-size", "8"], words=["--screen-size", "--layout sizes"]),
+    dict(prog="texture_brush", name="sizes layout too large at the matched size",
+         args=["--layout", "sizes", "--brush-size", "512", "--mipmaps", "off",
+               "--texture-filter", "linear"], words=["--brush-size 512", "window"]),
     dict(prog="texture_brush", name="supersample 3", args=["--supersample", "3"],
          words=["--supersample"]),
+] + [
+    # NaN passes a CLI::Range (it is neither below nor above one); every float flag is checked
+    # to be finite before parsing (app/tool_main.h, require_finite_floats). The flags of the
+    # report; float_flag_cases() below adds every float flag of every program from its --help.
+    dict(prog="multisample", name="grating nan", args=["--grating", "nan"],
+         words=["--grating", "'nan'", "finite"]),
+    dict(prog="multisample", name="sample coverage nan", args=["--sample-coverage", "nan"],
+         words=["--sample-coverage", "finite"]),
+    dict(prog="smooth_lines", name="display gamma nan", args=["--display-gamma", "nan"],
+         words=["--display-gamma", "finite"]),
+    dict(prog="texture_brush", name="screen size nan",
+         args=["--layout", "sizes", "--screen-size", "nan"], words=["--screen-size", "finite"]),
+    dict(prog="motion_blur", name="weights with a nan", args=["--time-weights", "1,0.5,nan"],
+         words=["--time-weights", "finite"]),
+    dict(prog="refrast", name="time nan",
+         args=["--scene", "{fx}/good.json", "--out", "r.exr", "--time", "nan"],
+         words=["--time", "finite"]),
+    dict(prog="imgcompare", name="failpercent nan",
+         args=["{fx}/a.png", "{fx}/b.png", "--failpercent", "nan"],
+         words=["--failpercent", "finite"]),
 ] + [dict(prog="refrast", **c) for c in [
     dict(name="no arguments", args=[], words=["--scene"]),
     dict(name="missing --out", args=["--scene", "{fx}/good.json"], words=["--out"]),
@@ -456,6 +488,41 @@ CASES = sample_cases("accum_jitter") + [
 ]]
 
 
+# Every float flag of every program, found in its --help (CLI11 shows a float's type as FLOAT),
+# given "nan", "inf" and "-1e999": exit 2 naming the flag. A flag added later is covered without
+# a new row. BASE_ARGS: what a program needs besides the flag (CLI11 checks the flag's value
+# before it asks for required arguments, but a case should fail for the flag alone).
+FLOAT_FLAG_PROGRAMS = ["accum_jitter", "overdraw", "multisample", "motion_blur", "polygon_smooth",
+                       "smooth_lines", "texture_brush", "refrast", "imgcompare", "pattern_study",
+                       "flicker_study", "perf_targets", "aa_caps", "aa_scenes", "aa_regress"]
+BASE_ARGS = {"refrast": ["--scene", "{fx}/good.json", "--out", "r.exr"],
+             "imgcompare": ["{fx}/a.png", "{fx}/b.png"]}
+HELP_FLOAT = re.compile(r"^\s+(?:-\w,)?(--[\w-]+)(?:,-\w)?\s+\[?(\S*FLOAT\S*)")
+
+
+def float_flag_cases(bindir):
+    """The generated cases, and the programs whose --help could not be read."""
+    cases, unread = [], []
+    for prog in FLOAT_FLAG_PROGRAMS:
+        binary = os.path.join(bindir, prog)
+        if not os.access(binary, os.X_OK):
+            continue
+        try:
+            p = subprocess.run([binary, "--help"], capture_output=True, text=True, timeout=60)
+        except subprocess.TimeoutExpired:
+            p = None
+        if p is None or p.returncode != 0:
+            unread.append(prog)
+            continue
+        flags = sorted({m.group(1) for m in map(HELP_FLOAT.match, p.stdout.splitlines()) if m})
+        for flag in flags:
+            for value in ["nan", "inf", "-1e999"]:
+                cases.append(dict(prog=prog, name=f"float flag {flag} {value}",
+                                  args=BASE_ARGS.get(prog, []) + [flag, value],
+                                  words=[flag, f"'{value}'", "finite"], nonroot=False))
+    return cases, unread
+
+
 # ---------------------------------------------------------------------------------------------
 
 def listing(folder):
@@ -532,7 +599,9 @@ def main():
     opt = ap.parse_args()
     opt.bin = os.path.abspath(opt.bin)  # the cases run in their own working folders
 
-    cases = [c for c in CASES if not opt.only or re.search(opt.only, f"{c['prog']}: {c['name']}")]
+    generated, unread = float_flag_cases(opt.bin)
+    cases = [c for c in CASES + generated
+             if not opt.only or re.search(opt.only, f"{c['prog']}: {c['name']}")]
     if opt.list:
         for c in cases:
             print(f"{c['prog']}: {c['name']}: {' '.join(c['args'])}")
@@ -558,6 +627,9 @@ def main():
         else:
             shutil.rmtree(work, ignore_errors=True)
 
+    for prog in unread:  # a program whose float flags cannot be listed is not checked
+        counts["FAIL"] += 1
+        print(f"FAIL  {prog}: --help did not answer with exit 0: its float flags are unchecked")
     extra = ""
     if counts["SKIP"]:
         extra += f", {counts['SKIP']} skipped"

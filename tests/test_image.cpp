@@ -1,6 +1,8 @@
 // Image I/O (row order, exact round trips, determinism, bad files), comparison metrics, and the
 // imgcompare CLI's exit statuses.
+#include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/json_text.h"
 #include "image/compare.h"
 #include "image/image.h"
 #include "image/mask.h"
@@ -14,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -21,6 +24,7 @@
 #include <limits>
 #include <span>
 #include <sstream>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -212,11 +216,15 @@ TEST_CASE("to_json uses stable key names") {
     for (const char* cls : {"all", "edge", "interior"}) {
         INFO(cls);
         for (const char* key : {"rmse", "psnr", "max_abs", "mean_abs", "max_at", "pixels",
-                                "max_channel", "over_fail", "over_warn", "nonfinite"})
+                                "max_channel", "differing", "nonfinite"})
             CHECK(j[cls].contains(key));
+        // Counts against thresholds nobody chose would read as failures (a zero threshold).
+        CHECK_FALSE(j[cls].contains("over_fail"));
+        CHECK_FALSE(j[cls].contains("over_warn"));
     }
     CHECK(j["all"]["max_at"] == nlohmann::json::array({2, 1}));
     CHECK(j["all"]["pixels"] == 16);
+    CHECK(j["all"]["differing"] == 1);
     CHECK(j["interior"]["pixels"] == 0);
     CHECK(j["has_mask"] == true);
     CHECK(aa::to_json(aa::compare_images(test, test))["all"]["psnr"] == aa::kPsnrIdentical);
@@ -353,6 +361,105 @@ TEST_CASE("unknown extensions and missing folders are BadInput and leave no file
     CHECK(!fs::exists(missing.parent_path()));
     CHECK(fs::is_empty(dir.path)); // no temporaries either
 }
+
+// A file-size limit (RLIMIT_FSIZE) for one scope: every write past `bytes` of a file fails with
+// EFBIG, as ENOSPC does on a full disk, with SIGXFSZ ignored as the programs do (tool_main.h).
+struct FileSizeLimit {
+    rlimit old{};
+    void (*old_handler)(int);
+    explicit FileSizeLimit(rlim_t bytes) {
+        getrlimit(RLIMIT_FSIZE, &old);
+        old_handler = std::signal(SIGXFSZ, SIG_IGN);
+        rlimit now = old;
+        now.rlim_cur = bytes; // the soft limit only: it can be raised back to the hard one
+        REQUIRE(setrlimit(RLIMIT_FSIZE, &now) == 0);
+    }
+    ~FileSizeLimit() {
+        setrlimit(RLIMIT_FSIZE, &old);
+        std::signal(SIGXFSZ, old_handler);
+    }
+};
+
+// The message of what `f` throws as WriteFailed ("" if it throws nothing; other kinds fail).
+template <class F> std::string write_failure(F&& f) {
+    try {
+        f();
+    } catch (const aa::WriteFailed& e) {
+        return e.what();
+    }
+    return "";
+}
+
+TEST_CASE("a write that fails midway (a full disk) is WriteFailed naming the file; no file stays") {
+    TempDir dir;
+    const Image img = noise(64, 64); // 16 KiB of noise: compresses to far more than the limit
+    for (const char* name : {"big.png", "big.exr"}) {
+        const fs::path path = dir / name;
+        std::string msg;
+        {
+            FileSizeLimit limit(1024);
+            msg = write_failure([&] { aa::write_image(path, img); });
+        }
+        CHECK(msg == "cannot write '" + path.string() + "': " + std::strerror(EFBIG));
+        CHECK(fs::is_empty(dir.path)); // neither the file nor a temporary
+    }
+    {
+        FileSizeLimit limit(16);
+        CHECK(!write_failure([&] { aa::write_text_atomically(dir / "t.txt", "0123456789abcdefg"); })
+                   .empty());
+        CHECK(!write_failure([&] { aa::write_mask(dir / "m.png", {1, 0, 0, 1}, 2, 2); }).empty());
+    }
+    CHECK(fs::is_empty(dir.path));
+    // Without the limit the same writes succeed: the failures were the limit's.
+    aa::write_image(dir / "big.png", img);
+    CHECK(fs::file_size(dir / "big.png") > 1024);
+}
+
+TEST_CASE("OutputFiles: one output failing removes the complete temporaries of the others") {
+    TempDir dir;
+    std::string msg;
+    {
+        aa::OutputFiles files;
+        files.add("--small", dir / "small.txt");
+        files.add("--big", dir / "big.txt");
+        {
+            FileSizeLimit limit(100);
+            files.stage(dir / "small.txt", std::string(50, 's'));
+            msg = write_failure([&] { files.stage(dir / "big.txt", std::string(5000, 'b')); });
+        }
+        // small.txt's temporary, complete, waiting for a commit() that will not come.
+        CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()) == 1);
+    }
+    CHECK(msg == "cannot write '" + (dir / "big.txt").string() + "': " + std::strerror(EFBIG));
+    CHECK(fs::is_empty(dir.path));
+    {
+        aa::OutputFiles files;
+        files.add("--small", dir / "small.txt");
+        files.stage(dir / "small.txt", "complete");
+        files.commit();
+    }
+    CHECK(file_bytes(dir / "small.txt") == "complete");
+}
+
+TEST_CASE("utf8_replaced keeps UTF-8 and replaces what is not UTF-8 by U+FFFD") {
+    const std::string fffd = "\xef\xbf\xbd";
+    CHECK(aa::utf8_replaced("plain") == "plain");
+    const std::string valid = "sc\xc3\xa8ne \xe2\x82\xac \xf0\x9f\x98\x80 \xf4\x8f\xbf\xbf";
+    CHECK(aa::utf8_replaced(valid) == valid);
+    CHECK(aa::utf8_replaced("sc\xe8ne") == "sc" + fffd + "ne");           // Latin-1 e-grave
+    CHECK(aa::utf8_replaced("\xc0\xaf") == fffd + fffd);                  // overlong '/'
+    CHECK(aa::utf8_replaced("\xed\xa0\x80") == fffd + fffd + fffd);       // a surrogate
+    CHECK(aa::utf8_replaced("\xf4\x90\x80\x80") == fffd + fffd + fffd + fffd); // > U+10FFFF
+    CHECK(aa::utf8_replaced("x\xe2\x82") == "x" + fffd); // cut short: one maximal subpart
+    CHECK(aa::utf8_replaced(std::string("a\0b", 3)) == std::string("a\0b", 3));
+    // A document with such bytes in a key and a value: dump() throws, the replaced one does not.
+    const nlohmann::json j = {{"sc\xe8ne", {"\xffout.png", 1.5}}};
+    CHECK_THROWS(j.dump());
+    const nlohmann::json k = aa::utf8_json(j);
+    CHECK(k.dump() == "{\"sc" + fffd + "ne\":[\"" + fffd + "out.png\",1.5]}");
+    CHECK(aa::json_text(j) == k.dump()); // nlohmann's replacement agrees for single bytes
+}
+
 
 TEST_CASE("writing the same image twice gives identical bytes") {
     TempDir dir;

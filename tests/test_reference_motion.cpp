@@ -156,10 +156,15 @@ TEST_CASE("shutter weights: bad input is one line naming the flag") {
         return "";
     };
     using Catch::Matchers::Contains;
+    // A density: every weight >= 0 and not all zero.
     CHECK_THAT(message([] { ShutterWeights::parse("1,-1", "--time-weights"); }),
-               Contains("--time-weights") && Contains("sum to zero"));
+               Contains("--time-weights") && Contains("weight 2 is negative"));
+    CHECK_THAT(message([] { ShutterWeights::parse("1,-0.5", "--time-weights"); }),
+               Contains("negative"));
+    CHECK_THAT(message([] { ShutterWeights::parse("-1,-1", "--time-weights"); }),
+               Contains("weight 1 is negative"));
     CHECK_THAT(message([] { ShutterWeights::parse("0,0,0", "--time-weights"); }),
-               Contains("sum to zero"));
+               Contains("every weight is zero"));
     CHECK_THAT(message([] { ShutterWeights::parse("1,1e999", "--time-weights"); }),
                Contains("finite"));
     CHECK_THAT(message([] { ShutterWeights::parse("nan,1", "--time-weights"); }),
@@ -295,4 +300,15 @@ TEST_CASE("shutter_scene: a later, shorter shutter continues the same motion") {
     CHECK_FALSE(later.primitives.back().moves());
     CHECK_THROWS_AS(shutter_scene(s, 0.0, 0.0), BadInput);
     CHECK_THROWS_AS(shutter_scene(s, NAN, 1.0), BadInput);
+}
+
+TEST_CASE("motion: shutter weights near the largest double normalise without overflow") {
+    // 1e308 + 1e308 overflows a plain sum; the density depends on the ratios alone.
+    const ShutterWeights huge = ShutterWeights::parse("1e308,1e308", "--time-weights");
+    const ShutterWeights ones = ShutterWeights::parse("1,1", "--time-weights");
+    REQUIRE(huge.steps().size() == 2);
+    CHECK(huge.steps() == ones.steps());
+    CHECK(huge.integral(0, 0.5) == Approx(0.5).margin(1e-15));
+    const ShutterWeights skewed = ShutterWeights::parse("1.5e308,0.5e308", "--time-weights");
+    CHECK(skewed.integral(0, 0.5) == Approx(0.75).margin(1e-15));
 }

@@ -3,6 +3,7 @@
 #include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/json_text.h"
 #include "core/memory.h"
 #include "gl/caps.h"
 #include "gl/framebuffer.h"
@@ -14,7 +15,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <string_view>
 #include <utility>
 
 namespace aa {
@@ -58,16 +61,31 @@ gl::Backend SampleApp::backend() const {
 
 std::optional<ref::EmulateOptions>
 SampleApp::emulation(gl::Context& ctx, gl::DrawTarget passes_target, ref::Geometry geometry) const {
+    // Both facts measured by drawing into the target the passes use: the rule may differ
+    // between an FBO and the window (softpipe), and GL_SUBPIXEL_BITS may not be what the
+    // rasterizer does (softpipe reports 4 and snaps nothing).
     const gl::FillRule rule = gl::probe_fill_rule(ctx, passes_target);
-    const bool consistent = rule.bottom_edge_inside != rule.top_edge_inside &&
-                            rule.left_edge_inside != rule.right_edge_inside;
-    if (!consistent || !rule.left_edge_inside) { // the emulation knows top- and bottom-left
-        std::fprintf(stderr, "%s: the driver's fill rule is '%s': no emulation prediction\n",
-                     name_.c_str(), rule.name().c_str());
+    const int snap_bits = gl::probe_snap_bits(ctx, passes_target, rule);
+    std::string why;
+    if (!rule.consistent())
+        why = "the driver's rule for samples on edges is '" + rule.name() + "'";
+    else if (snap_bits < 0)
+        why = "the driver's vertex snapping follows no 1/2^b pixel grid";
+    if (!why.empty()) {
+        // --check promises a verdict: without a model there is none, so the run is skipped
+        // (exit 77, "SKIP: <sample>: cannot predict: ..."). Without --check the image is
+        // still worth having.
+        if (opt_.check) throw Unavailable("cannot predict: " + why);
+        std::fprintf(stderr, "%s: cannot predict: %s: no emulation prediction\n", name_.c_str(),
+                     why.c_str());
         return std::nullopt;
     }
     ref::EmulateOptions eo;
-    eo.fill_rule = rule.bottom_edge_inside ? ref::FillRule::BottomLeft : ref::FillRule::TopLeft;
+    eo.fill_rule =
+        rule.top_edge_inside
+            ? (rule.left_edge_inside ? ref::FillRule::TopLeft : ref::FillRule::TopRight)
+            : (rule.left_edge_inside ? ref::FillRule::BottomLeft : ref::FillRule::BottomRight);
+    eo.subpixel_bits = snap_bits; // 0: unsnapped
     eo.geometry = geometry;
     eo.pass_quantization_bits = 8; // every pass or sample lands in an RGBA8 colour buffer
     eo.threads = opt_.threads;
@@ -206,6 +224,11 @@ Judgement SampleApp::judge(const Outcome& o) const {
         j.fraction_within = fraction_within(o.image, *o.prediction, o.prediction_tolerance);
         j.prediction_ok = j.fraction_within >= o.prediction_min_fraction;
     }
+    // AA_FAULT=check-miss: the prediction counts as missed whatever the images say. A test hook
+    // (tests/output_files.py): what a failing --check leaves on disk, on drivers that never miss.
+    if (const char* fault = std::getenv("AA_FAULT");
+        fault && std::string_view(fault) == "check-miss")
+        j.prediction_ok = false;
     return j;
 }
 
@@ -222,6 +245,9 @@ Image SampleApp::aliased_image(gl::Context& ctx, const Scene& scene) const {
 }
 
 Image SampleApp::predicted_aliased(gl::Context& ctx, const Scene& scene) const {
+    // aliased_image draws into an RGBA8 FBO: its rule and snapping (emulation() measures them;
+    // with --check and no model it throws Unavailable, as the prediction built on this would
+    // have none).
     if (auto eo = emulation(ctx, gl::DrawTarget::Fbo, ref::Geometry::Fixed)) {
         const ref::Sample centre{{0.5, 0.5}, 1.0, 0.0};
         return ref::render_emulated(scene, std::span(&centre, 1), *eo);
@@ -234,8 +260,9 @@ void SampleApp::write_outputs(const Outcome& o, const std::optional<Image>& alia
     for (const auto& [flag, path] : output_flags(opt_))
         if (!path.empty()) files.add(flag, path);
     auto put = [&](const std::string& path, const Image& image) {
-        if (!path.empty())
-            files.stage(path, [&](const std::filesystem::path& tmp) { write_image(tmp, image); });
+        if (path.empty()) return;
+        const std::vector<unsigned char> bytes = encode_image(path, image);
+        files.stage(path, {reinterpret_cast<const char*>(bytes.data()), bytes.size()});
     };
     // A display shows a framebuffer's RGB and ignores its alpha, which a scene's colours set but
     // nothing blends with (README, "Output files"): the files hold alpha 1 so that a viewer shows
@@ -282,13 +309,16 @@ nlohmann::json SampleApp::result_json(const Outcome& o, const Judgement& jd, con
     // still shown black.
     j["diff_scale"] = kDiffFullScale;
     j["diff_noise_floor"] = kDiffNoiseFloor;
-    return j;
+    // The scene's name (a file's stem), the paths and the driver's strings may hold bytes that
+    // are not UTF-8: replaced here (core/json_text.h), so that a sample dumping this itself
+    // cannot throw after its images are written.
+    return utf8_json(j);
 }
 
 void SampleApp::print_result(const Outcome& o, const Judgement& jd, const Scene& scene,
                              const gl::Context& ctx) const {
     if (opt_.json) {
-        std::cout << result_json(o, jd, scene, ctx).dump() << std::endl;
+        std::cout << json_text(result_json(o, jd, scene, ctx)) << std::endl;
         return;
     }
     const Comparison& cmp = jd.reference;
@@ -345,7 +375,8 @@ int SampleApp::run(int argc, char** argv, const std::function<int(SampleApp&)>& 
             config.accum_buffer = true;
             config.device = opt_.device;
             auto ctx = gl::create_context(config);
-            std::cout << gl::to_json(gl::probe_caps(*ctx)).dump(opt_.json ? -1 : 2) << std::endl;
+            std::cout << json_text(gl::to_json(gl::probe_caps(*ctx)), opt_.json ? -1 : 2)
+                      << std::endl;
             return kExitOk;
         }
         return body(*this);

@@ -5,9 +5,13 @@
 // checks what its frame needs (require_frame), renders with the technique and hands an Outcome
 // to finish(). finish() is a sequence of steps a sample may also call one by one: judge(),
 // aliased_image(), write_outputs(), result_json(), print_result(), exit_status(). Errors map to
-// exit statuses: bad input 2, missing capability 77 (SKIP), GL or check failure 1
-// (core/errors.h). Every output path is checked before the body runs, and the files are written
-// all or nothing: a run that fails leaves none of them.
+// exit statuses: bad input 2, missing capability 77 (SKIP), a GL error, a failed write or a
+// missed --check 1 (core/errors.h). Every output path is checked before the body runs, and the
+// files are written all or nothing. Which runs leave files:
+//   - a --check failure (exit 1) is a judgement, not a failed run: every image asked for IS
+//     written (they are the evidence of the miss), before the verdict;
+//   - bad input (exit 2), a SKIP (77), a GL error or a failed write (exit 1: a full disk, a
+//     file-size limit) leave none of the files, not even a temporary.
 #pragma once
 
 #include "core/timing.h" // median, for the frame times
@@ -113,9 +117,11 @@ class SampleApp {
     gl::Backend backend() const;
 
     // Emulation options that predict this driver's output (ref::render_emulated): its rule for
-    // samples exactly on an edge, measured by drawing into the target the passes use (never
-    // assumed); RGBA8 quantisation of every pass; --threads. Empty, saying so on stderr,
-    // when the driver follows neither top-left nor bottom-left: then no prediction is possible.
+    // samples exactly on an edge (any of the four) and its vertex snapping, both measured by
+    // drawing into the target the passes use (never assumed: softpipe reports 4 subpixel bits
+    // and snaps nothing); RGBA8 quantisation of every pass; --threads. Where no model holds (an
+    // inconsistent rule, snapping on no 1/2^b grid): under --check, Unavailable ("cannot
+    // predict: why", exit 77); without it, empty, saying so on stderr.
     std::optional<ref::EmulateOptions> emulation(gl::Context& ctx, gl::DrawTarget passes_target,
                                                  ref::Geometry geometry) const;
 
@@ -131,7 +137,8 @@ class SampleApp {
     double estimated_bytes(const Scene& scene, const FrameNeeds& needs) const;
 
     // --- finish() and its steps ---
-    // Compares the image with the reference and the prediction.
+    // Compares the image with the reference and the prediction. With AA_FAULT=check-miss in
+    // the environment the prediction counts as missed (a test hook, tests/output_files.py).
     Judgement judge(const Outcome& outcome) const;
     // The aliased image every sample writes for --aliased-out: the scene drawn once with its
     // own projection, one sample at each pixel centre, into an RGBA8 target of the scene's size.

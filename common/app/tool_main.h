@@ -11,7 +11,10 @@
 #include "core/startup.h"
 
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <functional>
 #include <stdexcept>
@@ -24,9 +27,43 @@ struct ExitNow {
     int status;
 };
 
-// Parses argv into `app`. --help prints the help and throws ExitNow; a parse error throws
-// BadInput with CLI11's message on one line.
+// A check for a floating-point flag's every value: text that reads as a number but not a finite
+// one ("nan", "inf", "1e999") is refused. Anything else is left to the flag's conversion and its
+// own checks. (CLI::Range alone lets NaN through: NaN is neither below nor above a range.)
+inline CLI::Validator FiniteNumber() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            const char* begin = text.c_str();
+            char* end = nullptr;
+            const double v = std::strtod(begin, &end);
+            if (end != begin && *end == '\0' && !std::isfinite(v))
+                return "'" + text + "' is not a finite number";
+            return {};
+        },
+        "", "FINITE");
+}
+
+// Gives every floating-point option of `app` and its subcommands the FiniteNumber check, so that
+// no program needs to remember it flag by flag. CLI11 names the type of a float, a double and
+// of lists and optionals of them "FLOAT" (detail::type_name); a list's check runs on each item.
+// The check goes first (transform() puts it at the front, check() would append it), so that
+// "inf" is refused as not finite rather than as out of a flag's range.
+inline void require_finite_floats(CLI::App& app) {
+    for (CLI::Option* option : app.get_options()) {
+        // The type itself: get_type_name() appends each check's description after a ':'.
+        const std::string full = option->get_type_name();
+        if (full.substr(0, full.find(':')).find("FLOAT") != std::string::npos)
+            option->transform(FiniteNumber());
+    }
+    for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+        require_finite_floats(*sub);
+}
+
+// Parses argv into `app`, every float flag checked to be finite first (require_finite_floats).
+// --help prints the help and throws ExitNow; a parse error throws BadInput with CLI11's message
+// on one line.
 inline void parse_cli(CLI::App& app, int argc, char** argv) {
+    require_finite_floats(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::Success& e) { // --help, --help-all
@@ -61,6 +98,9 @@ inline CLI::Validator IntegerIn(long long lo, long long hi) {
 // Runs body() and maps what it throws to the conventions above.
 inline int tool_main(const std::string& program, const std::function<int()>& body) {
     startup::main_entered(program.c_str());
+    // Past a file-size limit (ulimit -f) write() then fails with EFBIG, reported like a full
+    // disk (core/atomic_file.h), instead of SIGXFSZ killing the program with its temporaries.
+    std::signal(SIGXFSZ, SIG_IGN);
     try {
         return body();
     } catch (const ExitNow& e) {

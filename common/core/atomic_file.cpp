@@ -6,7 +6,6 @@
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
-#include <fstream>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -71,6 +70,30 @@ void check_writable(const fs::path& path) {
     ::unlink(probe.c_str());
 }
 
+void write_file_checked(const fs::path& file, std::string_view bytes, const fs::path& shown) {
+    const auto failed = [&](int err) {
+        return WriteFailed("cannot write " + quoted(shown) + ": " + std::strerror(err));
+    };
+    const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) throw failed(errno);
+    const auto fail = [&](int err) {
+        ::unlink(file.c_str()); // created above: no part of it stays
+        throw failed(err);
+    };
+    for (std::size_t done = 0; done < bytes.size();) {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) { // a short write is followed by one that says why; 0 would loop forever
+            const int err = n < 0 ? errno : ENOSPC;
+            ::close(fd);
+            fail(err);
+        }
+        done += std::size_t(n);
+    }
+    // NFS (and a few others) report a full disk or quota only here.
+    if (::close(fd) != 0) fail(errno);
+}
+
 OutputFiles::~OutputFiles() {
     for (const Entry& e : entries_)
         if (e.staged) {
@@ -92,29 +115,46 @@ void OutputFiles::add(const std::string& what, const fs::path& path) {
     entries_.push_back({what, path, key, temporary_for(path), false});
 }
 
-void OutputFiles::stage(const fs::path& path, const std::function<void(const fs::path&)>& write) {
+OutputFiles::Entry& OutputFiles::entry(const fs::path& path) {
     auto it = std::find_if(entries_.begin(), entries_.end(),
                            [&](const Entry& e) { return e.path == path; });
     if (it == entries_.end())
         throw std::logic_error("OutputFiles::stage: not added: " + path.string());
-    it->staged = true; // from now on the destructor removes whatever part was written
-    try {
-        write(it->tmp);
-    } catch (const BadInput& e) {
-        std::string msg = e.what();
-        const std::string tmp = it->tmp.string();
+    return *it;
+}
+
+void OutputFiles::stage(const fs::path& path, std::string_view bytes) {
+    Entry& e = entry(path);
+    e.staged = true; // from now on the destructor removes whatever part was written
+    write_file_checked(e.tmp, bytes, path);
+}
+
+void OutputFiles::stage(const fs::path& path, const std::function<void(const fs::path&)>& write) {
+    Entry& e = entry(path);
+    e.staged = true;
+    const auto named = [&](std::string msg) {
+        const std::string tmp = e.tmp.string();
         for (std::size_t at; (at = msg.find(tmp)) != std::string::npos;)
             msg.replace(at, tmp.size(), path.string());
-        throw BadInput(msg);
+        return msg;
+    };
+    try {
+        write(e.tmp);
+    } catch (const BadInput& x) {
+        throw BadInput(named(x.what()));
+    } catch (const WriteFailed& x) {
+        throw WriteFailed(named(x.what()));
     }
 }
 
 void OutputFiles::commit() {
+    // A rename within one folder needs no space: once every temporary is complete, these do
+    // not fail on a full disk.
     for (Entry& e : entries_) {
         if (!e.staged) continue;
         std::error_code ec;
         fs::rename(e.tmp, e.path, ec);
-        if (ec) throw BadInput("cannot write " + quoted(e.path) + ": " + ec.message());
+        if (ec) throw WriteFailed("cannot write " + quoted(e.path) + ": " + ec.message());
         e.staged = false;
     }
 }
@@ -133,17 +173,16 @@ void write_atomically(const fs::path& path, const std::function<void(const fs::p
     fs::rename(tmp, path, ec);
     if (ec) {
         fs::remove(tmp, ec);
-        throw BadInput("cannot write '" + path.string() + "': " + ec.message());
+        throw WriteFailed("cannot write " + quoted(path) + ": " + ec.message());
     }
 }
 
+void write_bytes_atomically(const fs::path& path, std::string_view bytes) {
+    write_atomically(path, [&](const fs::path& tmp) { write_file_checked(tmp, bytes, path); });
+}
+
 void write_text_atomically(const fs::path& path, const std::string& text) {
-    write_atomically(path, [&](const fs::path& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out << text;
-        out.close();
-        if (!out) throw BadInput("cannot write '" + path.string() + "'");
-    });
+    write_bytes_atomically(path, text);
 }
 
 } // namespace aa

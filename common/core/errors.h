@@ -9,7 +9,7 @@ namespace aa {
 
 // Exit statuses: every program uses these and only these.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;      // ran, but the result failed a check (or GL failed)
+inline constexpr int kExitFailure = 1;      // ran, but failed a check (or GL, or a write)
 inline constexpr int kExitBadInput = 2;     // the user's input is wrong: CLI, scene, image, path
 inline constexpr int kExitUnavailable = 77; // a capability is missing: backend, accum buffer, ...
                                             // (77 is the automake/CTest "skipped" convention)
@@ -21,6 +21,13 @@ struct BadInput : std::runtime_error {
 
 // The driver or build lacks something the run needs. Tests report it as SKIP with this reason.
 struct Unavailable : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// Writing an output file failed after its path was accepted (a full disk, a quota, a file-size
+// limit, an I/O error): not the user's input, so exit 1 (any std::exception), and the file is
+// not left behind. The message names the path as the user gave it and the reason.
+struct WriteFailed : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 

@@ -1,5 +1,7 @@
 #include "core/serve_client.h"
 
+#include "core/json_text.h"
+
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -45,11 +47,31 @@ std::string read_all(int fd) {
 
 RunResult ServedProgram::run(const std::vector<std::string>& args, double timeout_s,
                              const std::string& cwd) {
-    if (!serving_enabled()) return run_alone(args, cwd);
+    // A request is JSON, which holds only UTF-8: arguments of other bytes (a Latin-1 path) run
+    // as their own process, so that the program sees exactly the bytes it was given.
+    bool utf8 = utf8_replaced(cwd) == cwd;
+    for (const std::string& a : args)
+        utf8 = utf8 && utf8_replaced(a) == a;
+    if (!serving_enabled() || !utf8) return run_alone(args, cwd);
     if (!to_server_) start();
     nlohmann::json request{{"args", args}, {"timeout_s", timeout_s}};
     if (!cwd.empty()) request["cwd"] = cwd;
-    const std::string line = request.dump() + "\n";
+    // The GL driver is chosen by the environment (GALLIUM_DRIVER=softpipe, ...), read when the
+    // child makes its context: this caller's choice goes with each request, since a pool's
+    // server was started with the pool's environment (scripts/aa_serve.py does the same).
+    nlohmann::json env = nlohmann::json::object();
+    for (char** e = environ; *e; ++e) {
+        const std::string_view var(*e);
+        const std::size_t eq = var.find('=');
+        if (eq == std::string_view::npos) continue;
+        for (const char* prefix : {"GALLIUM_", "LP_", "MESA_", "LIBGL_", "EGL_", "__EGL_", "__GLX_"})
+            if (var.substr(0, eq).starts_with(prefix)) {
+                env[std::string(var.substr(0, eq))] = std::string(var.substr(eq + 1));
+                break;
+            }
+    }
+    if (!env.empty()) request["env"] = env;
+    const std::string line = json_text(request) + "\n";
     std::string text;
     if (std::fputs(line.c_str(), to_server_) >= 0 && std::fflush(to_server_) == 0) {
         char* reply = nullptr;

@@ -23,10 +23,12 @@ struct StoredPixels {
 class ImageCodec {
   public:
     virtual ~ImageCodec() = default;
-    // Writes `pixels` (row 0 = BOTTOM, `nc` channels, 8-bit if !is_float else 32-bit float) to
-    // `file` in `format`. Returns "" or the error (without the path).
-    virtual std::string write(const std::string& file, ImageFormat format, int width, int height,
-                              int nc, bool is_float, const void* pixels) = 0;
+    // Encodes `pixels` (row 0 = BOTTOM, `nc` channels, 8-bit if !is_float else 32-bit float) as
+    // a file in `format`, into `bytes`. Returns "" or the error (without a path). The module
+    // never writes a file itself: OpenImageIO's writers do not check every write (a full disk
+    // gave truncated PNGs and exit 0), so image_io.cpp writes the bytes with checked calls.
+    virtual std::string encode(ImageFormat format, int width, int height, int nc, bool is_float,
+                               const void* pixels, std::vector<unsigned char>& bytes) = 0;
     // Reads `file` into `out`; returns "" or the error (without the path).
     virtual std::string read(const std::string& file, StoredPixels& out) = 0;
 };
@@ -40,5 +42,7 @@ double codec_load_ms();
 
 } // namespace aa::codec
 
-// The module's one entry point (C linkage so dlsym finds it by this name).
-extern "C" aa::codec::ImageCodec* aa_image_codec_v1();
+// The module's one entry point (C linkage so dlsym finds it by this name). The number changes
+// with ImageCodec's interface, so that a module of another build is refused by name, not called
+// through the wrong table (v2: encode() replaced write()).
+extern "C" aa::codec::ImageCodec* aa_image_codec_v2();

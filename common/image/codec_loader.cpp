@@ -37,10 +37,10 @@ ImageCodec* load() {
                                  "libaa_image_oiio.so): " +
                                  one_line(dlerror(), 300));
     using Entry = ImageCodec* (*)();
-    auto entry = reinterpret_cast<Entry>(dlsym(handle, "aa_image_codec_v1"));
+    auto entry = reinterpret_cast<Entry>(dlsym(handle, "aa_image_codec_v2"));
     if (!entry)
         throw std::runtime_error("image I/O module '" + path.string() +
-                                 "' has no aa_image_codec_v1");
+                                 "' has no aa_image_codec_v2");
     ImageCodec* codec = entry();
     g_load_ms = process_cpu_ms() - cpu0;
     startup::add_load_ms(g_load_ms);

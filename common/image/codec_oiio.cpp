@@ -3,6 +3,7 @@
 
 #include "core/errors.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 namespace aa::codec {
@@ -17,11 +18,16 @@ void keep_alpha_unassociated(OIIO::ImageSpec& spec) {
 
 class OiioCodec final : public ImageCodec {
   public:
-    std::string write(const std::string& file, ImageFormat format, int width, int height, int nc,
-                      bool is_float, const void* pixels) override {
+    std::string encode(ImageFormat format, int width, int height, int nc, bool is_float,
+                       const void* pixels, std::vector<unsigned char>& bytes) override {
         const OIIO::TypeDesc type = is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
-        auto out = OIIO::ImageOutput::create(file);
+        // The name only picks the writer: the bytes go to memory (an IOProxy), not to a file.
+        const std::string name = format == ImageFormat::Png ? "image.png" : "image.exr";
+        auto out = OIIO::ImageOutput::create(name);
         if (!out) return "no writer for this format";
+        if (!out->supports("ioproxy")) return "this format's writer cannot write to memory";
+        OIIO::Filesystem::IOVecOutput memory(bytes);
+        if (!out->set_ioproxy(&memory)) return one_line(out->geterror(), 200);
         OIIO::ImageSpec spec(width, height, nc, type);
         if (format == ImageFormat::Png) {
             spec.attribute("oiio:ColorSpace", "sRGB");
@@ -33,7 +39,7 @@ class OiioCodec final : public ImageCodec {
             // an empty one keeps the bytes a function of the pixels alone (checked by a test).
             spec.attribute("DateTime", "");
         }
-        if (!out->open(file, spec)) return one_line(out->geterror(), 200);
+        if (!out->open(name, spec)) return one_line(out->geterror(), 200);
         // Memory is bottom row first, files are top row first: hand OIIO the rows reversed by
         // pointing at the last row with a negative y stride.
         const OIIO::stride_t row = OIIO::stride_t(width) * nc * type.size();
@@ -75,7 +81,7 @@ class OiioCodec final : public ImageCodec {
 } // namespace
 } // namespace aa::codec
 
-extern "C" aa::codec::ImageCodec* aa_image_codec_v1() {
+extern "C" aa::codec::ImageCodec* aa_image_codec_v2() {
     static aa::codec::OiioCodec codec;
     return &codec;
 }

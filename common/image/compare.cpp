@@ -69,6 +69,7 @@ struct Accumulator {
             s.max_abs = e.max, s.max_x = x, s.max_y = y, s.max_channel = e.channel;
         if (e.max > opt.fail) ++s.over_fail;
         if (e.max > opt.warn) ++s.over_warn;
+        if (!(e.max <= 0)) ++s.differing; // NaN differs too
         if (std::isinf(e.max)) ++s.nonfinite;
     }
     ErrorStats finish() const {
@@ -218,8 +219,7 @@ nlohmann::json to_json(const ErrorStats& s) {
             {"mean_abs", number(s.mean_abs)},
             {"max_at", {s.max_x, s.max_y}},
             {"max_channel", s.max_channel},
-            {"over_fail", s.over_fail},
-            {"over_warn", s.over_warn},
+            {"differing", s.differing},
             {"nonfinite", s.nonfinite}};
 }
 

@@ -47,6 +47,7 @@ struct ErrorStats {
     std::size_t over_fail = 0;    // pixels whose pixel error > CompareOptions::fail
     std::size_t over_warn = 0;    // pixels whose pixel error > CompareOptions::warn
     std::size_t nonfinite = 0;    // pixels with a NaN/inf channel error (they are in over_* too)
+    std::size_t differing = 0;    // pixels with any channel error at all (> 0, or NaN)
 
     double fraction_over_fail() const { return pixels ? double(over_fail) / double(pixels) : 0; }
 };
@@ -89,7 +90,9 @@ Image diff_heatmap(const Image& test, const Image& ref, double full_scale,
 Image error_mask(const Image& test, const Image& ref, double tol);
 
 // JSON with stable keys: {"pixels","rmse","psnr","max_abs","mean_abs","max_at":[x,y],
-// "max_channel","over_fail","over_warn","nonfinite"}; a non-finite number is written as null.
+// "max_channel","differing","nonfinite"}; a non-finite number is written as null. The counts
+// against CompareOptions' thresholds are left out: only a caller that chose thresholds
+// (imgcompare) knows what they mean, and reports them itself.
 nlohmann::json to_json(const ErrorStats& stats);
 // {"all":{...},"edge":{...},"interior":{...},"has_mask":bool}
 nlohmann::json to_json(const Comparison& comparison);

@@ -63,11 +63,16 @@ enum class ImageFormat { Png, Exr };
 // Throws BadInput for any other extension.
 ImageFormat format_for_path(const std::filesystem::path& path);
 
-// Writes atomically (temporary + rename). PNG: 8-bit RGBA, each channel round(clamp(v,0,1)*255)
-// (NaN -> 0). EXR: 32-bit float RGBA, zip (lossless), linear. The bytes depend only on the
-// pixels: the same image written twice gives identical files (no timestamps).
-// Throws BadInput for unwritable paths or unknown extensions.
+// Writes atomically (temporary + rename, core/atomic_file.h). PNG: 8-bit RGBA, each channel
+// round(clamp(v,0,1)*255) (NaN -> 0). EXR: 32-bit float RGBA, zip (lossless), linear. The bytes
+// depend only on the pixels: the same image written twice gives identical files (no
+// timestamps). Throws BadInput for unwritable paths or unknown extensions, WriteFailed (exit 1)
+// when the write itself fails (a full disk): then no file is left.
 void write_image(const std::filesystem::path& path, const Image& image);
+
+// The bytes write_image writes to `path` (its extension picks the format), for a caller that
+// writes them itself (OutputFiles::stage). Throws BadInput naming `path`.
+std::vector<unsigned char> encode_image(const std::filesystem::path& path, const Image& image);
 
 // Reads PNG/EXR (or anything OpenImageIO reads). 8-bit data maps to exactly float(v) / 255.0f,
 // the value quantize8 produces, so an 8-bit round trip is bit-exact (no colour conversion: the

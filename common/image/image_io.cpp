@@ -10,6 +10,7 @@
 #include <cctype>
 #include <cstdint>
 #include <fstream>
+#include <string_view>
 
 namespace aa {
 namespace fs = std::filesystem;
@@ -46,17 +47,20 @@ void check_png_complete(const fs::path& path) {
     }
 }
 
-// Writes `pixels` (row 0 = bottom, `nc` channels, 8-bit or float) to `path`, top row first,
-// atomically.
-void write_bottom_up(const fs::path& path, int width, int height, int nc, bool is_float,
-                     const void* pixels) {
+// The file bytes for `pixels` (row 0 = bottom, `nc` channels, 8-bit or float), top row first,
+// in the format `path` asks for; errors name `path`.
+std::vector<unsigned char> encode_bottom_up(const fs::path& path, int width, int height, int nc,
+                                            bool is_float, const void* pixels) {
     const ImageFormat format = format_for_path(path);
-    codec::ImageCodec& codec = codec::image_codec();
-    write_atomically(path, [&](const fs::path& tmp) {
-        const std::string error =
-            codec.write(tmp.string(), format, width, height, nc, is_float, pixels);
-        if (!error.empty()) throw BadInput("'" + path.string() + "': " + error);
-    });
+    std::vector<unsigned char> bytes;
+    const std::string error =
+        codec::image_codec().encode(format, width, height, nc, is_float, pixels, bytes);
+    if (!error.empty()) throw BadInput("'" + path.string() + "': " + error);
+    return bytes;
+}
+
+std::string_view as_text(const std::vector<unsigned char>& bytes) {
+    return {reinterpret_cast<const char*>(bytes.data()), bytes.size()};
 }
 
 // Reads any file the codec reads into floats, top row first, `nc` channels as stored.
@@ -90,7 +94,7 @@ Image quantized8(const Image& image) {
     return q;
 }
 
-void write_image(const fs::path& path, const Image& image) {
+std::vector<unsigned char> encode_image(const fs::path& path, const Image& image) {
     const ImageFormat format = format_for_path(path);
     if (image.empty()) throw BadInput("'" + path.string() + "': refusing to write an empty image");
     if (image.rgba.size() != std::size_t(image.width) * image.height * 4)
@@ -99,10 +103,13 @@ void write_image(const fs::path& path, const Image& image) {
         std::vector<unsigned char> bytes(image.rgba.size());
         for (std::size_t i = 0; i < bytes.size(); ++i)
             bytes[i] = static_cast<unsigned char>(quantize8(image.rgba[i]) * 255.0f + 0.5f);
-        write_bottom_up(path, image.width, image.height, 4, false, bytes.data());
-    } else {
-        write_bottom_up(path, image.width, image.height, 4, true, image.rgba.data());
+        return encode_bottom_up(path, image.width, image.height, 4, false, bytes.data());
     }
+    return encode_bottom_up(path, image.width, image.height, 4, true, image.rgba.data());
+}
+
+void write_image(const fs::path& path, const Image& image) {
+    write_bytes_atomically(path, as_text(encode_image(path, image)));
 }
 
 Image read_image(const fs::path& path) {
@@ -125,8 +132,8 @@ Image read_image(const fs::path& path) {
 
 // ---- edge masks ----
 
-void write_mask(const fs::path& path, const std::vector<std::uint8_t>& mask, int width,
-                int height) {
+std::vector<unsigned char> encode_mask(const fs::path& path, const std::vector<std::uint8_t>& mask,
+                                       int width, int height) {
     if (format_for_path(path) != ImageFormat::Png)
         throw BadInput("'" + path.string() + "': an edge mask is written as .png");
     if (width < 1 || height < 1 || mask.size() != std::size_t(width) * height)
@@ -136,7 +143,12 @@ void write_mask(const fs::path& path, const std::vector<std::uint8_t>& mask, int
     std::vector<unsigned char> gray(mask.size());
     for (std::size_t i = 0; i < mask.size(); ++i)
         gray[i] = mask[i] ? 255 : 0;
-    write_bottom_up(path, width, height, 1, false, gray.data());
+    return encode_bottom_up(path, width, height, 1, false, gray.data());
+}
+
+void write_mask(const fs::path& path, const std::vector<std::uint8_t>& mask, int width,
+                int height) {
+    write_bytes_atomically(path, as_text(encode_mask(path, mask, width, height)));
 }
 
 std::vector<std::uint8_t> read_mask(const fs::path& path, int width, int height) {

@@ -17,8 +17,14 @@ namespace aa {
 std::vector<std::uint8_t> read_mask(const std::filesystem::path& path, int width, int height);
 
 // Writes a mask atomically as grayscale PNG (any nonzero entry -> 255). Throws BadInput for a
-// path that is not .png, an unwritable path, or mask.size() != width * height.
+// path that is not .png, an unwritable path, or mask.size() != width * height; WriteFailed
+// when the write itself fails.
 void write_mask(const std::filesystem::path& path, const std::vector<std::uint8_t>& mask, int width,
                 int height);
+
+// The bytes write_mask writes to `path`, for OutputFiles::stage.
+std::vector<unsigned char> encode_mask(const std::filesystem::path& path,
+                                       const std::vector<std::uint8_t>& mask, int width,
+                                       int height);
 
 } // namespace aa

@@ -22,19 +22,27 @@ ShutterWeights ShutterWeights::decelerate() {
 
 ShutterWeights ShutterWeights::steps(const std::vector<double>& weights, const std::string& what) {
     if (weights.empty()) throw BadInput(what + ": expected at least one weight");
-    double sum = 0, magnitude = 0;
-    for (double w : weights) {
+    // The weights are a density over the shutter: each finite and >= 0, not all zero. A
+    // negative step would make the blur subtract light; nothing in the book asks for that.
+    double largest = 0;
+    for (std::size_t k = 0; k < weights.size(); ++k) {
+        const double w = weights[k];
         if (!std::isfinite(w)) throw BadInput(what + ": expected finite weights");
-        sum += w;
-        magnitude += std::abs(w);
+        if (w < 0)
+            throw BadInput(what + ": weight " + std::to_string(k + 1) +
+                           " is negative (the weights are a density over the shutter: each >= 0)");
+        largest = std::max(largest, w);
     }
-    // Relative to the weights' size: 1e-300 alone is a weight, 1 + -1 + 1e-17 is no sum.
-    if (!(std::abs(sum) > 1e-12 * magnitude))
-        throw BadInput(what + ": the weights sum to zero (nothing to normalise)");
+    if (!(largest > 0)) throw BadInput(what + ": every weight is zero (nothing to normalise)");
+    // Scaled by the largest first, so that weights near DBL_MAX (1e308,1e308) sum without
+    // overflow: the density only depends on their ratios.
+    double sum = 0;
+    for (double w : weights)
+        sum += w / largest;
     ShutterWeights s(Kind::Steps);
     const double mean = sum / double(weights.size());
     for (double w : weights)
-        s.steps_.push_back(w / mean);
+        s.steps_.push_back((w / largest) / mean);
     return s;
 }
 

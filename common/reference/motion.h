@@ -23,8 +23,8 @@ class ShutterWeights {
     static ShutterWeights box();
     static ShutterWeights accelerate();
     static ShutterWeights decelerate();
-    // BadInput naming `what` (a flag, a field) when the list is empty, holds a non-finite
-    // number, or sums to zero (no normalisation possible): "--time-weights: ...".
+    // BadInput naming `what` (a flag, a field) when the list is empty, holds a non-finite or
+    // negative number, or is all zeros (a density has none of these): "--time-weights: ...".
     static ShutterWeights steps(const std::vector<double>& weights, const std::string& what);
     // "box", "accelerate", "decelerate", or a comma-separated list of numbers.
     static ShutterWeights parse(const std::string& text, const std::string& what);

@@ -18,7 +18,9 @@ def driver_lines(t):
                 continue
             c = res["check"]
             t.suite.check(name, c["pass"], f"edge rmse {c['edge_rmse']:.4f} (bound "
-                                           f"{c['bound']:.4f}), vs beam "
+                                           f"{c['bound']:.4f}), interior max "
+                                           f"{c['interior_max_abs']:.4f} (bound "
+                                           f"{c['interior_bound']:.4f}), vs beam "
                                            f"{res['smooth']['edge_rmse_vs_beam']:.4f}")
 
 
@@ -72,7 +74,8 @@ def shader_path(t):
                 continue
             c = res["check"]
             t.suite.check(name, c["pass"] and c["bound"] <= 2 / 255 + 1e-12,
-                          f"edge rmse {c['edge_rmse']:.5f} (bound {c['bound']:.5f})")
+                          f"edge rmse {c['edge_rmse']:.5f} (bound {c['bound']:.5f}), interior "
+                          f"max {c['interior_max_abs']:.5f} (bound {c['interior_bound']:.5f})")
     res, why = t.run(["--coverage", "shader", "--layout", "grid", "--line-sums"])
     if res is None:
         t.suite.skip("shader per-primitive coverage", why)

@@ -14,6 +14,7 @@
 #include "app/sample_app.h"
 #include "app/tool_main.h"
 #include "core/errors.h"
+#include "core/json_text.h"
 #include "gl/caps.h"
 #include "gl/framebuffer.h"
 #include "gl/functions.h"
@@ -221,6 +222,17 @@ constexpr double kDriverEdgeRmseBound = 0.025;
 // The shader path computes the exact area; what is left is RGBA8 rounding of each blend (half
 // a step per channel and primitive) and float positions: the 2/255.
 constexpr double kShaderEdgeRmseBound = 2.0 / 255.0;
+
+// --check: a pixel the reference covers fully (the opaque triangles, a line's inside) may be off
+// by one 8-bit step: the composite's base is the triangles rounded to RGBA8 half up, while
+// llvmpipe rounds a colour whose 255c is a float tie to even (0.3: 76.5 -> 76, measured); dEQP
+// allows the same +-1 on fully covered pixels. A triangle drawn wrong fails here even where
+// there are no line edges to judge.
+constexpr double kInteriorMaxAbsBound = 1.01 / 255.0;
+// The driver path: llvmpipe's smooth lines ramp their alpha over a pixel inside the line too
+// (draw_pipe_aaline.c), so pixels well inside a wide line differ by a few steps: measured 0.0118
+// (`lines`), 0.0157 (`fan`); bound about 2x. A triangle drawn wrong still errs by far more.
+constexpr double kDriverInteriorMaxAbsBound = 0.03;
 
 // Why the driver path cannot be checked on this scene ("" when it can): the caps probe's
 // measured smoothing (not the driver's word) and the smooth size ranges.
@@ -658,28 +670,6 @@ int main(int argc, char** argv) {
         const Judgement jd = app.judge(out);
         std::optional<Image> aliased;
         if (!app.options().aliased_out.empty()) aliased = app.aliased_image(*ctx, scene);
-        {
-            // --display-gamma G: the files hold v^(1/G), what the display's correction sends.
-            // --ref-model: which model --ref-out and --diff-out show (the judgement stays the
-            // area composite).
-            Outcome shown = out;
-            if (ref_model == "beam") shown.reference = beam_stored;
-            if (ref_model == "exact") { // its alpha is the scene's, not blended: colour only
-                shown.reference = exact.image;
-                for (Image* im : {&shown.image, &shown.reference})
-                    for (std::size_t k = 3; k < im->rgba.size(); k += 4)
-                        im->rgba[k] = 1;
-            }
-            auto correct = [&](Image& im) {
-                if (display_gamma == 1.0) return;
-                for (std::size_t k = 0; k < im.rgba.size(); ++k)
-                    if (k % 4 != 3) im.rgba[k] = std::pow(im.rgba[k], float(1 / display_gamma));
-            };
-            correct(shown.image);
-            correct(shown.reference);
-            if (aliased) correct(*aliased);
-            app.write_outputs(shown, aliased);
-        }
 
         nlohmann::json j = app.result_json(out, jd, scene, *ctx);
         const Comparison vs_beam = compare_images(out.image, beam_stored, &area.edge_mask);
@@ -759,9 +749,14 @@ int main(int argc, char** argv) {
                 masked_rmse(rgb_only(out.image), rgb_only(out.reference), over_poly);
         }
         const double bound = use_shader ? kShaderEdgeRmseBound : kDriverEdgeRmseBound;
-        const bool pass = jd.reference.edge.rmse <= bound;
+        const double interior_bound =
+            use_shader ? kInteriorMaxAbsBound : kDriverInteriorMaxAbsBound;
+        const bool pass =
+            jd.reference.edge.rmse <= bound && jd.reference.interior.max_abs <= interior_bound;
         j["check"] = {{"edge_rmse", jd.reference.edge.rmse},
                       {"bound", bound},
+                      {"interior_max_abs", jd.reference.interior.max_abs},
+                      {"interior_bound", interior_bound},
                       {"pass", blocker.empty() && pass}};
         if (!blocker.empty()) j["check"]["unavailable"] = blocker;
 
@@ -806,8 +801,31 @@ int main(int argc, char** argv) {
             }
             j["per_primitive"] = per;
         }
+        // The files are written once every GL step is done: a GL error above leaves none.
+        {
+            // --display-gamma G: the files hold v^(1/G), what the display's correction sends.
+            // --ref-model: which model --ref-out and --diff-out show (the judgement stays the
+            // area composite).
+            Outcome shown = out;
+            if (ref_model == "beam") shown.reference = beam_stored;
+            if (ref_model == "exact") { // its alpha is the scene's, not blended: colour only
+                shown.reference = exact.image;
+                for (Image* im : {&shown.image, &shown.reference})
+                    for (std::size_t k = 3; k < im->rgba.size(); k += 4)
+                        im->rgba[k] = 1;
+            }
+            auto correct = [&](Image& im) {
+                if (display_gamma == 1.0) return;
+                for (std::size_t k = 0; k < im.rgba.size(); ++k)
+                    if (k % 4 != 3) im.rgba[k] = std::pow(im.rgba[k], float(1 / display_gamma));
+            };
+            correct(shown.image);
+            correct(shown.reference);
+            if (aliased) correct(*aliased);
+            app.write_outputs(shown, aliased);
+        }
         if (app.options().json) {
-            std::printf("%s\n", j.dump().c_str());
+            std::printf("%s\n", json_text(j).c_str());
         } else {
             app.print_result(out, jd, scene, *ctx);
             std::printf("  coverage %s; edge rmse vs beam model %.5f, vs visible area %.5f; at "
@@ -816,9 +834,16 @@ int main(int argc, char** argv) {
                         overlaps, double(j["smooth"]["crossing_rmse"]));
         }
         if (app.options().check && !pass) {
-            std::fprintf(stderr,
-                         "smooth_lines: edge rmse %.5f against render_composited exceeds %.4f\n",
-                         jd.reference.edge.rmse, bound);
+            if (jd.reference.edge.rmse > bound)
+                std::fprintf(stderr,
+                             "smooth_lines: edge rmse %.5f against render_composited exceeds "
+                             "%.4f\n",
+                             jd.reference.edge.rmse, bound);
+            else
+                std::fprintf(stderr,
+                             "smooth_lines: a fully covered pixel is off by %.5f against "
+                             "render_composited, more than %.5f\n",
+                             jd.reference.interior.max_abs, interior_bound);
             return kExitFailure;
         }
         return kExitOk;

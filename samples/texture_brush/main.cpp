@@ -16,6 +16,7 @@
 #include "app/sample_app.h"
 #include "app/tool_main.h"
 #include "core/errors.h"
+#include "core/json_text.h"
 #include "core/parallel.h"
 #include "gl/brush_strokes.h"
 #include "gl/caps.h"
@@ -248,6 +249,10 @@ constexpr double kSumTolerance = 0.03;
 // The largest brush: each level is filtered as an RGBA float image of n x n texels (16 B a
 // texel, 268 MB at 4096), and the study ends at 256.
 constexpr int kMaxBrushSize = 4096;
+// The sizes layout's window is 16 S + 24 by 8 S + 12 px for size S: 128 px is a 2072 x 1036
+// window (a few seconds of exact reference); 512 px would be 8216 x 4108 (39 s, 3.8 GB
+// measured), which no one asks for by accident.
+constexpr double kMaxSizesLayoutSize = 128;
 
 // The sizes --check holds for: from a quarter to half the brush's texels (over the
 // supersampling), brushes of 4 texels and more.
@@ -329,14 +334,16 @@ int main(int argc, char** argv) {
         .add_option("--layout", layout_name,
                     "the default scene: grid (lines 1-8 px at 0-90 degrees with each cap kind, "
                     "points 1-32 px), sizes (points and lines of --screen-size px), shapes "
-                    "(points 6-48 px over a triangle)")
+                    "(points 6-48 px over a triangle); with --check and no --layout: sizes, "
+                    "the sizes the check holds for")
         ->capture_default_str()
         ->check(CLI::IsMember({"grid", "sizes", "shapes"}));
     app.cli()
         .add_option("--screen-size", screen_size,
                     "the sizes layout's point size and line width in pixels (default: the "
-                    "brush's matched size, --brush-size / 2)")
-        ->check(CLI::Range(0.25, 512.0));
+                    "brush's matched size, --brush-size / 2), at most " +
+                        std::to_string(int(kMaxSizesLayoutSize)) + " px")
+        ->check(CLI::Range(0.25, kMaxSizesLayoutSize));
     app.cli().add_flag("--reverse", reverse, "draw the lines and points in reverse order");
     app.cli().add_flag("--sums", sums,
                        "also draw each point and line alone and report its summed alpha against "
@@ -363,6 +370,18 @@ int main(int argc, char** argv) {
                            ": not a power of two, which mipmaps need (each level half the last; "
                            "or --mipmaps off)");
         const double matched = 0.5 * brush_size / supersample;
+        // --check holds for brushes drawn at their matched size (check_blocker): its own
+        // default scene is the one of that size, so that the defaults are a valid --check.
+        if (app.options().check && app.cli().count("--layout") == 0) layout_name = "sizes";
+        if (app.cli().count("--screen-size") > 0 && layout_name != "sizes")
+            throw BadInput("--screen-size sets the sizes layout's size: it needs --layout sizes");
+        if (layout_name == "sizes" && !(screen_size > 0) && matched > kMaxSizesLayoutSize)
+            throw BadInput("--layout sizes at the matched size of --brush-size " +
+                           std::to_string(brush_size) + " (" + std::to_string(int(matched)) +
+                           " px) needs a " + std::to_string(int(16 * matched + 24)) + " x " +
+                           std::to_string(int(8 * matched + 12)) + " window: at most " +
+                           std::to_string(int(kMaxSizesLayoutSize)) +
+                           " px (give --screen-size or a smaller --brush-size)");
         const Scene scene = app.scene([&] {
             if (layout_name == "sizes")
                 return sizes_layout(screen_size > 0 ? screen_size : matched);
@@ -469,7 +488,6 @@ int main(int argc, char** argv) {
         const Judgement jd = app.judge(out);
         std::optional<Image> aliased;
         if (!app.options().aliased_out.empty()) aliased = app.aliased_image(*ctx, scene);
-        app.write_outputs(out, aliased);
 
         nlohmann::json j = app.result_json(out, jd, scene, *ctx);
         int textures = brushes.point.levels.empty() ? 0 : 1, levels = 0;
@@ -529,8 +547,10 @@ int main(int argc, char** argv) {
                       {"bound", kEdgeRmseBound},
                       {"sum_tolerance", kSumTolerance},
                       {"pass", pass}};
+        // Written once every GL step is done: a GL error above leaves no file.
+        app.write_outputs(out, aliased);
         if (app.options().json) {
-            std::printf("%s\n", j.dump().c_str());
+            std::printf("%s\n", json_text(j).c_str());
         } else {
             app.print_result(out, jd, scene, *ctx);
             std::printf("  brush %s %d texels, %s%s, %zu quads%s\n", brush_name.c_str(), brush_size,

@@ -3,6 +3,7 @@
 #include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/json_text.h"
 #include "scene/builtin.h"
 
 #include <CLI/CLI.hpp>
@@ -22,11 +23,16 @@ int main(int argc, char** argv) {
             for (const auto& n : aa::builtin_scene_names())
                 std::cout << n << "\n";
         if (!print_name.empty())
-            std::cout << aa::scene_to_json(aa::builtin_scene(print_name)).dump(1) << "\n";
-        if (!write_dir.empty())
+            std::cout << aa::json_text(aa::scene_to_json(aa::builtin_scene(print_name)), 1) << "\n";
+        if (!write_dir.empty()) { // all or nothing: a full disk leaves none of the files
+            aa::OutputFiles files;
             for (const auto& n : aa::builtin_scene_names())
-                aa::write_text_atomically(write_dir + "/" + n + ".json",
-                                          aa::scene_to_json(aa::builtin_scene(n)).dump(1) + "\n");
+                files.add("--write", write_dir + "/" + n + ".json");
+            for (const auto& n : aa::builtin_scene_names())
+                files.stage(write_dir + "/" + n + ".json",
+                            aa::json_text(aa::scene_to_json(aa::builtin_scene(n)), 1) + "\n");
+            files.commit();
+        }
         return aa::kExitOk;
     });
 }

@@ -7,10 +7,12 @@
 // exact match passes (an 8-bit step is 1/255 = 0.0039).
 //
 // Exit: 0 pass, 1 fail, 2 bad input (unreadable image, size mismatch, bad flag, unwritable
-// output). Bad input leaves no --diff / --error-mask file behind.
+// output), 1 also when writing an output fails (a full disk). A FAIL writes --diff and
+// --error-mask (they show the failure); bad input or a failed write leaves neither behind.
 #include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/json_text.h"
 #include "image/compare.h"
 
 #include <CLI/CLI.hpp>
@@ -134,6 +136,11 @@ Verdict decide(const aa::ErrorStats& all, double fail, double failpercent, doubl
     return v;
 }
 
+void stage(aa::OutputFiles& files, const std::string& path, const aa::Image& image) {
+    const std::vector<unsigned char> bytes = aa::encode_image(path, image);
+    files.stage(path, {reinterpret_cast<const char*>(bytes.data()), bytes.size()});
+}
+
 int run(const Options& opt) {
     const double fail = parse_threshold("--fail", opt.fail, false);
     const double warn = parse_threshold("--warn", opt.warn, false);
@@ -145,11 +152,14 @@ int run(const Options& opt) {
         diff_scale = parse_threshold("--diff-scale", opt.diff_scale, false);
         if (*diff_scale == 0) throw BadInput("--diff-scale: must be > 0");
     }
-    // Output paths are checked before any work so a bad one fails fast and writes nothing.
-    for (const std::string& out : {opt.diff_path, opt.error_mask_path}) {
+    // Output paths are checked before any work so a bad one fails fast and writes nothing; the
+    // two files are then written all or nothing.
+    aa::OutputFiles files;
+    for (const auto& [flag, out] :
+         {std::pair{"--diff", opt.diff_path}, std::pair{"--error-mask", opt.error_mask_path}}) {
         if (out.empty()) continue;
         aa::format_for_path(out);
-        aa::check_writable(out);
+        files.add(flag, out);
     }
 
     aa::Image test = aa::read_image(opt.test_path);
@@ -171,10 +181,11 @@ int run(const Options& opt) {
     if (!opt.diff_path.empty()) {
         scale = diff_scale.value_or(
             std::isfinite(cmp.all.max_abs) && cmp.all.max_abs > 0 ? cmp.all.max_abs : 1.0);
-        aa::write_image(opt.diff_path, aa::diff_heatmap(test, ref, scale));
+        stage(files, opt.diff_path, aa::diff_heatmap(test, ref, scale));
     }
     if (!opt.error_mask_path.empty())
-        aa::write_image(opt.error_mask_path, aa::error_mask(test, ref, fail));
+        stage(files, opt.error_mask_path, aa::error_mask(test, ref, fail));
+    files.commit();
 
     if (opt.json) {
         nlohmann::json j = aa::to_json(cmp);
@@ -197,7 +208,7 @@ int run(const Options& opt) {
         j["diff_scale"] = opt.diff_path.empty() ? nlohmann::json() : nlohmann::json(scale);
         j["warning"] = verdict.warning;
         j["result"] = verdict.pass ? "pass" : "fail";
-        std::cout << j.dump() << "\n";
+        std::cout << aa::json_text(j) << "\n";
     } else {
         std::cout << "test      " << opt.test_path << " (" << test.width << "x" << test.height
                   << (opt.quantize ? ", both quantised to 8 bits" : "") << ")\n"
@@ -251,13 +262,20 @@ int main(int argc, char** argv) {
     app.add_flag("--json", opt.json, "print one JSON line instead of the summary");
 
     return aa::tool_main(app, argc, argv, [&] {
+        // What a regression tool reading stdout sees when there is no verdict.
+        const auto say_error = [&](const std::exception& e) {
+            if (opt.json)
+                std::cout << aa::json_text(nlohmann::json{{"result", "error"},
+                                                          {"error", aa::one_line(e.what())}})
+                          << "\n";
+        };
         try {
             return run(opt);
         } catch (const BadInput& e) {
-            if (opt.json) // what a regression tool reading stdout sees
-                std::cout
-                    << nlohmann::json{{"result", "error"}, {"error", aa::one_line(e.what())}}.dump()
-                    << "\n";
+            say_error(e);
+            throw;
+        } catch (const aa::WriteFailed& e) {
+            say_error(e);
             throw;
         }
     });

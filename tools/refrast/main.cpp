@@ -7,10 +7,12 @@
 //           or {"position": [x, y], "weight": w, "time": t}) or --samples-grid N (N x N cell
 //           centres); --filter weights the samples by the filter (then renormalises).
 // filtered  weighted area sampling with --filter box|tent|gaussian.
-// Bad input: one line on stderr naming the flag or file, exit 2, no output written.
+// Bad input: one line on stderr naming the flag or file, exit 2, no output written. A failed
+// write (a full disk): exit 1, one line naming the file, no output left either.
 #include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/json_text.h"
 #include "core/parallel.h"
 #include "image/image.h"
 #include "image/mask.h"
@@ -49,7 +51,7 @@ aa::Filter parse_filter(const std::string& name) {
 }
 
 double number(const json& v, const std::string& where) {
-    if (!v.is_number()) throw BadInput(where + ": expected a number, got " + v.dump());
+    if (!v.is_number()) throw BadInput(where + ": expected a number, got " + aa::json_text(v));
     const double d = v.get<double>();
     if (!std::isfinite(d)) throw BadInput(where + ": expected a finite number");
     return d;
@@ -57,7 +59,7 @@ double number(const json& v, const std::string& where) {
 
 glm::dvec2 position(const json& v, const std::string& where) {
     if (!v.is_array() || v.size() != 2)
-        throw BadInput(where + ": expected [x, y], got " + v.dump().substr(0, 40));
+        throw BadInput(where + ": expected [x, y], got " + aa::json_text(v).substr(0, 40));
     return {number(v[0], where + "[0]"), number(v[1], where + "[1]")};
 }
 
@@ -156,8 +158,11 @@ void validate(const Options& o) {
         if (aa::format_for_path(o.edge_mask_out) != aa::ImageFormat::Png)
             throw BadInput("--edge-mask-out: '" + o.edge_mask_out + "': masks are .png files");
     }
-    if (o.fill_rule != "top-left" && o.fill_rule != "bottom-left")
-        throw BadInput("--fill-rule: expected top-left or bottom-left, got '" + o.fill_rule + "'");
+    if (o.fill_rule != "top-left" && o.fill_rule != "bottom-left" && o.fill_rule != "top-right" &&
+        o.fill_rule != "bottom-right")
+        throw BadInput("--fill-rule: expected top-left, bottom-left, top-right or bottom-right, "
+                       "got '" +
+                       o.fill_rule + "'");
     if (o.geometry != "jittered" && o.geometry != "fixed")
         throw BadInput("--geometry: expected jittered or fixed, got '" + o.geometry + "'");
     if (o.subpixel_bits < 0 || o.subpixel_bits > 16)
@@ -168,8 +173,10 @@ void validate(const Options& o) {
 
 int run(const Options& o) {
     validate(o);
-    aa::check_writable(o.out);
-    if (!o.edge_mask_out.empty()) aa::check_writable(o.edge_mask_out);
+    // Both outputs checked before any work, then written all or nothing.
+    aa::OutputFiles files;
+    files.add("--out", o.out);
+    if (!o.edge_mask_out.empty()) files.add("--edge-mask-out", o.edge_mask_out);
     const aa::Scene scene = aa::load_scene(o.scene);
     const int threads = o.threads ? o.threads : aa::default_thread_count();
 
@@ -199,8 +206,10 @@ int run(const Options& o) {
         report["slow_pixels"] = r.stats.slow_pixels;
     } else if (o.mode == "emulate") {
         aa::ref::EmulateOptions eo;
-        eo.fill_rule =
-            o.fill_rule == "top-left" ? aa::ref::FillRule::TopLeft : aa::ref::FillRule::BottomLeft;
+        eo.fill_rule = o.fill_rule == "top-left"      ? aa::ref::FillRule::TopLeft
+                       : o.fill_rule == "bottom-left"  ? aa::ref::FillRule::BottomLeft
+                       : o.fill_rule == "top-right"    ? aa::ref::FillRule::TopRight
+                                                       : aa::ref::FillRule::BottomRight;
         eo.geometry =
             o.geometry == "jittered" ? aa::ref::Geometry::Jittered : aa::ref::Geometry::Fixed;
         eo.subpixel_bits = o.subpixel_bits;
@@ -218,11 +227,16 @@ int run(const Options& o) {
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
-    aa::write_image(o.out, image);
-    if (!o.edge_mask_out.empty()) aa::write_mask(o.edge_mask_out, mask, scene.width, scene.height);
+    const auto stage = [&](const std::string& path, const std::vector<unsigned char>& bytes) {
+        files.stage(path, {reinterpret_cast<const char*>(bytes.data()), bytes.size()});
+    };
+    stage(o.out, aa::encode_image(o.out, image));
+    if (!o.edge_mask_out.empty())
+        stage(o.edge_mask_out, aa::encode_mask(o.edge_mask_out, mask, scene.width, scene.height));
+    files.commit();
     report["ms"] = std::round(ms * 100) / 100;
     report["out"] = o.out;
-    if (o.json) std::cout << report.dump() << "\n";
+    if (o.json) std::cout << aa::json_text(report) << "\n";
     return aa::kExitOk;
 }
 
@@ -243,7 +257,7 @@ int main(int argc, char** argv) {
     app.add_option("--edge-mask-out", o.edge_mask_out, "exact: write the edge class as a PNG");
     app.add_option("--threads", o.threads, "worker threads (0: all cores)");
     app.add_option("--time", o.time, "shutter time in [0, 1] (motion)");
-    app.add_option("--fill-rule", o.fill_rule, "emulate: top-left | bottom-left");
+    app.add_option("--fill-rule", o.fill_rule, "emulate: top-left | bottom-left | top-right | bottom-right");
     app.add_option("--geometry", o.geometry, "emulate: jittered (accumulation) | fixed (MSAA)");
     app.add_option("--subpixel-bits", o.subpixel_bits, "emulate: vertex snapping (0: none)");
     app.add_option("--pass-bits", o.pass_bits, "emulate: quantise each pass (8: RGBA8)");
