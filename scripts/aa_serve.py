@@ -26,6 +26,11 @@ import time
 POOL_ENV = "AA_SERVE_POOL"  # folder of a running pool (pool-start), used by every client
 
 
+# Variables that choose or tune the GL driver: Mesa's (GALLIUM_DRIVER, LP_NUM_THREADS,
+# MESA_LOADER_DRIVER_OVERRIDE, LIBGL_ALWAYS_SOFTWARE) and the EGL/GLX vendor libraries'.
+DRIVER_ENV_PREFIXES = ("GALLIUM_", "LP_", "MESA_", "LIBGL_", "EGL_", "__EGL_", "__GLX_")
+
+
 class ServedProcess(subprocess.CompletedProcess):
     """subprocess.CompletedProcess with the child's own wall and CPU seconds."""
 
@@ -97,8 +102,13 @@ class Server:
             req["timeout_s"] = float(timeout)
         if cwd is not None:
             req["cwd"] = os.path.abspath(str(cwd))
-        if env_add:
-            req["env"] = {str(k): str(v) for k, v in env_add.items()}
+        # The GL driver is chosen by the environment (GALLIUM_DRIVER=softpipe, ...), read when
+        # the child makes its context: the caller's choice goes with each request, since a
+        # pool's server was started with the pool's environment, not this caller's.
+        env = {k: v for k, v in os.environ.items() if k.startswith(DRIVER_ENV_PREFIXES)}
+        env.update({str(k): str(v) for k, v in (env_add or {}).items()})
+        if env:
+            req["env"] = env
         cmd = [self.program] + req["args"]
         try:
             self._w.write(json.dumps(req) + "\n")

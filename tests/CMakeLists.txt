@@ -20,6 +20,38 @@ endfunction()
 # does not see.
 find_program(AA_PYTHON3 NAMES python3 HINTS /usr/bin REQUIRED)
 
+# The driver matrix: the GL tests run once per Mesa driver, the driver in the test's name
+# (gl_egl_softpipe) and in its labels (driver_softpipe), chosen by GALLIUM_DRIVER. Both drivers
+# ship in libgl1-mesa-dri; a context whose renderer is not the one asked for refuses (SKIP, with
+# both names: common/gl/context.cpp), so a driver that cannot start is never measured as another.
+# zink (over lavapipe) is left out: it did not start on EGL surfaceless here (README, "Drivers").
+set(AA_TEST_DRIVERS "llvmpipe;softpipe" CACHE STRING "Mesa drivers the GL tests run on")
+
+# aa_add_gl_test(<name> COMMAND <cmd...> [LABELS <labels...>] [TIMEOUT <s>] [DRIVERS <d...>]):
+# one CTest entry per driver of AA_TEST_DRIVERS (or of DRIVERS among them), named
+# <name>_<driver>, skipped (exit 77) where it says SKIP.
+function(aa_add_gl_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "COMMAND;LABELS;DRIVERS" ${ARGN})
+  set(_drivers ${AA_TEST_DRIVERS})
+  if(T_DRIVERS)
+    set(_drivers "")
+    foreach(_d IN LISTS T_DRIVERS)
+      if(_d IN_LIST AA_TEST_DRIVERS)
+        list(APPEND _drivers ${_d})
+      endif()
+    endforeach()
+  endif()
+  foreach(_driver IN LISTS _drivers)
+    add_test(NAME ${name}_${_driver} COMMAND ${T_COMMAND})
+    set_tests_properties(${name}_${_driver} PROPERTIES SKIP_RETURN_CODE 77
+                         LABELS "${T_LABELS};driver_${_driver}"
+                         ENVIRONMENT "GALLIUM_DRIVER=${_driver}")
+    if(T_TIMEOUT)
+      set_tests_properties(${name}_${_driver} PROPERTIES TIMEOUT ${T_TIMEOUT})
+    endif()
+  endforeach()
+endfunction()
+
 file(GLOB _test_parts ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(_p IN LISTS _test_parts)
   include(${_p})

@@ -5,7 +5,6 @@ target_link_libraries(test_gl_coverage PRIVATE aa_gl aa_reference aa_scene aa_im
                       Catch2::Catch2 nlohmann_json::nlohmann_json)
 target_include_directories(test_gl_coverage PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 foreach(_backend osmesa egl)
-  add_test(NAME gl_coverage_${_backend}
-           COMMAND test_gl_coverage --backend ${_backend} --use-colour no)
-  set_tests_properties(gl_coverage_${_backend} PROPERTIES SKIP_RETURN_CODE 77 LABELS "gl")
+  aa_add_gl_test(gl_coverage_${_backend}
+                 COMMAND test_gl_coverage --backend ${_backend} --use-colour no LABELS gl)
 endforeach()

@@ -6,5 +6,9 @@
 # renderer with no recorded baselines still gets the exact-reference check; `bash run.sh goldens`
 # records its baselines.
 include(${PROJECT_SOURCE_DIR}/tools/aa_regress/AaRegress.cmake)
-aa_add_regress_tests(${PROJECT_SOURCE_DIR}/scenes PREFIX reference_images
-                     BASELINES ${PROJECT_SOURCE_DIR}/reference_images/baselines)
+# Once per driver of the matrix (tests/CMakeLists.txt): each renderer has its own baselines.
+foreach(_driver IN LISTS AA_TEST_DRIVERS)
+  aa_add_regress_tests(${PROJECT_SOURCE_DIR}/scenes PREFIX reference_images_${_driver}
+                       BASELINES ${PROJECT_SOURCE_DIR}/reference_images/baselines
+                       ENVIRONMENT GALLIUM_DRIVER=${_driver} LABELS driver_${_driver})
+endforeach()

@@ -1,3 +1,5 @@
+# The samples' checks.py state what was measured on llvmpipe (its 4 sample positions, its smooth
+# lines), so they run on llvmpipe; every driver runs tests/driver_checks.py (driver_checks.cmake).
 # End-to-end tests of the samples through their --json results: GL output against the
 # reference's emulation (same sample positions and weights) and against the exact reference.
 # One CTest entry per sample folder that declares checks (samples/<name>/sample.json) and per
@@ -11,11 +13,10 @@ foreach(_sample IN LISTS _samples)
     continue()
   endif()
   foreach(_backend osmesa egl)
-    add_test(NAME sample_${_sample}_${_backend}
-             COMMAND ${AA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_samples.py
-                     --bin ${CMAKE_BINARY_DIR}/bin --sample ${_sample} --backend ${_backend})
-    set_tests_properties(sample_${_sample}_${_backend} PROPERTIES SKIP_RETURN_CODE 77
-                         LABELS "samples" TIMEOUT 600)
+    aa_add_gl_test(sample_${_sample}_${_backend}
+                   COMMAND ${AA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_samples.py
+                           --bin ${CMAKE_BINARY_DIR}/bin --sample ${_sample} --backend ${_backend}
+                   LABELS samples TIMEOUT 600 DRIVERS llvmpipe)
   endforeach()
 endforeach()
 

@@ -108,6 +108,10 @@ TEST_CASE("an FBO round-trips a known image exactly", "[gl]") {
             REQUIRE(img.rgba[i] == values[i]);
     }
     SECTION("multisampled: read_rgba resolves") {
+        if (max_samples(*ctx) < 4) { // softpipe: GL_MAX_SAMPLES 1
+            WARN("GL_MAX_SAMPLES is " << max_samples(*ctx) << ": no 4x resolve test");
+            return;
+        }
         Framebuffer fb(
             *ctx,
             {.width = w, .height = h, .samples = 4, .color = ColorFormat::RGBA8, .depth = true});

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 
 namespace aa::gl {
 
@@ -149,6 +150,13 @@ void Context::initialise(void* (*getproc)(const char*)) {
     if (renderer_.empty() || version_.empty())
         throw Unavailable(to_string(backend_) +
                           ": glGetString returned nothing: the context is not current");
+    // Mesa picks its software driver by GALLIUM_DRIVER, and falls back to another one without a
+    // word when the asked one cannot start: a run (or a test of the driver matrix) that asked
+    // for softpipe must not measure llvmpipe and say softpipe.
+    if (const char* asked = std::getenv("GALLIUM_DRIVER"); asked && *asked &&
+        renderer_.find(asked) == std::string::npos)
+        throw Unavailable(to_string(backend_) + ": GALLIUM_DRIVER=" + one_line(asked, 40) +
+                          " was asked, the context's renderer is '" + renderer_ + "'");
     // GL_MAJOR_VERSION exists from 3.0; parse the string so older contexts get a clear message.
     if (std::sscanf(version_.c_str(), "%d.%d", &major_, &minor_) != 2)
         throw Unavailable(to_string(backend_) + ": cannot parse GL_VERSION '" + version_ + "'");
