@@ -2,10 +2,16 @@
 """aa-suite's speed-against-error report.
 
     python3 scripts/report.py --bin build/bin --out out [--quick] [--backends osmesa,egl]
+                              [--drivers auto | llvmpipe,softpipe | llvmpipe,softpipe:egl@quick]
 
 Every sample declares the runs it wants in samples/<name>/sweep.json (format below); this script
-runs each of them on every backend, collects the one-line --json results, and writes
-OUT/report/: results.csv, results.json, plots (gnuplot), img/ and index.html. It also runs the
+runs each of them on every backend and Mesa driver (GALLIUM_DRIVER, --drivers; by default
+the driver the programs get, llvmpipe, on every backend plus softpipe's quick sweep on egl only
+when a probe run gets softpipe), collects the one-line --json results, and writes OUT/report/: results.csv
+(a row per run, with its driver), results.json, plots (gnuplot: per scene, driver and backend,
+and per scene the drivers' and backends' Pareto fronts together; plots.json lists each plot's
+series), img/ and index.html. perf_targets and the studies run on the first (default) driver
+only. It also runs the
 two studies into OUT/report/ (tools/pattern_study: pattern_study.csv/json, rules.csv;
 tools/flicker_study: flicker_study.csv/json, flicker_frames.csv, plotted as flicker_peak.png;
 tiny versions with --quick, none with --no-studies) and gives each a section of the page.
@@ -23,8 +29,8 @@ sweep.json (a new sample adds rows to the report by adding this file, nothing el
     "fixed": {"--filter": "box"},         # optional: flags given to every run
     "exclude": [{"--pattern": "book", "--samples": [1, 32]}],
                                           # optional: a combination matching every key of one
-                                          # entry is dropped (a list = any of; "scene" and
-                                          # "backend" may be keys too)
+                                          # entry is dropped (a list = any of; "scene",
+                                          # "backend" and "driver" may be keys too)
     "include": [{"--samples": 1, "--pattern": "grid"}],
                                           # optional: extra combinations (missing axes take the
                                           # axis' first value), run after the product
@@ -56,34 +62,55 @@ This file is the entry point and assembles the page; each job is a module beside
 import argparse
 import datetime
 import json
+import os
 import sys
 import time
 from pathlib import Path
 
-import report_running
 
-from report_common import BadSweep, DEFAULT_SAMPLES_DIR, DEFAULT_THRESHOLDS, write_atomically
+from report_common import (BadSweep, DEFAULT_SAMPLES_DIR, DEFAULT_THRESHOLDS, driver_of,
+                           write_atomically)
 from report_sweeps import load_sweeps, plan_runs
-from report_running import default_backend_first, execute, progress_line, run_perf_targets
+from report_running import (default_backend_first, execute, parse_drivers, progress_line,
+                            resolve_drivers, run_perf_targets)
 from report_csv import write_csv
-from report_plots import pareto_front, plot_groups, write_plots
+from report_plots import front_indices, write_plots
 from report_html import (CSS, esc, html_hard_cases, html_levels, html_perf, html_plots,
-                         html_run_table, html_showcase)
+                         html_run_table, html_showcase, html_skipped)
 from report_studies import html_flicker_study, html_pattern_study, run_studies
+
+
+def drivers_text(meta, records):
+    """"llvmpipe (llvmpipe (LLVM 15.0.6, 256 bits)) on osmesa, egl; softpipe (softpipe) on egl"."""
+    drivers = meta.get("drivers") or [
+        {"name": d, "backends": meta["backends"], "renderer": None}
+        for d in dict.fromkeys(driver_of(r) for r in records)]
+    return "; ".join(f"{d['name']}" + (f" ({d['renderer']})" if d.get("renderer") else "")
+                     + f" on {', '.join(d['backends'])}"
+                     + (f" ({d['sweep']} sweep)" if d.get("sweep") else "") for d in drivers)
 
 
 def write_html(report_dir, meta, records, sweeps, plots, perf):
     counts = {s: sum(1 for r in records if r["status"] == s) for s in ("ok", "skipped", "error")}
-    fronts = set()
-    for recs in plot_groups(records).values():
-        fronts |= {r["index"] for r in pareto_front(recs)}
+    by_driver = {}
+    for r in records:
+        c = by_driver.setdefault(driver_of(r), {"ok": 0, "skipped": 0, "error": 0, "cpu_s": 0.0})
+        c[r["status"]] += 1
+        c["cpu_s"] += r.get("cpu_s") or 0.0
+    fronts = front_indices(records)
     body = [
         "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
         "<title>aa-suite: speed against error</title>", f"<style>{CSS}</style></head><body>",
         "<h1>aa-suite: speed against error</h1>",
-        f"<p>{esc(meta['mode'])} sweep, backends {esc(', '.join(meta['backends']))}; "
+        f"<p>{esc(meta['mode'])} sweep; Mesa drivers (GALLIUM_DRIVER, renderer) and backends: "
+        f"{esc(drivers_text(meta, records))}; "
         f"{len(records)} runs: {counts['ok']} ok, {counts['skipped']} skipped, "
-        f"{counts['error']} errors; {meta['elapsed_s']:.0f} s. Errors are measured against the "
+        f"{counts['error']} errors; {meta['elapsed_s']:.0f} s ("
+        + esc(", ".join(f"{d}: {c['ok']} ok, {c['skipped']} skipped, {c['error']} errors, "
+                        f"{c['cpu_s']:.0f} CPU s" for d, c in by_driver.items()))
+        + "). Every sweep is run once per driver and backend; perf_targets and the studies "
+        f"on the default driver ({esc(meta.get('default_driver', 'default'))}) only. "
+        "Errors are measured against the "
         "exact area-coverage reference (or the filtered reference for tent/gaussian); "
         "\"edge\" = pixels the reference sees partly covered. Frame time is the median of "
         "the --repeat timed frames. Data: <a href=\"results.csv\">results.csv</a>, "
@@ -93,18 +120,30 @@ def write_html(report_dir, meta, records, sweeps, plots, perf):
         body.append("<h2>Errors</h2><ul>")
         for r in records:
             if r["status"] == "error":
-                body.append(f"<li>#{r['index']} {esc(r['sample'])} {esc(r['backend'])} "
+                body.append(f"<li>#{r['index']} {esc(r['sample'])} {esc(driver_of(r))} "
+                            f"{esc(r['backend'])} "
                             f"{esc(r['scene'])} {esc(r['settings'])}: {esc(r['reason'])}</li>")
         body.append("</ul>")
     body.append("<h2>Fastest technique for each error level</h2>")
-    body.append("<p>Among the runs judged against the exact box reference, per scene and "
-                "backend: the lowest median frame time whose edge RMSE is at most the level.</p>")
+    body.append("<p>Among the runs judged against the scene's reference (the exact box one "
+                "where the scene has runs judged against it, else the one most of them are; the "
+                "heading names it), per scene, driver "
+                "and backend: the lowest median frame time whose edge RMSE is at most the level "
+                "(first side by side for each scene, then each driver and backend with the "
+                "run's settings).</p>")
     body.append(html_levels(records, meta["thresholds"]))
     body.append("<h2>Error against frame time</h2>")
-    body.append("<p>Log-log; one line per series, its points along the first axis of the "
+    body.append("<p>Log-log, one plot per scene, driver and backend, on the scene's common "
+                "axes; one line per series, its points along the first axis of the "
                 "sample's sweep; circles on the dashed staircase are the Pareto front (no other "
-                "run is both faster and more accurate; those rows are green in the tables).</p>")
-    body.append(html_plots(plots))
+                "run of that driver and backend is both faster and more accurate; those rows "
+                "are green in the tables). A scene seen by several drivers or backends first "
+                "gets a plot of their fronts together.</p>")
+    body.append(html_plots(plots, records))
+    body.append('<h2 id="skipped">Skipped runs</h2>')
+    body.append("<p>A run skips (exit 77) when the driver or backend lacks what it needs; "
+                "the reason is the program's. These are not errors.</p>")
+    body.append(html_skipped(records))
     for sw in sweeps:
         recs = [r for r in records if r["sample"] == sw["program"]]
         body.append(f'<h2 id="{esc(sw["program"])}">{esc(sw["title"])}</h2>')
@@ -133,6 +172,8 @@ def write_html(report_dir, meta, records, sweeps, plots, perf):
 def render_outputs(report_dir, meta, records, sweeps, perf):
     write_csv(report_dir / "results.csv", records)
     plots = write_plots(report_dir, records, sweeps)
+    # What each plot holds (its series' labels): for scripts and the page test.
+    write_atomically(report_dir / "plots.json", json.dumps(plots, indent=1) + "\n")
     write_html(report_dir, meta, records, sweeps, plots, perf)
 
 
@@ -144,6 +185,12 @@ def parse_args(argv):
     ap.add_argument("--quick", action="store_true", help="the small sweep of each sample (tests)")
     ap.add_argument("--backends", default="osmesa,egl", help="comma-separated (default osmesa,egl; "
                     "the programs' default backend is moved first)")
+    ap.add_argument("--drivers", default="auto",
+                    help="comma-separated Mesa drivers (GALLIUM_DRIVER), each NAME or "
+                    "NAME:BACKEND[+BACKEND] for some backends only, optionally ending in @quick "
+                    "(that driver gets the quick sweep) or @full; every run is done per driver. "
+                    "auto (default): the driver the programs get (llvmpipe) on every backend, "
+                    "plus softpipe:egl@quick if a probe run gets the softpipe renderer")
     ap.add_argument("--samples-dir", default=str(DEFAULT_SAMPLES_DIR),
                     help="folder whose */sweep.json declare the runs")
     ap.add_argument("--only", default="", help="comma-separated programs to run (default: all)")
@@ -165,9 +212,29 @@ def parse_args(argv):
         ap.error(f"--thresholds: expected numbers, got {a.thresholds!r}")
     if not a.backends:
         ap.error("--backends: expected at least one backend")
+    if a.drivers != "auto":
+        try:
+            parse_drivers(a.drivers, a.backends)
+        except ValueError as e:
+            ap.error(str(e))
     if not a.html_only and not a.plan and not a.bin:
         ap.error("--bin is required")
     return a
+
+
+def selected_sweeps(a, quick):
+    sweeps = load_sweeps(a.samples_dir, quick)
+    if a.only:
+        wanted = a.only.split(",")
+        sweeps = [s for s in sweeps if s["program"] in wanted]
+    return sweeps
+
+
+def other_sweeps(a, drivers):
+    """{mode: sweeps} for the drivers that asked for another sweep than the report's mode."""
+    mode = "quick" if a.quick else "full"
+    wanted = {d.get("sweep") for d in drivers} - {None, mode}
+    return {m: selected_sweeps(a, m == "quick") for m in wanted}
 
 
 def main(argv=None):
@@ -183,40 +250,57 @@ def main(argv=None):
         print(f"report: {report_dir / 'index.html'}")
         return 0
     try:
-        sweeps = load_sweeps(a.samples_dir, a.quick)
+        sweeps = selected_sweeps(a, a.quick)
+        # The other mode's sweeps must read too: a driver@quick (auto's softpipe) uses them.
+        load_sweeps(a.samples_dir, not a.quick)
     except BadSweep as e:
         print(f"report.py: {e}", file=sys.stderr)
         return 2
-    if a.only:
-        wanted = a.only.split(",")
-        sweeps = [s for s in sweeps if s["program"] in wanted]
     if not sweeps:
         print(f"report.py: no sweep.json under {a.samples_dir}", file=sys.stderr)
         return 2
-    if a.plan:
-        print(json.dumps(plan_runs(sweeps, a.backends), indent=1))
-        return 0
-    bin_dir = Path(a.bin).resolve()
-    if not bin_dir.is_dir():
+    bin_dir = Path(a.bin).resolve() if a.bin else None
+    if bin_dir is not None and not bin_dir.is_dir():
         print(f"report.py: --bin {a.bin}: not a folder", file=sys.stderr)
         return 2
+    if a.plan:  # "auto" needs the programs to probe softpipe; without --bin: the first driver
+        if bin_dir is not None:
+            backends = default_backend_first(a.backends, sweeps, bin_dir)
+            drivers = resolve_drivers(a.drivers, backends, sweeps, bin_dir, a.quick)
+        else:
+            backends = a.backends
+            drivers = ([{"name": n, "backends": bs, "env": {"GALLIUM_DRIVER": n}, "sweep": sw}
+                        for n, bs, sw in parse_drivers(a.drivers, backends)] if a.drivers != "auto"
+                       else [{"name": os.environ.get("GALLIUM_DRIVER") or "default",
+                              "backends": backends, "env": {}}])
+        print(json.dumps(plan_runs(sweeps, backends, drivers, other_sweeps(a, drivers)), indent=1))
+        return 0
 
     t_start = time.monotonic()
     backends = default_backend_first(a.backends, sweeps, bin_dir)
-    runs = plan_runs(sweeps, backends)
+    drivers = resolve_drivers(a.drivers, backends, sweeps, bin_dir, a.quick)
+    runs = plan_runs(sweeps, backends, drivers, other_sweeps(a, drivers))
     (report_dir / "img").mkdir(parents=True, exist_ok=True)
     by_name = {s["program"]: s for s in sweeps}
     print(f"report: {len(runs)} runs ({'quick' if a.quick else 'full'} sweep) on "
-          f"{', '.join(backends)} -> {report_dir}", flush=True)
+          + "; ".join(f"{d['name']} ({d['renderer'] or 'probe failed'}): {', '.join(d['backends'])}"
+                      + (f", {d['sweep']} sweep" if d.get("sweep") else "") for d in drivers)
+          + f" -> {report_dir}", flush=True)
     records = []
     for run in runs:
         rec = execute(run, by_name[run["sample"]], bin_dir, report_dir, a.timeout)
         print(progress_line(rec, len(runs)), flush=True)
         records.append(rec)
-    perf = [] if a.no_perf else run_perf_targets(bin_dir, report_dir, backends, a.quick, 600)
-    studies = [] if a.no_studies else run_studies(bin_dir, report_dir, a.quick, 300)
+    # perf_targets and the studies on the default (first) driver only: perf_targets' goals are
+    # budgets for the driver a user gets, and the studies do not depend on the driver much.
+    default_driver, default_env = drivers[0]["name"], drivers[0]["env"]
+    perf = [] if a.no_perf else run_perf_targets(bin_dir, report_dir, backends, a.quick, 600,
+                                                 default_driver, default_env)
+    studies = [] if a.no_studies else run_studies(bin_dir, report_dir, a.quick, 300,
+                                                  default_driver, default_env)
 
-    meta = {"mode": "quick" if a.quick else "full", "backends": backends, "studies": studies,
+    meta = {"mode": "quick" if a.quick else "full", "backends": backends, "drivers": drivers,
+            "default_driver": default_driver, "studies": studies,
             "thresholds": a.thresholds, "elapsed_s": round(time.monotonic() - t_start, 1),
             "generated": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}
     write_atomically(report_dir / "results.json", json.dumps(

@@ -78,6 +78,12 @@ def fmt_num(x, digits=5):
     return f"{x:.{digits}g}"
 
 
+def driver_of(rec):
+    """The Mesa driver (GALLIUM_DRIVER) a run or perf entry asked for; "default" for records of
+    reports written before --drivers (their runs got the caller's environment)."""
+    return rec.get("driver") or "default"
+
+
 def dig(d, *keys):
     for k in keys:
         if not isinstance(d, dict) or k not in d:

@@ -3,13 +3,13 @@
 import csv
 import io
 
-from report_common import dig, fmt_num, num, write_atomically
+from report_common import dig, driver_of, fmt_num, num, write_atomically
 
 # ------------------------------------------------------------------------------------------------
 # results.csv
 
 CSV_COLUMNS = [
-    "technique", "sample", "backend", "renderer", "scene", "settings", "samples",
+    "technique", "sample", "driver", "backend", "renderer", "scene", "settings", "samples",
     "frame_ms", "frame_ms_min", "frame_ms_max",
     "rmse_all", "max_abs_all", "psnr_all", "rmse_edge", "max_abs_edge", "psnr_edge",
     "reference", "prediction_pass", "prediction_fraction_within", "prediction_max_abs",
@@ -25,6 +25,7 @@ def csv_row(rec):
     return {
         "technique": r.get("technique", rec["sample"]),
         "sample": rec["sample"],
+        "driver": driver_of(rec),
         "backend": rec["backend"],
         "renderer": r.get("renderer", ""),
         "scene": rec["scene"],

@@ -5,7 +5,7 @@ import os
 import shutil
 import subprocess
 
-from report_common import PLOT_ERROR_FLOOR, dig, fmt_value, num, safe_name
+from report_common import PLOT_ERROR_FLOOR, dig, driver_of, fmt_value, num, safe_name
 from report_running import last_line
 
 # ------------------------------------------------------------------------------------------------
@@ -23,17 +23,29 @@ def point(rec):
     return ms, err
 
 
-def judged_exactly(rec):
-    """True for runs judged against the exact box reference. Runs with a wider filter (tent,
-    gaussian) are judged against the filtered reference, a different target image, so they are
-    plotted but take no part in the Pareto front or the per-level table."""
-    return (rec.get("result") or {}).get("reference", "exact-box") == "exact-box"
+def reference_of(rec):
+    return (rec.get("result") or {}).get("reference", "exact-box")
 
 
-def pareto_front(recs):
+def scene_references(records):
+    """{scene: the reference its fronts and tables compare against}: "exact-box" where a run of
+    the scene is judged against it, else the reference most of the scene's runs are judged
+    against (motion_blur's exact-shutter-box, the line samples' composited-area-over). Runs
+    judged against another reference (a wider filter: tent, gaussian) have a different target
+    image, so they are plotted but take no part in the Pareto front or the per-level table."""
+    kinds = {}
+    for rec in records:
+        if point(rec):
+            k = kinds.setdefault(rec["scene"], {})
+            k[reference_of(rec)] = k.get(reference_of(rec), 0) + 1
+    return {sc: "exact-box" if "exact-box" in k else max(k, key=k.get) for sc, k in kinds.items()}
+
+
+def pareto_front(recs, reference="exact-box"):
     """The runs no other run beats in both frame time and edge RMSE, fastest first (runs
-    judged against the exact reference only)."""
-    pts = sorted(((point(r) + (r["index"],)), r) for r in recs if point(r) and judged_exactly(r))
+    judged against `reference` only)."""
+    pts = sorted(((point(r) + (r["index"],)), r) for r in recs
+                 if point(r) and reference_of(r) == reference)
     front, best = [], math.inf
     for (ms, err, _), r in pts:
         if err < best:
@@ -67,12 +79,45 @@ def series_key(rec, sweep):
 
 
 def plot_groups(records):
-    """(scene, backend) pairs with at least one plottable run, in first-run order."""
+    """{(scene, driver, backend): its plottable runs}, in first-run order. Each group has its
+    own Pareto front and fastest-technique table: a user picks a driver, then a technique."""
     groups = {}
     for rec in records:
         if point(rec):
-            groups.setdefault((rec["scene"], rec["backend"]), []).append(rec)
+            groups.setdefault((rec["scene"], driver_of(rec), rec["backend"]), []).append(rec)
     return groups
+
+
+def front_indices(records):
+    """The indices of the runs on their (scene, driver, backend) group's Pareto front."""
+    refs = scene_references(records)
+    return {r["index"] for (scene, _, _), recs in plot_groups(records).items()
+            for r in pareto_front(recs, refs[scene])}
+
+
+def group_label(driver, backend, recs=()):
+    """"softpipe on egl", and " (quick sweep)" where the group's runs are another sweep than
+    the report's (--drivers softpipe:egl@quick): its front was found among fewer settings."""
+    sweep = next((r.get("sweep") for r in recs if r.get("sweep")), None)
+    return f"{driver} on {backend}" + (f" ({sweep} sweep)" if sweep else "")
+
+
+def scene_ranges(records):
+    """{scene: (xmin, xmax, ymin, ymax)} over every plottable run of the scene, widened by a
+    fifth of a decade: a scene's plots (one per driver x backend) share their axes, so the
+    same place on two of them means the same frame time and error."""
+    out = {}
+    for rec in records:
+        p = point(rec)
+        if not p:
+            continue
+        ms, err = p[0], max(p[1], PLOT_ERROR_FLOOR)
+        times = [t for t in (num(x) for x in rec["result"].get("frame_ms_all", []) or []) if t]
+        lo, hi = min(times + [ms]), max(times + [ms])
+        r = out.get(rec["scene"], (lo, hi, err, err))
+        out[rec["scene"]] = (min(r[0], lo), max(r[1], hi), min(r[2], err), max(r[3], err))
+    pad = 10 ** 0.2
+    return {sc: (a / pad, b * pad, c / pad, d * pad) for sc, (a, b, c, d) in out.items()}
 
 
 def run_gnuplot(exe, lines, path):
@@ -91,21 +136,44 @@ def run_gnuplot(exe, lines, path):
     return None
 
 
-def write_plot(exe, term, path, title, recs, sweeps_by_name):
-    series = {}
-    for rec in recs:
-        series.setdefault(series_key(rec, sweeps_by_name[rec["sample"]]), []).append(rec)
+def plot_header(term, title, ranges, keys):
+    """The settings of a plot whose key holds the labels `keys`: below the plot (beside it,
+    long labels ran into the plot), in two columns where two of the longest label fit the
+    960 px, else one; the picture
+    grows by a row of the key per row (bmargin in character heights: tic labels, the x label,
+    then the key's rows)."""
+    longest = max((len(k) for k in keys), default=0)
+    # gnuplot sets its own columns (maxcols only caps them) from its own estimate of the text's
+    # width, wider than the drawn text: 9 px a character is on the safe side (measured: a
+    # 61-character label gave one column where 6.5 px had promised two, and the key ran into
+    # the plot).
+    cols = 2 if 2 * (longest + 8) * 9 <= 900 else 1
+    rows = -(-len(keys) // cols)
+    height = 560 + 17 * rows
     lines = [
-        f"set terminal {term} size 960,640 noenhanced" + (" font ',10'" if term == "pngcairo" else ""),
+        f"set terminal {term} size 960,{height} noenhanced"
+        + (" font ',10'" if term == "pngcairo" else ""),
         "set title " + gp_str(title),
         "set logscale xy",
         "set xlabel 'frame time, ms (median; bars: min-max)'",
         "set ylabel 'edge RMSE vs reference (exact box unless named)'",
         "set grid xtics ytics mxtics mytics",
-        "set key outside right top",
-        "set rmargin 34",
+        f"set key below left Left reverse maxcols {cols} samplen 3",
+        f"set bmargin {4 + rows + 1}",
     ]
-    plots = []
+    if ranges:
+        lines += [f"set xrange [{ranges[0]:.6g}:{ranges[1]:.6g}]",
+                  f"set yrange [{ranges[2]:.6g}:{ranges[3]:.6g}]"]
+    return lines
+
+
+def write_plot(exe, term, path, title, recs, sweeps_by_name, ranges=None, reference="exact-box"):
+    """One scene on one driver and backend: a line per series of each sample, and the front.
+    Returns (error text or None, the series' labels)."""
+    series = {}
+    for rec in recs:
+        series.setdefault(series_key(rec, sweeps_by_name[rec["sample"]]), []).append(rec)
+    lines, plots, labels = [], [], []
     for i, (key, rs) in enumerate(series.items()):
         # Points along the quality knob in the sweep's order.
         sw = sweeps_by_name[rs[0]["sample"]]
@@ -124,35 +192,93 @@ def write_plot(exe, term, path, title, recs, sweeps_by_name):
                          f"{min(times or [ms]):.6g} {max(times or [ms]):.6g}")
         lines.append("EOD")
         label = " ".join(key)
-        kinds = sorted({r["result"].get("reference", "exact-box") for r in rs} - {"exact-box"})
+        kinds = sorted({reference_of(r) for r in rs} - {reference})
         if kinds:
             label += " (vs " + ", ".join(kinds) + ")"
         plots.append(f"$s{i} using 1:2:3:4 with xerrorbars pt {i % 13 + 1} lc {i + 1} notitle")
         plots.append(f"$s{i} using 1:2 with linespoints pt {i % 13 + 1} lc {i + 1} "
                      f"title {gp_str(label)}")
-    front = pareto_front(recs)
+        labels.append(label)
+    front = pareto_front(recs, reference)
     lines.append("$front << EOD")
     for r in front:
         ms, err = point(r)
         lines.append(f"{ms:.6g} {max(err, PLOT_ERROR_FLOOR):.6g}")
     lines.append("EOD")
-    plots.append("$front using 1:2 with steps lw 2 dt 2 lc rgb 'black' title 'Pareto front'")
+    front_label = "Pareto front" + ("" if reference == "exact-box" else f" (vs {reference})")
+    plots.append(f"$front using 1:2 with steps lw 2 dt 2 lc rgb 'black' title {gp_str(front_label)}")
     plots.append("$front using 1:2 with points pt 6 ps 2.2 lw 2 lc rgb 'black' notitle")
     lines.append("plot " + ", \\\n     ".join(plots))
-    return run_gnuplot(exe, lines, path)
+    header = plot_header(term, title, ranges, labels + [front_label])
+    return run_gnuplot(exe, header + lines, path), labels
+
+
+def write_front_plot(exe, term, path, title, groups, ranges=None, reference="exact-box"):
+    """One scene, every driver x backend: each one's Pareto front as a labelled staircase (the
+    least error each reaches at each frame time), so drivers compare at a glance. groups:
+    {(driver, backend): runs}. Returns (error text or None, the series' labels)."""
+    lines, plots, labels = [], [], []
+    for i, ((driver, backend), recs) in enumerate(groups.items()):
+        front = pareto_front(recs, reference)
+        if not front:
+            continue
+        lines.append(f"$f{i} << EOD")
+        for r in front:
+            ms, err = point(r)
+            lines.append(f"{ms:.6g} {max(err, PLOT_ERROR_FLOOR):.6g}")
+        lines.append("EOD")
+        label = f"{group_label(driver, backend, recs)} (Pareto front, {len(front)} runs)"
+        # Dash type by driver, colour and point by driver x backend: a driver's backends
+        # look alike, drivers do not.
+        dt = 1 + sorted({d for d, _ in groups}).index(driver)
+        plots.append(f"$f{i} using 1:2 with steps lw 2 dt {dt} lc {i + 1} notitle")
+        plots.append(f"$f{i} using 1:2 with points pt {i % 13 + 1} ps 1.5 lc {i + 1} "
+                     f"title {gp_str(label)}")
+        labels.append(label)
+    if not plots:
+        return f"no run judged against {reference}", labels
+    lines.append("plot " + ", \\\n     ".join(plots))
+    return run_gnuplot(exe, plot_header(term, title, ranges, labels) + lines, path), labels
 
 
 def write_plots(report_dir, records, sweeps):
-    """Writes plot_<scene>_<backend>.png files; returns {(scene, backend): rel path or error}."""
+    """Writes plot_<scene>_<driver>_<backend>.png per group and, for a scene seen by more than
+    one driver or backend, plot_<scene>_fronts.png comparing them. Returns the list of plots,
+    each {"scene", "driver", "backend" (None for the comparison), "status" ("ok"/"error"),
+    "file" or "reason", "series": [labels]}, in page order: a scene's comparison first."""
     exe, term = gnuplot_terminal()
     by_name = {s["program"]: s for s in sweeps}
-    out = {}
-    for (scene, backend), recs in plot_groups(records).items():
+    ranges = scene_ranges(records)
+    refs = scene_references(records)
+    groups = plot_groups(records)
+    scenes = {}
+    for (scene, driver, backend), recs in groups.items():
+        scenes.setdefault(scene, {})[(driver, backend)] = recs
+    out = []
+
+    def entry(scene, driver, backend, rel, err, labels):
+        e = {"scene": scene, "driver": driver, "backend": backend, "series": labels}
+        e.update({"status": "error", "reason": err} if err else {"status": "ok", "file": rel})
+        out.append(e)
+
+    for scene, per_group in scenes.items():
         if not exe:
-            out[(scene, backend)] = ("error", "gnuplot with a png terminal not found")
+            for driver, backend in per_group:
+                entry(scene, driver, backend, None, "gnuplot with a png terminal not found", [])
             continue
-        rel = f"plot_{safe_name(scene)}_{safe_name(backend)}.png"
-        err = write_plot(exe, term, report_dir / rel,
-                         f"{scene} on {backend}: edge error against frame time", recs, by_name)
-        out[(scene, backend)] = ("error", err) if err else ("ok", rel)
+        if len(per_group) > 1:
+            rel = f"plot_{safe_name(scene)}_fronts.png"
+            err, labels = write_front_plot(
+                exe, term, report_dir / rel,
+                f"{scene}: the best error at each frame time, per driver and backend"
+                + ("" if refs[scene] == "exact-box" else f" (vs {refs[scene]})"),
+                per_group, ranges.get(scene), refs[scene])
+            entry(scene, None, None, rel, err, labels)
+        for (driver, backend), recs in per_group.items():
+            rel = f"plot_{safe_name(scene)}_{safe_name(driver)}_{safe_name(backend)}.png"
+            err, labels = write_plot(
+                exe, term, report_dir / rel,
+                f"{scene} on {group_label(driver, backend, recs)}: edge error against frame time",
+                recs, by_name, ranges.get(scene), refs[scene])
+            entry(scene, driver, backend, rel, err, labels)
     return out

@@ -30,14 +30,15 @@ PATTERN_FAMILY_ORDER = ["book", "optimized", "jitterh", "d3d", "grid", "jittered
 FLICKER_METHOD_ORDER = ["aliased", "box", "tent", "gaussian"]
 
 
-def run_studies(bin_dir, report_dir, quick, timeout):
-    """Runs each study tool into report_dir; returns [{name, status, reason, wall_s, args}]."""
+def run_studies(bin_dir, report_dir, quick, timeout, driver=None, env=None):
+    """Runs each study tool into report_dir on one driver (the report's default one); returns
+    [{name, driver, status, reason, wall_s, args}]."""
     out = []
     for name, spec in STUDIES.items():
         args = spec["quick" if quick else "full"]
         r = run_tool([str(Path(bin_dir) / name), "--out", str(report_dir), *args],
-                     [report_dir / f for f in spec["files"]], timeout)
-        entry = {"name": name, "status": r["status"], "reason": r["reason"],
+                     [report_dir / f for f in spec["files"]], timeout, env)
+        entry = {"name": name, "driver": driver, "status": r["status"], "reason": r["reason"],
                  "wall_s": r["wall_s"], "args": args}
         tool_progress(f"[study] {name}", entry)
         out.append(entry)

@@ -84,7 +84,7 @@ def load_sweep(path, quick):
             raise BadSweep(f"{origin}: {key}: expected a list of objects")
         for i, e in enumerate(entries):
             for flag in e:
-                if key == "exclude" and flag in ("scene", "backend"):
+                if key == "exclude" and flag in ("scene", "backend", "driver"):
                     continue
                 if flag not in axes:
                     raise BadSweep(f"{origin}: {key}[{i}].{flag}: not an axis")
@@ -126,22 +126,24 @@ def load_sweeps(samples_dir, quick):
     return sweeps
 
 
-def _matches(entry, combo, scene, backend):
+def _matches(entry, combo, scene, backend, driver):
+    where = {"scene": scene, "backend": backend, "driver": driver}
     for key, want in entry.items():
-        have = scene if key == "scene" else backend if key == "backend" else combo.get(key)
+        have = where[key] if key in where else combo.get(key)
         wants = want if isinstance(want, list) else [want]
         if have not in wants:
             return False
     return True
 
 
-def combinations(sweep, scene, backend):
-    """The sweep's combinations (dicts flag -> value, in axis order) for one scene/backend."""
+def combinations(sweep, scene, backend, driver=None):
+    """The sweep's combinations (dicts flag -> value, in axis order) for one scene, backend and
+    driver."""
     axes = sweep["axes"]
     out = []
     for values in itertools.product(*axes.values()):
         combo = dict(zip(axes, values))
-        if not any(_matches(e, combo, scene, backend) for e in sweep["exclude"]):
+        if not any(_matches(e, combo, scene, backend, driver) for e in sweep["exclude"]):
             out.append(combo)
     for extra in sweep["include"]:
         combo = {f: extra.get(f, vals[0]) for f, vals in axes.items()}
@@ -179,20 +181,32 @@ def settings_text(flags):
     return " ".join(f"{f.lstrip('-')}={fmt_value(v)}" for f, v in flags)
 
 
-def plan_runs(sweeps, backends):
-    """Every run of the report, in a fixed order: backend, sample, scene, combination."""
+def driver_backend_pairs(drivers, backends):
+    """[(driver, backend, env, sweep)] in run order. drivers: [{"name", "backends", "env",
+    "sweep"}] (report_running's resolve_drivers), or None for the caller's environment on every
+    backend ("default")."""
+    if not drivers:
+        return [("default", b, {}, None) for b in backends]
+    return [(d["name"], b, d.get("env", {}), d.get("sweep")) for d in drivers
+            for b in d["backends"]]
+
+
+def plan_runs(sweeps, backends, drivers=None, other_sweeps=None):
+    """Every run of the report, in a fixed order: driver, backend, sample, scene, combination.
+    other_sweeps: {"quick" or "full": sweeps} for drivers whose "sweep" asks for another mode
+    than the report's (--drivers softpipe:egl@quick)."""
     runs = []
     used_names = set()
-    for backend in backends:
-        for sw in sweeps:
-            combos_by_scene = {sc: combinations(sw, sc, backend) for sc in sw["scenes"]}
+    for driver, backend, env, mode in driver_backend_pairs(drivers, backends):
+        for sw in (other_sweeps or {}).get(mode, sweeps):
+            combos_by_scene = {sc: combinations(sw, sc, backend, driver) for sc in sw["scenes"]}
             show = showcase_of(sw, combos_by_scene)
             for scene in sw["scenes"]:
                 for combo in combos_by_scene[scene]:
                     flags = list(combo.items()) + list(sw["fixed"].items())
                     settings = settings_text(flags)
                     scene_label = Path(scene).stem if scene.endswith(".json") else scene
-                    stem = safe_name(f"{sw['program']}-{backend}-{scene_label}-"
+                    stem = safe_name(f"{sw['program']}-{driver}-{backend}-{scene_label}-"
                                      + "_".join(f"{f.lstrip('-')}{fmt_value(v)}" for f, v in flags))
                     name, k = stem, 2
                     while name in used_names:
@@ -201,6 +215,9 @@ def plan_runs(sweeps, backends):
                     runs.append({
                         "index": len(runs) + 1,
                         "sample": sw["program"],
+                        "driver": driver,
+                        "env": dict(env),  # what the run sets: GALLIUM_DRIVER, or nothing
+                        "sweep": mode,  # None: the report's mode; "quick"/"full": the driver's
                         "backend": backend,
                         "scene": scene_label,
                         "scene_arg": scene,
