@@ -1,0 +1,173 @@
+#!/usr/bin/python3
+"""Speed of the exact reference (`refrast --mode exact --threads 1`) against cairo on the same
+scenes: a benchmark, not a test (it asserts nothing).
+
+  /usr/bin/python3 scripts/ref_bench.py                       # 1k/10k/100k, 1024^2, painter+depth
+  /usr/bin/python3 scripts/ref_bench.py --sizes 1000,1000000 --windows 1024,4096 --repeat 3
+  /usr/bin/python3 scripts/ref_bench.py --json out.json
+
+Scenes: N random opaque triangles whose size shrinks with their index (triangle i fits in a disc
+of diameter W/2/sqrt(i+1) pixels, at least 1 px, centred anywhere in the W x W window), so the
+first ones cover much of the window and most of a large scene is small triangles. Each triangle
+has one depth z, so a "depth" scene (depth_test: true, GL_LESS) gives the same image as painting
+its triangles far to near: that is what cairo draws for it. With --z vertex every vertex has
+its own depth, so triangles cut through each other; cairo then paints by mean depth (the same
+work, not the same image).
+
+Times:
+  refrast  its own `--json` "ms": the render only (scene parsing and image encoding excluded);
+           the whole process's wall time is kept in the --json file too.
+  cairo    pixman's rasterizer through pycairo on an ARGB32 surface, one core: the path list is
+           built first, then only the loop of set_source/move_to/line_to/fill is timed. Each
+           path's coverage is composited alone, so shared edges conflate (the exact reference
+           does not). "loop" is the same loop with fill replaced by new_path: the Python and
+           path-building part of the cairo figure (cairo ms - loop ms ~ pixman's own time).
+ratio = refrast ms / cairo ms. Every figure is the median of --repeat runs.
+"""
+import argparse
+import json
+import math
+import random
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SEED = 12345
+SKIP = 77
+
+
+def triangles(n, w, vertex_z=False, seed=SEED):
+    """[(vertices [(x, y, z)]*3, z, (r, g, b))] in file (painter) order, window coordinates; z
+    is the triangle's depth, or with vertex_z the mean of its vertices' own random depths."""
+    rng = random.Random(seed)
+    out = []
+    for i in range(n):
+        r = max(0.5, 0.25 * w / math.sqrt(i + 1))  # radius: shrinks with i, at least 1 px across
+        cx, cy = rng.uniform(0, w), rng.uniform(0, w)
+        verts = []
+        z = round(rng.uniform(-0.99, 0.99), 6)  # ortho near -1, far 1: larger z is nearer
+        for _ in range(3):
+            a, d = rng.uniform(0, 2 * math.pi), r * math.sqrt(rng.random())
+            vz = round(rng.uniform(-0.99, 0.99), 6) if vertex_z else z
+            verts.append((round(cx + d * math.cos(a), 4), round(cy + d * math.sin(a), 4), vz))
+        z = sum(v[2] for v in verts) / 3
+        out.append((verts, z, tuple(round(rng.random(), 3) for _ in range(3))))
+    return out
+
+
+def write_scene(path, tris, w, depth):
+    scene = {
+        "name": path.stem, "width": w, "height": w, "background": [0, 0, 0, 1],
+        "projection": {"ortho": [0, w, 0, w, -1, 1]}, "depth_test": depth,
+        "primitives": [{"type": "triangle", "vertices": [list(p) for p in v], "color": [*c, 1]}
+                       for v, _, c in tris],
+    }
+    path.write_text(json.dumps(scene, separators=(",", ":")), encoding="utf-8")
+
+
+def time_refrast(refrast, scene, out):
+    """(render ms as refrast reports it, process wall ms)."""
+    cmd = [str(refrast), "--scene", str(scene), "--out", str(out), "--mode", "exact",
+           "--threads", "1", "--json"]
+    t0 = time.perf_counter()
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    wall = (time.perf_counter() - t0) * 1e3
+    if res.returncode != 0:
+        sys.exit(f"ref_bench: {' '.join(cmd)} failed ({res.returncode}): {res.stderr.strip()}")
+    return json.loads(res.stdout.splitlines()[-1])["ms"], wall
+
+
+def time_cairo(cairo, tris, w, depth, fill=True):
+    """ms of the paint loop only; the path list is built before the clock starts."""
+    order = sorted(tris, key=lambda t: t[1]) if depth else tris  # far (small z) first
+    # Fresh float objects in drawing order (cairo's y runs down): reusing the scene's would
+    # make the sorted depth loop chase scattered objects, a Python cost, not pixman's.
+    paths = [tuple((x + 0.0, w - y) for x, y, _ in v) + (tuple(k + 0.0 for k in c),)
+             for v, _, c in order]
+    surface = cairo.ImageSurface(cairo.FORMAT_ARGB32, w, w)
+    ctx = cairo.Context(surface)
+    ctx.set_source_rgb(0, 0, 0)
+    ctx.paint()
+    end = ctx.fill if fill else ctx.new_path
+    t0 = time.perf_counter()
+    for a, b, c, (r, g, bl) in paths:
+        ctx.set_source_rgb(r, g, bl)
+        ctx.move_to(*a)
+        ctx.line_to(*b)
+        ctx.line_to(*c)
+        ctx.close_path()
+        end()
+    surface.flush()
+    return (time.perf_counter() - t0) * 1e3
+
+
+def csv_ints(text):
+    return [int(s) for s in text.split(",") if s]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bin", type=Path, default=ROOT / "build" / "bin", help="folder with refrast")
+    ap.add_argument("--sizes", type=csv_ints, default=[1000, 10000, 100000],
+                    help="triangle counts (1000000 allowed, slow)")
+    ap.add_argument("--windows", type=csv_ints, default=[1024], help="window sides, e.g. 1024,4096")
+    ap.add_argument("--orders", default="painter,depth", help="painter,depth or either")
+    ap.add_argument("--repeat", type=int, default=1, help="runs per figure (median)")
+    ap.add_argument("--z", choices=["triangle", "vertex"], default="triangle",
+                    help="one depth per triangle (default) or per vertex (intersecting)")
+    ap.add_argument("--json", type=Path, help="also write the rows to this file")
+    ap.add_argument("--keep", type=Path, help="write the scenes here instead of a temporary folder")
+    args = ap.parse_args()
+    orders = [o for o in args.orders.split(",") if o]
+    if any(o not in ("painter", "depth") for o in orders) or args.repeat < 1:
+        sys.exit("ref_bench: --orders takes painter and/or depth; --repeat >= 1")
+    try:
+        import cairo
+    except ImportError:
+        print("ref_bench: SKIP: python3-cairo is missing (apt-get install python3-cairo)")
+        return SKIP
+    refrast = args.bin / "refrast"
+    if not refrast.is_file():
+        sys.exit(f"ref_bench: no {refrast} (build the refrast target or pass --bin)")
+
+    rows = []
+    print(f"{'size':>8} {'window':>6} {'order':>7} {'refrast ms':>11} {'cairo ms':>9} "
+          f"{'loop ms':>8} {'ratio':>6}")
+    with tempfile.TemporaryDirectory(prefix="ref_bench.") as tmp:
+        folder = args.keep or Path(tmp)
+        folder.mkdir(parents=True, exist_ok=True)
+        for w in args.windows:
+            for n in args.sizes:
+                tris = triangles(n, w, args.z == "vertex")
+                for order in orders:
+                    depth = order == "depth"
+                    scene = folder / f"tris_{n}_{w}_{order}.json"
+                    write_scene(scene, tris, w, depth)
+                    ref = [time_refrast(refrast, scene, Path(tmp) / "out.png")
+                           for _ in range(args.repeat)]
+                    cai = [time_cairo(cairo, tris, w, depth) for _ in range(args.repeat)]
+                    loop = [time_cairo(cairo, tris, w, depth, fill=False)
+                            for _ in range(args.repeat)]
+                    row = {"size": n, "window": w, "order": order,
+                           "refrast_ms": statistics.median(r[0] for r in ref),
+                           "refrast_wall_ms": statistics.median(r[1] for r in ref),
+                           "cairo_ms": statistics.median(cai),
+                           "cairo_loop_ms": statistics.median(loop), "repeat": args.repeat}
+                    row["ratio"] = row["refrast_ms"] / row["cairo_ms"]
+                    rows.append(row)
+                    print(f"{n:>8} {w:>6} {order:>7} {row['refrast_ms']:>11.1f} "
+                          f"{row['cairo_ms']:>9.1f} {row['cairo_loop_ms']:>8.1f} "
+                          f"{row['ratio']:>6.2f}", flush=True)
+    if args.json:
+        meta = {"refrast": str(refrast), "threads": 1, "seed": SEED, "z": args.z,
+                "cairo": cairo.cairo_version_string(), "pycairo": cairo.version}
+        args.json.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
