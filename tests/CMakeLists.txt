@@ -25,6 +25,8 @@ find_program(AA_PYTHON3 NAMES python3 HINTS /usr/bin REQUIRED)
 # ship in libgl1-mesa-dri; a context whose renderer is not the one asked for refuses (SKIP, with
 # both names: common/gl/context.cpp), so a driver that cannot start is never measured as another.
 # zink (over lavapipe) is left out: it did not start on EGL surfaceless here (README, "Drivers").
+# "default" is a driver entry too: no GALLIUM_DRIVER, whatever the machine gives (a GPU through
+# EGL device): -DAA_TEST_DRIVERS="default;llvmpipe;softpipe" on a machine with one.
 set(AA_TEST_DRIVERS "llvmpipe;softpipe" CACHE STRING "Mesa drivers the GL tests run on")
 
 # aa_add_gl_test(<name> COMMAND <cmd...> [LABELS <labels...>] [TIMEOUT <s>] [DRIVERS <d...>]):
@@ -44,8 +46,10 @@ function(aa_add_gl_test name)
   foreach(_driver IN LISTS _drivers)
     add_test(NAME ${name}_${_driver} COMMAND ${T_COMMAND})
     set_tests_properties(${name}_${_driver} PROPERTIES SKIP_RETURN_CODE 77
-                         LABELS "${T_LABELS};driver_${_driver}"
-                         ENVIRONMENT "GALLIUM_DRIVER=${_driver}")
+                         LABELS "${T_LABELS};driver_${_driver}")
+    if(NOT _driver STREQUAL "default")
+      set_tests_properties(${name}_${_driver} PROPERTIES ENVIRONMENT "GALLIUM_DRIVER=${_driver}")
+    endif()
     if(T_TIMEOUT)
       set_tests_properties(${name}_${_driver} PROPERTIES TIMEOUT ${T_TIMEOUT})
     endif()

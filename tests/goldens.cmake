@@ -8,7 +8,11 @@
 include(${PROJECT_SOURCE_DIR}/tools/aa_regress/AaRegress.cmake)
 # Once per driver of the matrix (tests/CMakeLists.txt): each renderer has its own baselines.
 foreach(_driver IN LISTS AA_TEST_DRIVERS)
+  set(_env GALLIUM_DRIVER=${_driver})
+  if(_driver STREQUAL "default")
+    set(_env "")
+  endif()
   aa_add_regress_tests(${PROJECT_SOURCE_DIR}/scenes PREFIX reference_images_${_driver}
                        BASELINES ${PROJECT_SOURCE_DIR}/reference_images/baselines
-                       ENVIRONMENT GALLIUM_DRIVER=${_driver} LABELS driver_${_driver})
+                       ENVIRONMENT ${_env} LABELS driver_${_driver})
 endforeach()

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -186,9 +187,13 @@ std::vector<Candidate> candidates_for(const std::string& wanted) {
                           device_list_text(devices) + ")");
     }
     std::vector<Candidate> out;
+    // GALLIUM_DRIVER names one of Mesa's drivers (llvmpipe, softpipe): a hardware device would
+    // ignore it, so Mesa's platform comes first (the context then checks its renderer).
+    const char* mesa_driver = std::getenv("GALLIUM_DRIVER");
+    if (surfaceless && mesa_driver && *mesa_driver) out.push_back(surfaceless_candidate());
     for (const auto& d : devices)
         if (!d.info.software) out.push_back(device_candidate(d));
-    if (surfaceless) out.push_back(surfaceless_candidate());
+    if (surfaceless && !(mesa_driver && *mesa_driver)) out.push_back(surfaceless_candidate());
     for (const auto& d : devices)
         if (d.info.software) out.push_back(device_candidate(d));
     return out;
