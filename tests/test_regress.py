@@ -537,6 +537,14 @@ def part_inputs(r, tmp):
         refused(f"--bounds {json.dumps(content)}",
                 r.cmd("--bounds", str(bounds)), ["bounds_bad.json", field],
                 lambda c=content: bounds.write_text(json.dumps(c)))
+    # A technique the bounds file has no entry for cannot be judged by the exact check: the
+    # test fails saying so (it used to pass with a WARN).
+    bounds.write_text(json.dumps({"techniques": {"reference": [{"interior_max_abs": 0.0}]}}))
+    p = r.run("--bounds", str(bounds))
+    fails = [ln for ln in test_lines(p.stdout) if ln.startswith("FAIL ")]
+    check("a technique without bounds fails its tests (cannot judge)",
+          p.returncode == 1 and fails and len(fails) == len(test_lines(p.stdout))
+          and "cannot judge" in p.stdout, p.stdout[-400:])
     results = r.out / "results.json"
     for content in ("[1, 2]", '{"tests": 5}', '{"tests": [5]}',
                     '{"tests": [{"id": 5, "status": "fail"}]}'):

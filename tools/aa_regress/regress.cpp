@@ -288,9 +288,14 @@ void check_exact(Context& cx, const Test& t, const Image& image, const Image& re
                                  fmt(fail[names[i]]) + ", " + sidecar + ")");
         }
     }
-    if (!any)
-        r.warnings.push_back("exact reference: no bounds for technique '" + t.variant->technique +
-                             "' in " + bounds_name + ": not checked");
+    // A technique with no bound is not judged by check (a) at all: that is a failure to fix
+    // (its bounds, with their origin, in bounds.json or the sidecar), never a quiet pass.
+    if (!any) {
+        r.exact_ok = false;
+        r.failures.push_back("exact reference: no bounds for technique '" + t.variant->technique +
+                             "' in " + bounds_name +
+                             (sidecar.empty() ? "" : " or " + sidecar) + ": cannot judge");
+    }
 }
 
 // Check (b): the image against each accepted baseline; the first within bound is the match.
