@@ -344,6 +344,11 @@ int SampleApp::exit_status(const Judgement& jd) const {
 }
 
 int SampleApp::finish(const Outcome& o, const Scene& scene, gl::Context& ctx) const {
+    // --check promises a verdict: a run that reached here with nothing to judge against is
+    // skipped (exit 77) before any file is written, never passed.
+    if (opt_.check && !o.prediction)
+        throw Unavailable("cannot predict: no emulation of " + o.technique +
+                          " with these settings, nothing to judge the image against");
     const Judgement jd = judge(o);
     std::optional<Image> aliased;
     if (!opt_.aliased_out.empty()) aliased = aliased_image(ctx, scene);

@@ -158,7 +158,8 @@ class SampleApp {
                       const gl::Context& ctx) const;
     // 1 when --check and the prediction was missed (saying so on stderr), else 0.
     int exit_status(const Judgement& judgement) const;
-    // All of the above in order; returns the exit status.
+    // All of the above in order; returns the exit status. Under --check an Outcome without a
+    // prediction is refused (Unavailable: SKIP, exit 77) before anything is written.
     int finish(const Outcome& outcome, const Scene& scene, gl::Context& ctx) const;
 
   private:
