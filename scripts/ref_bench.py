@@ -1,10 +1,11 @@
 #!/usr/bin/python3
-"""Speed of the exact reference (`refrast --mode exact --threads 1`) against cairo on the same
-scenes: a benchmark, not a test (it asserts nothing).
+"""Speed of the exact reference (`refrast --mode exact`) against cairo on the same scenes: a
+benchmark, not a test (it asserts nothing).
 
-  /usr/bin/python3 scripts/ref_bench.py                       # 1k/10k/100k, 1024^2, painter+depth
-  /usr/bin/python3 scripts/ref_bench.py --sizes 1000,1000000 --windows 1024,4096 --repeat 3
-  /usr/bin/python3 scripts/ref_bench.py --json out.json
+  /usr/bin/python3 scripts/ref_bench.py                  # 1k/10k/100k, 1024^2, painter+depth (~1-2 min)
+  /usr/bin/python3 scripts/ref_bench.py --full           # also 1M triangles and 4096^2 (slow)
+  /usr/bin/python3 scripts/ref_bench.py --sizes 1000,1000000 --windows 1024,4096 --repeat 5
+  /usr/bin/python3 scripts/ref_bench.py --json out.json --bin build/bin
 
 Scenes: N random opaque triangles whose size shrinks with their index (triangle i fits in a disc
 of diameter W/2/sqrt(i+1) pixels, at least 1 px, centred anywhere in the W x W window), so the
@@ -14,19 +15,31 @@ its triangles far to near: that is what cairo draws for it. With --z vertex ever
 its own depth, so triangles cut through each other; cairo then paints by mean depth (the same
 work, not the same image).
 
-Times:
-  refrast  its own `--json` "ms": the render only (scene parsing and image encoding excluded);
-           the whole process's wall time is kept in the --json file too.
+Times (each figure the median of --repeat runs, the runs of refrast and cairo interleaved so a
+change in the machine's load hits both):
+  refrast  its own `--json` "ms" (to_window and render; scene parsing and image encoding
+           excluded), --threads 1; and --threads 2 on the same scene, interleaved with it.
   cairo    pixman's rasterizer through pycairo on an ARGB32 surface, one core: the path list is
            built first, then only the loop of set_source/move_to/line_to/fill is timed. Each
            path's coverage is composited alone, so shared edges conflate (the exact reference
            does not). "loop" is the same loop with fill replaced by new_path: the Python and
            path-building part of the cairo figure (cairo ms - loop ms ~ pixman's own time).
-ratio = refrast ms / cairo ms. Every figure is the median of --repeat runs.
+ratio = refrast ms (1 thread) / cairo ms; depth/painter = a depth row's refrast ms over its
+painter twin's; scaling = refrast ms (1 thread) / refrast ms (2 threads); ns/edge px = refrast
+ms (1 thread) per edge pixel (refrast's "edge_pixels"): flat when the cost is linear in edge
+pixels. noise = (max - min) / median of a figure's runs, the largest of refrast's and cairo's:
+on a shared machine (other jobs on the same cores, vCPUs of different speeds) read ratios, not
+milliseconds, and distrust rows whose noise is large.
+
+--json FILE writes {"meta": {...}, "rows": [row, ...]}; a row holds size, window, order,
+refrast_ms, refrast_ms_runs, refrast_t2_ms, refrast_t2_ms_runs, refrast_wall_ms, cairo_ms,
+cairo_ms_runs, cairo_loop_ms, ratio, depth_over_painter (depth rows; null without a painter
+twin), thread_scaling, edge_pixels, slow_pixels, ns_per_edge_pixel, noise, repeat.
 """
 import argparse
 import json
 import math
+import os
 import random
 import statistics
 import subprocess
@@ -69,16 +82,16 @@ def write_scene(path, tris, w, depth):
     path.write_text(json.dumps(scene, separators=(",", ":")), encoding="utf-8")
 
 
-def time_refrast(refrast, scene, out):
-    """(render ms as refrast reports it, process wall ms)."""
+def time_refrast(refrast, scene, out, threads=1):
+    """(refrast's --json report, process wall ms)."""
     cmd = [str(refrast), "--scene", str(scene), "--out", str(out), "--mode", "exact",
-           "--threads", "1", "--json"]
+           "--threads", str(threads), "--json"]
     t0 = time.perf_counter()
     res = subprocess.run(cmd, capture_output=True, text=True)
     wall = (time.perf_counter() - t0) * 1e3
     if res.returncode != 0:
         sys.exit(f"ref_bench: {' '.join(cmd)} failed ({res.returncode}): {res.stderr.strip()}")
-    return json.loads(res.stdout.splitlines()[-1])["ms"], wall
+    return json.loads(res.stdout.splitlines()[-1]), wall
 
 
 def time_cairo(cairo, tris, w, depth, fill=True):
@@ -109,19 +122,44 @@ def csv_ints(text):
     return [int(s) for s in text.split(",") if s]
 
 
+def noise(runs):
+    """(max - min) / median: how far apart a figure's runs were."""
+    med = statistics.median(runs)
+    return (max(runs) - min(runs)) / med if med > 0 else 0.0
+
+
+def measure(refrast, cairo, scene, tris, w, depth, repeat, out, threads2):
+    """One row's runs, refrast (1 and 2 threads) and cairo interleaved."""
+    ref, ref2, cai, loop, wall, report = [], [], [], [], [], {}
+    for _ in range(repeat):
+        report, ms_wall = time_refrast(refrast, scene, out)
+        ref.append(report["ms"])
+        wall.append(ms_wall)
+        cai.append(time_cairo(cairo, tris, w, depth))
+        if threads2:
+            ref2.append(time_refrast(refrast, scene, out, threads=2)[0]["ms"])
+        loop.append(time_cairo(cairo, tris, w, depth, fill=False))
+    return ref, ref2, cai, loop, wall, report
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", type=Path, default=ROOT / "build" / "bin", help="folder with refrast")
-    ap.add_argument("--sizes", type=csv_ints, default=[1000, 10000, 100000],
-                    help="triangle counts (1000000 allowed, slow)")
-    ap.add_argument("--windows", type=csv_ints, default=[1024], help="window sides, e.g. 1024,4096")
+    ap.add_argument("--sizes", type=csv_ints, default=None,
+                    help="triangle counts (default 1000,10000,100000; --full adds 1000000)")
+    ap.add_argument("--windows", type=csv_ints, default=None,
+                    help="window sides (default 1024; --full adds 4096)")
+    ap.add_argument("--full", action="store_true", help="also 1M triangles and 4096^2 (slow)")
     ap.add_argument("--orders", default="painter,depth", help="painter,depth or either")
-    ap.add_argument("--repeat", type=int, default=1, help="runs per figure (median)")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per figure (median)")
+    ap.add_argument("--no-threads", action="store_true", help="skip the 2-thread runs")
     ap.add_argument("--z", choices=["triangle", "vertex"], default="triangle",
                     help="one depth per triangle (default) or per vertex (intersecting)")
     ap.add_argument("--json", type=Path, help="also write the rows to this file")
     ap.add_argument("--keep", type=Path, help="write the scenes here instead of a temporary folder")
     args = ap.parse_args()
+    sizes = args.sizes or ([1000, 10000, 100000] + ([1000000] if args.full else []))
+    windows = args.windows or ([1024] + ([4096] if args.full else []))
     orders = [o for o in args.orders.split(",") if o]
     if any(o not in ("painter", "depth") for o in orders) or args.repeat < 1:
         sys.exit("ref_bench: --orders takes painter and/or depth; --repeat >= 1")
@@ -135,35 +173,53 @@ def main():
         sys.exit(f"ref_bench: no {refrast} (build the refrast target or pass --bin)")
 
     rows = []
-    print(f"{'size':>8} {'window':>6} {'order':>7} {'refrast ms':>11} {'cairo ms':>9} "
-          f"{'loop ms':>8} {'ratio':>6}")
+    print(f"{'size':>8} {'window':>6} {'order':>7} {'refrast ms':>10} {'cairo ms':>9} "
+          f"{'loop ms':>8} {'ratio':>6} {'d/p':>5} {'2 thr':>5} {'ns/edge':>7} {'noise':>5}")
     with tempfile.TemporaryDirectory(prefix="ref_bench.") as tmp:
         folder = args.keep or Path(tmp)
         folder.mkdir(parents=True, exist_ok=True)
-        for w in args.windows:
-            for n in args.sizes:
+        for w in windows:
+            for n in sizes:
                 tris = triangles(n, w, args.z == "vertex")
+                painter_ms = None
                 for order in orders:
                     depth = order == "depth"
                     scene = folder / f"tris_{n}_{w}_{order}.json"
                     write_scene(scene, tris, w, depth)
-                    ref = [time_refrast(refrast, scene, Path(tmp) / "out.png")
-                           for _ in range(args.repeat)]
-                    cai = [time_cairo(cairo, tris, w, depth) for _ in range(args.repeat)]
-                    loop = [time_cairo(cairo, tris, w, depth, fill=False)
-                            for _ in range(args.repeat)]
+                    ref, ref2, cai, loop, wall, report = measure(
+                        refrast, cairo, scene, tris, w, depth, args.repeat,
+                        Path(tmp) / "out.png", not args.no_threads)
                     row = {"size": n, "window": w, "order": order,
-                           "refrast_ms": statistics.median(r[0] for r in ref),
-                           "refrast_wall_ms": statistics.median(r[1] for r in ref),
-                           "cairo_ms": statistics.median(cai),
-                           "cairo_loop_ms": statistics.median(loop), "repeat": args.repeat}
+                           "refrast_ms": statistics.median(ref), "refrast_ms_runs": ref,
+                           "refrast_t2_ms": statistics.median(ref2) if ref2 else None,
+                           "refrast_t2_ms_runs": ref2,
+                           "refrast_wall_ms": statistics.median(wall),
+                           "cairo_ms": statistics.median(cai), "cairo_ms_runs": cai,
+                           "cairo_loop_ms": statistics.median(loop),
+                           "edge_pixels": report.get("edge_pixels"),
+                           "slow_pixels": report.get("slow_pixels"), "repeat": args.repeat}
                     row["ratio"] = row["refrast_ms"] / row["cairo_ms"]
+                    if order == "painter":
+                        painter_ms = row["refrast_ms"]
+                    row["depth_over_painter"] = (row["refrast_ms"] / painter_ms
+                                                 if depth and painter_ms else None)
+                    row["thread_scaling"] = (row["refrast_ms"] / row["refrast_t2_ms"]
+                                             if ref2 and row["refrast_t2_ms"] > 0 else None)
+                    row["ns_per_edge_pixel"] = (row["refrast_ms"] * 1e6 / row["edge_pixels"]
+                                                if row["edge_pixels"] else None)
+                    row["noise"] = max(noise(ref), noise(cai))
                     rows.append(row)
-                    print(f"{n:>8} {w:>6} {order:>7} {row['refrast_ms']:>11.1f} "
+                    fmt = lambda v, f: format(v, f) if v is not None else "-"
+                    print(f"{n:>8} {w:>6} {order:>7} {row['refrast_ms']:>10.1f} "
                           f"{row['cairo_ms']:>9.1f} {row['cairo_loop_ms']:>8.1f} "
-                          f"{row['ratio']:>6.2f}", flush=True)
+                          f"{row['ratio']:>6.2f} {fmt(row['depth_over_painter'], '>5.2f'):>5} "
+                          f"{fmt(row['thread_scaling'], '>5.2f'):>5} "
+                          f"{fmt(row['ns_per_edge_pixel'], '>7.0f'):>7} {row['noise']:>5.2f}",
+                          flush=True)
     if args.json:
-        meta = {"refrast": str(refrast), "threads": 1, "seed": SEED, "z": args.z,
+        meta = {"refrast": str(refrast), "threads": 1, "threads_scaling": 2, "seed": SEED,
+                "z": args.z, "repeat": args.repeat, "cpus": os.cpu_count(),
+                "load_average": list(os.getloadavg()),
                 "cairo": cairo.cairo_version_string(), "pycairo": cairo.version}
         args.json.write_text(json.dumps({"meta": meta, "rows": rows}, indent=1) + "\n")
     return 0

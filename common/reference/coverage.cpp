@@ -18,6 +18,8 @@
 // cell and the result stays exact for interpenetrating planar primitives.
 #include "reference/coverage.h"
 
+#include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <numbers>
@@ -32,6 +34,9 @@ using Role = Piece::Role;
 // Crossings within this distance outside the pixel, or x-ranges this close, still count:
 // extra critical ys cost time only, a missed one would cost accuracy.
 constexpr double kMargin = 1e-9;
+
+// few_polygons: visible areas below this are the rounding of its inclusion-exclusion sums.
+constexpr double kRoundingNoise = 1e-14;
 
 // integral of sqrt(r^2 - t^2) dt from 0 to t.
 double arc_antiderivative(double r, double t) {
@@ -193,6 +198,55 @@ double clamped_line_integral(double x0, double slope, double h) {
     return sum;
 }
 
+// ---- Few polygons: exact areas by convex clipping (Coverage::few_polygons) -----------------
+
+// Sutherland-Hodgman against an axis-aligned side of the pixel: keeps the part of `in` with
+// sign * (v[axis] - value) >= 0. New vertices get v[axis] = value exactly.
+void clip_axis(const std::vector<glm::dvec2>& in, int axis, double value, double sign,
+               std::vector<glm::dvec2>& out) {
+    out.clear();
+    const std::size_t n = in.size();
+    for (std::size_t k = 0; k < n; ++k) {
+        const glm::dvec2& a = in[k];
+        const glm::dvec2& b = in[(k + 1) % n];
+        const double da = sign * (a[axis] - value), db = sign * (b[axis] - value);
+        if (da >= 0) out.push_back(a);
+        if ((da >= 0) != (db >= 0)) {
+            glm::dvec2 x = a + (b - a) * (da / (da - db));
+            x[axis] = value;
+            out.push_back(x);
+        }
+    }
+}
+
+// ... against the half-plane left of the directed line p -> q (a counter-clockwise edge's
+// inside).
+void clip_left_of(const std::vector<glm::dvec2>& in, glm::dvec2 p, glm::dvec2 q,
+                  std::vector<glm::dvec2>& out) {
+    out.clear();
+    const glm::dvec2 d = q - p;
+    const std::size_t n = in.size();
+    auto side = [&](const glm::dvec2& v) { return d.x * (v.y - p.y) - d.y * (v.x - p.x); };
+    for (std::size_t k = 0; k < n; ++k) {
+        const glm::dvec2& a = in[k];
+        const glm::dvec2& b = in[(k + 1) % n];
+        const double da = side(a), db = side(b);
+        if (da >= 0) out.push_back(a);
+        if ((da >= 0) != (db >= 0)) out.push_back(a + (b - a) * (da / (da - db)));
+    }
+}
+
+double shoelace(const std::vector<glm::dvec2>& poly) {
+    double twice = 0;
+    const std::size_t n = poly.size();
+    for (std::size_t k = 0; k < n; ++k) {
+        const glm::dvec2& a = poly[k];
+        const glm::dvec2& b = poly[(k + 1) % n];
+        twice += a.x * b.y - a.y * b.x;
+    }
+    return 0.5 * twice;
+}
+
 } // namespace
 
 // ---- Weights ---------------------------------------------------------------------------------
@@ -249,9 +303,16 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
     : scene_(scene), col0_(col0), col1_(col1), row0_(row0), row1_(row1) {
     const std::size_t n = scene.primitives.size();
     bounds_.resize(n);
+    if (scene.depth_test) {
+        planes_.reserve(n);
+        for (const auto& w : scene.primitives)
+            planes_.push_back(w.depth);
+    }
+    std::size_t vertices = 0;
     for (const auto& w : scene.primitives)
-        planes_.push_back(w.depth);
-    first_edge_.assign(n + 1, 0);
+        vertices += w.polygon.size();
+    edges_.reserve(vertices);
+    first_edge_.resize(n + 1);
     for (std::size_t p = 0; p < n; ++p) {
         first_edge_[p] = std::uint32_t(edges_.size());
         const auto& poly = scene.primitives[p].polygon;
@@ -266,20 +327,38 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
         }
     }
     first_edge_[n] = std::uint32_t(edges_.size());
-    bands_.resize(std::size_t(std::max(0, (row1 - row0 + kBandRows - 1) / kBandRows)));
-    for (std::size_t p = 0; p < n; ++p) {
+
+    // Bands: count each primitive's bands first, then place it, so the list is one array.
+    const int bands = std::max(0, (row1 - row0 + kBandRows - 1) / kBandRows);
+    band_start_.assign(std::size_t(bands) + 1, 0);
+    // Band range per primitive, b0 > b1 when it touches none.
+    auto band_range = [&](std::size_t p, int& b0, int& b1) {
         const WindowPrimitive& w = scene.primitives[p];
-        const Bounds b = bounds_[p] = bounds_of(w);
+        const Bounds b = bounds_[p];
+        b0 = 1, b1 = 0;
         // Zero area covers nothing (degenerate triangles are kept in the scene harmlessly).
         const bool empty = w.shape == WindowPrimitive::Shape::Disc ? !(w.radius > 0)
                                                                    : !(signed_area(w.polygon) > 0);
         if (empty || !(b.xmax > col0) || !(b.xmin < col1) || !(b.ymax > row0) || !(b.ymin < row1))
-            continue;
-        const int r0 = clamp_index(std::floor(b.ymin), row0, row1 - 1);
-        const int r1 = clamp_index(std::ceil(b.ymax) - 1, row0, row1 - 1);
-        for (int band = (r0 - row0) / kBandRows; band <= (r1 - row0) / kBandRows; ++band)
-            bands_[band].push_back(int(p));
+            return;
+        b0 = (clamp_index(std::floor(b.ymin), row0, row1 - 1) - row0) / kBandRows;
+        b1 = (clamp_index(std::ceil(b.ymax) - 1, row0, row1 - 1) - row0) / kBandRows;
+    };
+    HugeVector<std::pair<int, int>> ranges(n); // first and last band of each primitive
+    for (std::size_t p = 0; p < n; ++p) {
+        bounds_[p] = bounds_of(scene.primitives[p]);
+        auto& [b0, b1] = ranges[p];
+        band_range(p, b0, b1);
+        for (int b = b0; b <= b1; ++b)
+            ++band_start_[std::size_t(b) + 1];
     }
+    for (int b = 0; b < bands; ++b)
+        band_start_[std::size_t(b) + 1] += band_start_[std::size_t(b)];
+    band_prims_.resize(band_start_[std::size_t(bands)]);
+    std::vector<std::uint32_t> fill(band_start_.begin(), band_start_.end() - 1);
+    for (std::size_t p = 0; p < n; ++p)
+        for (int b = ranges[p].first; b <= ranges[p].second; ++b)
+            band_prims_[fill[std::size_t(b)]++] = int(p);
 }
 
 bool Coverage::row_span(int p, int j, RowSpan& s) const {
@@ -334,12 +413,11 @@ bool Coverage::row_span(int p, int j, RowSpan& s) const {
 
 void Coverage::classify_row(int j, RowScratch& rs) const {
     const int width = col1_ - col0_;
-    rs.lists.resize(width);
-    for (auto& l : rs.lists)
-        l.clear();
-    rs.solid.assign(width, 0);
-    if (bands_.empty()) return;
-    const std::vector<int>& band = bands_[(j - row0_) / kBandRows];
+    rs.head.assign(width, -1);
+    rs.base.assign(width, -1);
+    rs.links.clear();
+    if (band_start_.size() < 2) return;
+    const std::span<const int> band = this->band((j - row0_) / kBandRows);
     RowSpan s;
 
     if (scene_.depth_test) {
@@ -365,12 +443,14 @@ void Coverage::classify_row(int j, RowScratch& rs) const {
             const double drop = std::min(d.a, 0.0) + std::min(d.b, 0.0);
             for (int i = t0; i <= t1; ++i)
                 if (d.at(i, j) + drop <= rs.occluder_far[i - col0_] + kDepthTie)
-                    rs.lists[i - col0_].push_back(2 * p + (i >= f0 && i <= f1));
+                    rs.push(i - col0_, 2 * p + (i >= f0 && i <= f1));
         }
         return;
     }
 
-    // Painter's order, topmost first: next_open skips pixels already fully covered.
+    // Painter's order, topmost first: next_open skips pixels already fully covered, so each
+    // pixel's list gets the partial primitives above its base, pushed in front (bottommost
+    // first), and a fully covered pixel costs one store.
     rs.next_open.resize(width + 1);
     std::iota(rs.next_open.begin(), rs.next_open.end(), 0);
     auto find = [&](int x) {
@@ -387,12 +467,18 @@ void Coverage::classify_row(int j, RowScratch& rs) const {
         const int bx0 = clamp_index(std::floor(b.xmin), col0_, col1_ - 1) - col0_;
         if (find(bx0) > clamp_index(std::ceil(b.xmax) - 1, col0_, col1_ - 1) - col0_) continue;
         if (!row_span(p, j, s)) continue;
-        for (int x = find(s.touch0 - col0_); x <= s.touch1 - col0_; x = find(x + 1))
-            rs.lists[x].push_back(p);
-        for (int x = find(s.full0 - col0_); x <= s.full1 - col0_; x = find(x + 1)) {
-            rs.solid[x] = 1;
-            rs.next_open[x] = x + 1;
-            --open;
+        const int t0 = s.touch0 - col0_, t1 = s.touch1 - col0_;
+        const int f0 = s.full0 - col0_, f1 = s.full1 - col0_;
+        // (row_span's full range lies inside its touched one; the union is taken anyway.)
+        const int last = f1 >= f0 ? std::max(t1, f1) : t1;
+        for (int x = find(f1 >= f0 ? std::min(t0, f0) : t0); x <= last; x = find(x + 1)) {
+            if (x >= f0 && x <= f1) {
+                rs.base[x] = p;
+                rs.next_open[x] = x + 1;
+                --open;
+            } else if (x >= t0 && x <= t1) {
+                rs.push(x, p);
+            }
         }
     }
 }
@@ -644,6 +730,93 @@ double Coverage::polygon_area_in_pixel(int p, int i, int j) const {
     return std::clamp(area, 0.0, 1.0);
 }
 
+bool Coverage::few_polygons(int i, int j, std::span<const int> prims, PixelScratch& ps,
+                            std::vector<double>& out) const {
+    const int K = int(prims.size());
+    if (K > kFewPolygons) return false;
+    for (int p : prims)
+        if (prim(p).shape != WindowPrimitive::Shape::Polygon) return false;
+
+    // Bottom to top. Painter: as listed. Depth test: k is under l all over the pixel when
+    // D = z_l - z_k + kDepthTie < 0 there (l wins, as sweep_slab's winner decides), over l
+    // when D >= 0 there; D is affine, so its range over the pixel is at the corners. A pair
+    // whose order changes inside the pixel, or ties that do not make an order, go to the
+    // slab sweep.
+    auto& order = ps.order;
+    order.resize(std::size_t(K));
+    std::iota(order.begin(), order.end(), 0);
+    if (scene_.depth_test) {
+        int below[kFewPolygons] = {}; // how many of the others are under each
+        for (int k = 0; k < K; ++k)
+            for (int l = k + 1; l < K; ++l) {
+                const DepthPlane& zk = prim(prims[k]).depth;
+                const DepthPlane& zl = prim(prims[l]).depth;
+                const double a = zl.a - zk.a, b = zl.b - zk.b;
+                const double c = zl.at(i, j) - zk.at(i, j) + kDepthTie;
+                const double lo = c + std::min(a, 0.0) + std::min(b, 0.0);
+                const double hi = c + std::max(a, 0.0) + std::max(b, 0.0);
+                if (lo >= 0)
+                    ++below[k];
+                else if (hi <= 0)
+                    ++below[l];
+                else
+                    return false;
+            }
+        std::sort(order.begin(), order.end(), [&](int x, int y) { return below[x] < below[y]; });
+        for (int t = 0; t < K; ++t) // a total order has the counts 0, 1, ..., K - 1
+            if (below[order[t]] != t) return false;
+    }
+
+    // Each candidate clipped to the pixel, in pixel-local coordinates.
+    const glm::dvec2 origin(i, j);
+    for (int k = 0; k < K; ++k) {
+        auto& local = ps.clip_a;
+        local.clear();
+        for (const glm::dvec2& v : prim(prims[k]).polygon)
+            local.push_back(v - origin);
+        clip_axis(local, 0, 0.0, 1.0, ps.clip_b);
+        clip_axis(ps.clip_b, 0, 1.0, -1.0, local);
+        clip_axis(local, 1, 0.0, 1.0, ps.clip_b);
+        clip_axis(ps.clip_b, 1, 1.0, -1.0, ps.clipped[k]);
+    }
+    // The part of clipped[k] inside every polygon of `mask` (bits over positions in order).
+    auto area_within = [&](int k, unsigned mask) {
+        ps.clip_a = ps.clipped[k];
+        for (int t = 0; t < K && ps.clip_a.size() >= 3; ++t) {
+            if (!(mask >> t & 1u)) continue;
+            const auto& poly = prim(prims[order[t]]).polygon;
+            for (std::size_t e = 0; e < poly.size() && ps.clip_a.size() >= 3; ++e) {
+                clip_left_of(ps.clip_a, poly[e] - origin, poly[(e + 1) % poly.size()] - origin,
+                             ps.clip_b);
+                std::swap(ps.clip_a, ps.clip_b);
+            }
+        }
+        return ps.clip_a.size() >= 3 ? shoelace(ps.clip_a) : 0.0;
+    };
+    // Visible part of the one at position t: inclusion-exclusion over the ones above it,
+    // area(P \ (Q1 u ... u Qm)) = sum over subsets S of (-1)^|S| area(P n (n S)).
+    out.assign(std::size_t(K) + 1, 0.0);
+    double covered = 0;
+    for (int t = 0; t < K; ++t) {
+        const int k = order[t];
+        const unsigned above = ((1u << K) - 1) & ~((2u << t) - 1);
+        double visible = 0;
+        for (unsigned s = above;; s = (s - 1) & above) { // every subset of `above`
+            const double a = area_within(k, s);
+            visible += std::popcount(s) % 2 ? -a : a;
+            if (s == 0) break;
+        }
+        // A part hidden exactly (an identical polygon on top, a shared edge) leaves the
+        // rounding of the sum, ~1e-17: it is none, as the sweep finds it. 1e-14 is the
+        // agreement of independent exact computations (reference.h), far below a float.
+        out[std::size_t(k)] = visible < kRoundingNoise ? 0.0 : std::min(visible, 1.0);
+        covered += out[std::size_t(k)];
+    }
+    const double uncovered = 1.0 - covered;
+    out[std::size_t(K)] = uncovered < kRoundingNoise ? 0.0 : std::min(uncovered, 1.0);
+    return true;
+}
+
 void Coverage::visible(int x, int j, const RowScratch& rs, const WeightSet* weights,
                        PixelScratch& ps, VisibleParts& parts) const {
     const int i = col0_ + x;
@@ -659,21 +832,24 @@ void Coverage::visible(int x, int j, const RowScratch& rs, const WeightSet* weig
         else
             parts.values.push_back(1.0);
     };
-    const std::vector<int>& list = rs.lists[x];
-    if (list.empty()) return whole(-1);
-
     // The candidates (ascending) and what shows where none of them does (base).
     auto& prims = ps.prims;
     int base = -1;
     if (!scene_.depth_test) {
-        if (rs.solid[x]) {
-            base = list.back();
-            if (list.size() == 1) return whole(base);
-        }
-        prims.assign(list.rbegin() + (rs.solid[x] ? 1 : 0), list.rend());
+        base = rs.base[x];
+        if (rs.head[x] < 0) return whole(base); // -1: nothing touches it
+        prims.clear();
+        for (int h = rs.head[x]; h >= 0; h = rs.links[h].second)
+            prims.push_back(rs.links[h].first);
     } else {
-        if (list.size() == 1 && (list[0] & 1)) return whole(list[0] >> 1);
-        if (depth_prune(i, j, list, prims)) return whole(prims[0]);
+        auto& entries = ps.entries; // ascending: the list is highest first
+        entries.clear();
+        for (int h = rs.head[x]; h >= 0; h = rs.links[h].second)
+            entries.push_back(rs.links[h].first);
+        if (entries.empty()) return whole(-1);
+        std::reverse(entries.begin(), entries.end());
+        if (entries.size() == 1 && (entries[0] & 1)) return whole(entries[0] >> 1);
+        if (depth_prune(i, j, entries, prims)) return whole(prims[0]);
     }
 
     // One partial polygon over its base: clip it against the pixel.
@@ -683,9 +859,11 @@ void Coverage::visible(int x, int j, const RowScratch& rs, const WeightSet* weig
         parts.values = {a, 1.0 - a};
         return;
     }
-    parts.slow = true;
     parts.who.assign(prims.begin(), prims.end());
     parts.who.push_back(base);
+    // A few overlapping polygons: clipping; anything else: the slab sweep.
+    if (!weights && few_polygons(i, j, prims, ps, parts.values)) return;
+    parts.slow = true;
     integrate(i, j, prims, weights, ps, parts.values);
 }
 

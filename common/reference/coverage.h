@@ -10,6 +10,7 @@
 //  2. Integration (exact, per pixel, only where needed): the slab sweep in coverage.cpp.
 #pragma once
 
+#include "reference/huge_pages.h"
 #include "reference/reference.h"
 #include "reference/window_geometry.h"
 
@@ -70,6 +71,11 @@ struct Piece {
     }
 };
 
+// Pixels with at most this many partial polygons (and no discs) take the polygon-clipping path
+// (Coverage::few_polygons) instead of the slab sweep: inclusion-exclusion costs 2^K - 1
+// intersections, fewer operations than the sweep's up to K = 3.
+inline constexpr int kFewPolygons = 3;
+
 struct PixelScratch {
     std::vector<Piece> pieces;
     std::vector<double> ys;
@@ -78,16 +84,31 @@ struct PixelScratch {
     std::vector<DepthPlane> planes; // pixel-local depth planes of the primitives
     std::vector<double> j_prev, j_cur, gx, gy;
     std::vector<double> slab_gy; // per Gauss node and y-profile: shared by a slab's lines
-    std::vector<int> prims;
+    std::vector<int> prims, entries;
+    // few_polygons: each candidate clipped to the pixel, and the intersections' scratch
+    std::vector<glm::dvec2> clipped[kFewPolygons], clip_a, clip_b;
+    std::vector<int> order;
 };
 
+// One row's classification (classify_row), flat: per pixel an int or two, and the lists of
+// the few pixels that need work chained through one array, so that a row costs no per-pixel
+// vector and an interior pixel costs two int stores.
 struct RowScratch {
-    std::vector<std::vector<int>> lists;       // per pixel of the row (see classify_row)
-    std::vector<std::uint8_t> solid;           // painter: lists[x].back() covers the pixel fully
+    // Painter: base[x] is the topmost primitive covering pixel col0 + x fully (-1: none), and
+    // the list from head[x] the primitives above it that touch it, bottommost first.
+    // Depth test: base is unused and the list holds every touching primitive as
+    // 2 * index + full, highest index first.
+    std::vector<int> base, head;
+    std::vector<std::pair<int, int>> links;    // list nodes: (entry, next node or -1)
     std::vector<int> next_open;                // union-find: next pixel not yet fully covered
     std::vector<double> occluder_far;          // depth test: nearest full cover's far depth
     std::vector<std::pair<int, int>> touching; // depth test: (primitive, index of its span)
     std::vector<std::array<int, 4>> spans;
+
+    void push(int x, int entry) {
+        links.emplace_back(entry, head[x]);
+        head[x] = int(links.size()) - 1;
+    }
 };
 
 // What is visible in one pixel: who[k] (a primitive index, or -1 for the background) and its
@@ -108,20 +129,20 @@ class Coverage {
     const WindowScene& scene() const { return scene_; }
     const WindowPrimitive& prim(int p) const { return scene_.primitives[p]; }
 
-    // Classifies row j. Painter: lists[x] holds the primitives that may be visible in pixel
-    // col0 + x, topmost first; if solid[x], the last one covers the pixel fully (the base).
-    // Depth test: lists[x] holds every touching primitive, in order, as 2 * index + full.
+    // Classifies row j. Painter: the primitives that may be visible in pixel col0 + x, the
+    // partial ones above its topmost full cover and that cover (the base); depth test: every
+    // touching primitive (RowScratch).
     void classify_row(int j, RowScratch& rs) const;
 
     // After classify_row: the primitive that alone covers pixel col0 + x, -1 for the
     // background when nothing touches it, kNeedsWork otherwise (then call visible()).
     static constexpr int kNeedsWork = -2;
     int sole_cover(int x, const RowScratch& rs) const {
-        const std::vector<int>& list = rs.lists[x];
-        if (list.empty()) return -1;
-        if (list.size() > 1) return kNeedsWork;
-        if (scene_.depth_test) return (list[0] & 1) ? list[0] >> 1 : kNeedsWork;
-        return rs.solid[x] ? list[0] : kNeedsWork;
+        const int h = rs.head[x];
+        if (!scene_.depth_test) return h < 0 ? rs.base[x] : kNeedsWork;
+        if (h < 0) return -1;
+        const auto& [entry, next] = rs.links[h];
+        return next < 0 && (entry & 1) ? entry >> 1 : kNeedsWork;
     }
 
     // The visible parts of pixel (col0 + x, j) after classify_row(j, rs).
@@ -137,6 +158,13 @@ class Coverage {
 
     // Area of convex polygon p inside pixel (i, j), from its edges.
     double polygon_area_in_pixel(int p, int i, int j) const;
+
+    // The same visible areas as integrate(i, j, prims, nullptr, ...) by clipping convex
+    // polygons, when that is possible: every candidate a polygon, at most kFewPolygons of
+    // them, and (depth test) each pair's depth order the same all over the pixel. Returns
+    // false, leaving `out` unspecified, otherwise.
+    bool few_polygons(int i, int j, std::span<const int> prims, PixelScratch& ps,
+                      std::vector<double>& out) const;
 
   private:
     struct RowSpan {
@@ -160,13 +188,22 @@ class Coverage {
         bool left; // bounds the cross-section on the left (a counter-clockwise edge going down)
     };
 
+    // Primitives per band of kBandRows rows, in order: band_prims_[band_start_[b],
+    // band_start_[b + 1]).
+    std::span<const int> band(int b) const {
+        return {band_prims_.data() + band_start_[b], band_prims_.data() + band_start_[b + 1]};
+    }
+
+    // The arrays are sized once (no regrowth copies) and, being megabytes for large scenes,
+    // on huge pages (huge_pages.h): their page faults were a fifth of a 100k-triangle render.
     const WindowScene& scene_;
     int col0_, col1_, row0_, row1_;
-    std::vector<Bounds> bounds_;
-    std::vector<DepthPlane> planes_;        // copies, contiguous for the depth test's inner loops
-    std::vector<Edge> edges_;               // all polygons' edges
-    std::vector<std::uint32_t> first_edge_; // polygon p: edges_[first_edge_[p], first_edge_[p+1])
-    std::vector<std::vector<int>> bands_;   // primitives per band of kBandRows rows, in order
+    HugeVector<Bounds> bounds_;
+    HugeVector<DepthPlane> planes_;       // depth test only: copies, contiguous for its loops
+    HugeVector<Edge> edges_;              // all polygons' edges
+    HugeVector<std::uint32_t> first_edge_; // polygon p: edges_[first_edge_[p], first_edge_[p+1])
+    std::vector<std::uint32_t> band_start_;
+    HugeVector<int> band_prims_;
     static constexpr int kBandRows = 8;
 };
 

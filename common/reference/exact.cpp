@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <cstring>
 #ifdef __linux__
 #include <sys/mman.h>
 #endif
@@ -48,6 +49,13 @@ Image image_to_overwrite(int width, int height) {
     return image;
 }
 
+// Pixels [i0, i1) of an RGBA float row set to c.
+void fill_span(float* row, int i0, int i1, glm::vec4 c) {
+    const float v[4] = {c.r, c.g, c.b, c.a};
+    for (float* p = row + 4 * std::size_t(i0); p != row + 4 * std::size_t(i1); p += 4)
+        std::memcpy(p, v, sizeof v);
+}
+
 } // namespace
 
 ExactResult render_exact(const WindowScene& scene, int threads) {
@@ -69,9 +77,15 @@ ExactResult render_exact(const WindowScene& scene, int threads) {
             thread_local detail::VisibleParts parts;
             coverage.classify_row(j, rs);
             std::size_t row_slow = 0;
-            for (int i = 0; i < scene.width; ++i) {
+            float* const row = result.image.rgba.data() + result.image.index(0, j);
+            for (int i = 0; i < scene.width;) {
+                // A run of pixels that one primitive (or nothing) covers alone: a span fill.
                 if (const int sole = coverage.sole_cover(i, rs); sole != coverage.kNeedsWork) {
-                    result.image.set(i, j, sole < 0 ? background : colours[sole]);
+                    int end = i + 1;
+                    while (end < scene.width && coverage.sole_cover(end, rs) == sole)
+                        ++end;
+                    fill_span(row, i, end, sole < 0 ? background : colours[sole]);
+                    i = end;
                     continue;
                 }
                 coverage.visible(i, j, rs, nullptr, ps, parts);
@@ -84,6 +98,7 @@ ExactResult render_exact(const WindowScene& scene, int threads) {
                 result.image.set(i, j, glm::vec4(c));
                 result.edge_mask[std::size_t(j) * scene.width + i] = is_edge(scene, parts);
                 row_slow += parts.slow;
+                ++i;
             }
             slow += row_slow;
         },

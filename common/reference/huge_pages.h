@@ -1,0 +1,71 @@
+// Internal to aa_reference: large per-render arrays on transparent huge pages.
+//
+// A render allocates a few arrays of megabytes (window primitives, edges, bounds) and touches
+// every byte of them once. Fresh memory costs a page fault per 4 KiB page; on the virtual
+// machines this project runs on that was measured at ~40 us a page (100 MiB: ~1 s), while
+// with 2 MiB pages the same 100 MiB took 15-30 ms. So arrays above a few MiB ask Linux for huge
+// pages (madvise, honoured where /sys/kernel/mm/transparent_hugepage/enabled says "madvise" or
+// "always"); elsewhere the advice is a no-op and nothing else changes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <new>
+#include <vector>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
+namespace aa::ref::detail {
+
+inline constexpr std::size_t kHugePage = std::size_t(2) << 20;
+
+// Advises huge pages for the whole 2 MiB pages inside [begin, begin + bytes) (none when the
+// range holds none). For buffers whose allocator is not ours (std::vector members of the
+// public structs): call after reserve, before the first write.
+inline void advise_huge_pages(const void* begin, std::size_t bytes) {
+#ifdef __linux__
+    const auto b = reinterpret_cast<std::uintptr_t>(begin);
+    const std::uintptr_t first = (b + kHugePage - 1) / kHugePage * kHugePage;
+    const std::uintptr_t last = (b + bytes) / kHugePage * kHugePage;
+    if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#else
+    (void)begin, (void)bytes;
+#endif
+}
+
+// std::allocator, except that blocks of kHugePage or more are 2 MiB aligned and advised as
+// huge pages (see above).
+template <class T>
+struct HugePageAllocator {
+    using value_type = T;
+    HugePageAllocator() = default;
+    template <class U>
+    HugePageAllocator(const HugePageAllocator<U>&) {}
+
+    T* allocate(std::size_t n) {
+        const std::size_t bytes = n * sizeof(T);
+        if (bytes < kHugePage) return static_cast<T*>(::operator new(bytes));
+        const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+        void* p = std::aligned_alloc(kHugePage, rounded);
+        if (!p) throw std::bad_alloc();
+        advise_huge_pages(p, rounded);
+        return static_cast<T*>(p);
+    }
+    void deallocate(T* p, std::size_t n) {
+        if (n * sizeof(T) < kHugePage)
+            ::operator delete(p);
+        else
+            std::free(p);
+    }
+    template <class U>
+    bool operator==(const HugePageAllocator<U>&) const {
+        return true;
+    }
+};
+
+template <class T>
+using HugeVector = std::vector<T, HugePageAllocator<T>>;
+
+} // namespace aa::ref::detail
