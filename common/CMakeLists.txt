@@ -2,6 +2,7 @@
 add_subdirectory(core)
 add_subdirectory(scene)
 add_subdirectory(image)
+add_subdirectory(geometry)
 add_subdirectory(reference)
 add_subdirectory(patterns)
 add_subdirectory(gl)

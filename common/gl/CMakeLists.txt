@@ -9,7 +9,6 @@ add_library(aa_gl STATIC
   shader.cpp
   scene_renderer.cpp
   accumulator.cpp
-  motion_blur.cpp
   fullscreen_pass.cpp
   msaa_resolve.cpp
   grating_surface.cpp
@@ -19,8 +18,8 @@ add_library(aa_gl STATIC
   coverage_shader.cpp
   smooth_strokes.cpp
   brush_strokes.cpp)
-target_link_libraries(aa_gl PUBLIC aa_scene aa_image aa_core glm::glm nlohmann_json::nlohmann_json
-                      OpenGL::EGL OpenGL::OpenGL ${CMAKE_DL_LIBS})
+target_link_libraries(aa_gl PUBLIC aa_geometry aa_scene aa_image aa_core glm::glm
+                      nlohmann_json::nlohmann_json OpenGL::EGL OpenGL::OpenGL ${CMAKE_DL_LIBS})
 if(OSMESA_FOUND)
   target_sources(aa_gl PRIVATE context_osmesa.cpp)
   target_include_directories(aa_gl PRIVATE ${OSMESA_INCLUDE_DIRS})

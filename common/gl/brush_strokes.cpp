@@ -1,6 +1,7 @@
 #include "gl/brush_strokes.h"
 
 #include "core/errors.h"
+#include "geometry/window.h"
 #include "gl/context.h"
 #include "gl/functions.h"
 #include "gl/shader.h"
@@ -96,6 +97,36 @@ GLenum min_filter(BrushFilter f, bool mipmaps) {
 }
 
 } // namespace
+
+std::vector<SceneStroke> scene_strokes(const Scene& scene) {
+    // The window primitives the reference integrates (geometry/window.h), read back as the
+    // strokes they came from: a line's clipped window segment with its depth plane's values at
+    // the ends, a point's centre and depth.
+    const geom::WindowScene window = geom::to_window(scene);
+    std::vector<SceneStroke> out;
+    for (const geom::WindowPrimitive& w : window.primitives) {
+        const Primitive& p = scene.primitives[w.source];
+        // A round cap's disc (a `continues` part) is drawn by the line-end brush itself.
+        if (w.continues || p.type == PrimitiveType::Triangle) continue;
+        SceneStroke ss;
+        ss.source = w.source;
+        Stroke& st = ss.brush.stroke;
+        st.color = glm::vec4(p.color);
+        if (p.type == PrimitiveType::Line) {
+            st.is_line = true;
+            st.size = float(p.width);
+            ss.brush.caps = p.caps;
+            st.a = {w.segment_a, w.depth.at(w.segment_a.x, w.segment_a.y)};
+            st.b = {w.segment_b, w.depth.at(w.segment_b.x, w.segment_b.y)};
+        } else {
+            st.is_line = false;
+            st.size = float(p.size);
+            st.a = {w.center, w.depth.c}; // a point's plane is constant
+        }
+        out.push_back(ss);
+    }
+    return out;
+}
 
 BrushStrokes::BrushStrokes(Context& ctx, std::span<const BrushStroke> strokes,
                            const BrushSet& brushes, BrushFilter filter, bool mipmaps,
@@ -239,20 +270,32 @@ void BrushStrokes::draw_one(std::size_t k) {
 }
 
 void BrushStrokes::draw(const std::vector<Batch>& batches) {
+    const Functions& gl = ctx_.gl();
+    begin();
+    if (pipeline_ == BrushPipeline::Fixed) {
+        // The book's way: the texture environment multiplies the fragment's colour by the
+        // texture (an alpha texture: alpha only).
+        gl.Enable(GL_TEXTURE_2D);
+        gl.TexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
+    }
+    for (const Batch& b : batches) {
+        gl.BindTexture(GL_TEXTURE_2D, textures_[b.texture]);
+        gl.DrawArrays(GL_TRIANGLES, b.first, b.count);
+    }
+    end();
+}
+
+void BrushStrokes::begin() {
     ctx_.make_current();
     const Functions& gl = ctx_.gl();
-    GLint program = 0, vao = 0;
-    gl.GetIntegerv(GL_CURRENT_PROGRAM, &program);
-    gl.GetIntegerv(GL_VERTEX_ARRAY_BINDING, &vao);
+    gl.GetIntegerv(GL_CURRENT_PROGRAM, &saved_program_);
+    gl.GetIntegerv(GL_VERTEX_ARRAY_BINDING, &saved_vao_);
     gl.ActiveTexture(GL_TEXTURE0);
     if (pipeline_ == BrushPipeline::Shader) {
         program_->use();
     } else {
-        // The book's way: the texture environment multiplies the fragment's colour by the
-        // texture (an alpha texture: alpha only), the projection maps window coordinates.
+        // The fixed-function transform: the projection maps window coordinates to clip space.
         gl.UseProgram(0);
-        gl.Enable(GL_TEXTURE_2D);
-        gl.TexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
         const float W = float(width_), H = float(height_);
         const float window_to_clip[16] = {2 / W, 0, 0, 0, 0,  2 / H, 0,  0,
                                           0,     0, 2, 0, -1, -1,    -1, 1};
@@ -262,10 +305,10 @@ void BrushStrokes::draw(const std::vector<Batch>& batches) {
         gl.LoadIdentity();
     }
     gl.BindVertexArray(vao_);
-    for (const Batch& b : batches) {
-        gl.BindTexture(GL_TEXTURE_2D, textures_[b.texture]);
-        gl.DrawArrays(GL_TRIANGLES, b.first, b.count);
-    }
+}
+
+void BrushStrokes::end() {
+    const Functions& gl = ctx_.gl();
     gl.BindTexture(GL_TEXTURE_2D, 0);
     if (pipeline_ == BrushPipeline::Fixed) {
         gl.Disable(GL_TEXTURE_2D);
@@ -273,8 +316,8 @@ void BrushStrokes::draw(const std::vector<Batch>& batches) {
         gl.LoadIdentity();
         gl.MatrixMode(GL_MODELVIEW);
     }
-    gl.BindVertexArray(GLuint(vao));
-    gl.UseProgram(GLuint(program));
+    gl.BindVertexArray(GLuint(saved_vao_));
+    gl.UseProgram(GLuint(saved_program_));
     ctx_.check();
 }
 

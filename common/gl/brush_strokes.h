@@ -14,12 +14,13 @@
 //
 // Two pipelines draw the same vertices: Fixed, glTexEnv(GL_MODULATE) with client arrays and the
 // fixed-function transform (compatibility profile, the book's way), and Shader, the equivalent
-// GLSL program. Input in WINDOW space as gl::Stroke (smooth_strokes.h); lines are clipped to
-// the window grown by their cap's reach, in double. Blending and depth state are the caller's.
+// GLSL program. Input in WINDOW space as gl::Stroke (smooth_strokes.h), e.g. from
+// scene_strokes(); lines are clipped to the window grown by their cap's reach, in double.
+// Blending and depth state are the caller's.
 #pragma once
 
 #include "gl/smooth_strokes.h" // Stroke
-#include "scene/scene.h"       // LineCap
+#include "scene/scene.h"       // LineCap, Scene
 
 #include <cstddef>
 #include <memory>
@@ -53,8 +54,25 @@ struct BrushStroke {
     LineCap caps = LineCap::Butt;
 };
 
+// A scene's lines and points in window space, in scene order (triangles left out), each with its
+// scene index: geom::to_window's primitives (geometry/window.h: model-view, projection, clipping
+// at near and far in eye space, division and the viewport, in double), the very segments the
+// reference integrates, so that the quads surround them: a line's ends are its clipped window
+// ends, their depth the line's there; a point whose centre is clipped, and a line of zero length
+// in window space, are dropped.
+struct SceneStroke {
+    BrushStroke brush;
+    std::size_t source = 0;
+};
+std::vector<SceneStroke> scene_strokes(const Scene& scene);
+
 class BrushStrokes {
   public:
+    struct Batch {
+        int texture; // 0: point brush, 1 + cap: line-end brush
+        int first, count;
+    };
+
     // mipmaps: upload every level of the textures and use a mipmapped minification filter
     // (Nearest: GL_NEAREST_MIPMAP_NEAREST, Linear: GL_LINEAR_MIPMAP_NEAREST, Trilinear:
     // GL_LINEAR_MIPMAP_LINEAR); without, level 0 alone with GL_NEAREST / GL_LINEAR (Trilinear
@@ -67,14 +85,22 @@ class BrushStrokes {
 
     void draw();                  // every stroke, in order
     void draw_one(std::size_t k); // stroke k alone (nothing if it was clipped away)
+
+    // draw() in its steps, for a caller that shows the texturing calls itself:
+    //   begin(); [Fixed: glEnable(GL_TEXTURE_2D), glTexEnvi(GL_MODULATE)]; for each batch
+    //   glBindTexture(texture(b.texture)) and glDrawArrays(GL_TRIANGLES, b.first, b.count); end().
+    // begin() makes the pipeline current (Shader: the program; Fixed: no program and the
+    // window-to-clip projection), with the quads' vertex array and texture unit 0; end() restores
+    // the program, vertex array and matrices it found, and glDisable(GL_TEXTURE_2D).
+    void begin();
+    void end();
+    const std::vector<Batch>& batches() const { return batches_; }
+    unsigned texture(int k) const { return textures_[k]; }
+    BrushPipeline pipeline() const { return pipeline_; }
     std::size_t size() const { return one_.size(); }
     std::size_t vertex_count() const { return vertices_; }
 
   private:
-    struct Batch {
-        int texture; // 0: point brush, 1 + cap: line-end brush
-        int first, count;
-    };
     void draw(const std::vector<Batch>& batches);
 
     Context& ctx_;
@@ -86,6 +112,7 @@ class BrushStrokes {
     std::vector<Batch> batches_;
     std::vector<Batch> one_; // per stroke; count 0 when clipped away
     std::size_t vertices_ = 0;
+    int saved_program_ = 0, saved_vao_ = 0; // begin()'s, for end()
 };
 
 } // namespace aa::gl

@@ -212,6 +212,11 @@ GLenum mode_of(PrimitiveType t) {
 // a vertex far outside the view (1e10) never reaches float32, nor pulls the recentring point
 // away from what is visible. The band must hold everything a draw can show: projections
 // shifted by a few pixels (jitter, overdraw's apron) and half the widest line or disc.
+// This is not the window transform's near/far clipping (geometry/window.h), and shares no code
+// with it on purpose: that cut decides what the reference integrates and is GL's own clip,
+// made in eye space; this one only keeps big numbers out of float32, in clip space, a whole
+// window beyond the view, and GL still clips what it leaves (its z band is 3 w, outside GL's
+// own |z| <= w). A bug here shows as a GL image the reference disagrees with.
 struct GuardBand {
     double gx, gy, gz;
 };

@@ -11,6 +11,7 @@
 // No GL anywhere: this is the independent side of every comparison.
 #pragma once
 
+#include "geometry/window.h"
 #include "image/image.h"
 #include "patterns/filter.h"
 #include "patterns/weighted_sample.h"
@@ -26,57 +27,13 @@ namespace aa::ref {
 
 // ---- Window-space geometry ---------------------------------------------------------------
 
-// Window depth over the plane of a primitive: z = a x + b y + c (window x, y in pixels, z in
-// [0, 1] as the depth buffer sees it). Affine in window space because perspective division
-// keeps planes planar.
-struct DepthPlane {
-    double a = 0, b = 0, c = 0;
-    double at(double x, double y) const { return a * x + b * y + c; }
-};
-
-// A primitive after transformation, clipping, division and viewport: a convex polygon
-// (triangles, and the rectangles of wide lines) or a disc (points). A line with round caps is
-// three parts: its butt rectangle, then the discs of diameter width at its two ends, each a
-// WindowPrimitive of the same source with `continues` set.
-struct WindowPrimitive {
-    enum class Shape { Polygon, Disc };
-    Shape shape = Shape::Polygon;
-    std::vector<glm::dvec2> polygon; // convex, counter-clockwise (y up); may be degenerate
-    glm::dvec2 center{0.0};          // disc centre
-    double radius = 0.0;             // disc radius (half the point size)
-    DepthPlane depth;
-    glm::dvec4 color{1.0};
-    std::size_t source = 0; // index into Scene::primitives
-    bool continues = false; // another part of the previous primitive (same source): the
-                            // primitive is the union of its parts
-    // Lines (every part): the clipped window segment, without caps, and the line's width.
-    glm::dvec2 segment_a{0.0}, segment_b{0.0};
-    double line_width = 0.0;
-};
-
-struct WindowScene {
-    int width = 0, height = 0;
-    glm::dvec4 background{0.0, 0.0, 0.0, 1.0};
-    bool depth_test = false;
-    std::vector<WindowPrimitive> primitives; // painter's order (a clipped-away one is absent)
-};
-
-// Model-view, projection (glOrtho/glFrustum meaning), clipping against the near and far planes
-// in homogeneous clip space, perspective division and the viewport transform to
-// [0, width] x [0, height] (y up), window z in [0, 1]. `offset_px` is added to every window
-// position afterwards (a jittered projection); `time` in [0, 1] moves each vertex to
-// Primitive::at_time(v, time) in object space (its rotation, then its translation).
-//   triangles -> the clipped convex polygon (counter-clockwise; zero-area ones kept)
-//   lines     -> the clipped segment's width-wide rectangle; zero length -> dropped. Square
-//                caps lengthen it by width/2 at each end; round caps add two discs (radius
-//                width/2, centred on the window endpoints, depth the line's there) as
-//                `continues` parts. Clipping at near/far cuts the segment first: the caps sit
-//                on the clipped ends, as GL's would.
-//   points    -> the size-wide disc; dropped when the centre lies outside near..far
-// `threads` as parallel_for's (1: the calling thread only; 0: all cores); the result is the
-// same for any count.
-WindowScene to_window(const Scene& scene, glm::dvec2 offset_px = {0.0, 0.0}, double time = 0.0,
-                      int threads = 1);
+// The window transform (object -> eye -> near/far clipping -> viewport), its depth planes and
+// primitives live in geometry/window.h, a module of their own that the GL side uses too and
+// tests/test_geometry.cpp checks by itself; the reference keeps their names.
+using geom::DepthPlane;
+using geom::to_window;
+using geom::WindowPrimitive;
+using geom::WindowScene;
 
 // ---- Exact area sampling --------------------------------------------------------------------
 

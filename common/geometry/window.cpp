@@ -1,31 +1,25 @@
 // Object space -> window space, as GL's fixed pipeline does it, in double precision.
+#include "geometry/window.h"
+
+#include "core/errors.h"
 #include "core/parallel.h"
-#include "reference/reference.h"
-#include "reference/window_geometry.h"
+// Allocation advice only (no geometry): a 100k-primitive output array on huge pages.
+#include "reference/huge_pages.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <glm/gtc/matrix_access.hpp>
+#include <string>
 
-namespace aa::ref {
-namespace {
+namespace aa::geom {
 
-// GL clips against -w <= z <= w in clip space (near and far). Clip coordinates are linear in
-// eye coordinates, so the same cut is made in eye space, where the vertices keep the precision
-// they came with (the projection is applied once, at the end, per output vertex).
-struct ClipPlanes {
-    glm::dvec4 near_row, far_row; // distance = row . eye, >= 0 inside
+ClipPlanes::ClipPlanes(const glm::dmat4& projection) {
+    const glm::dvec4 z_row = glm::row(projection, 2), w_row = glm::row(projection, 3);
+    near_row = w_row + z_row; // z + w >= 0
+    far_row = w_row - z_row;  // w - z >= 0
+}
 
-    explicit ClipPlanes(const glm::dmat4& projection) {
-        const glm::dvec4 z_row = glm::row(projection, 2), w_row = glm::row(projection, 3);
-        near_row = w_row + z_row; // z + w >= 0
-        far_row = w_row - z_row;  // w - z >= 0
-    }
-};
-
-using EyePolygon = std::vector<glm::dvec4>;
-
-// One Sutherland-Hodgman step: out = the part of `in` with row . v >= 0.
 void clip_polygon(const EyePolygon& in, const glm::dvec4& row, EyePolygon& out) {
     out.clear();
     const std::size_t n = in.size();
@@ -38,7 +32,6 @@ void clip_polygon(const EyePolygon& in, const glm::dvec4& row, EyePolygon& out) 
     }
 }
 
-// Clips the segment a-b to row . v >= 0; false if nothing is left.
 bool clip_segment(glm::dvec4& a, glm::dvec4& b, const glm::dvec4& row) {
     const double da = glm::dot(row, a), db = glm::dot(row, b);
     if (da < 0 && db < 0) return false;
@@ -49,29 +42,21 @@ bool clip_segment(glm::dvec4& a, glm::dvec4& b, const glm::dvec4& row) {
     return true;
 }
 
-// Eye space -> window space: glOrtho/glFrustum, perspective division and the viewport, written
-// as "where on the near plane, relative to left/bottom, in pixels": x_w = (x_near - left) *
-// W / (right - left). Same value as the matrices give, but a scene whose eye units are pixels
-// maps exactly, and a far-offset view volume (left = 1e7) loses nothing to cancellation.
-struct Viewport {
-    Projection proj;
-    int width, height;
-    glm::dvec2 offset;
-
-    glm::dvec3 operator()(const glm::dvec4& eye_h) const {
-        const glm::dvec3 e = glm::dvec3(eye_h) / eye_h.w;
-        double x = e.x, y = e.y, z;
-        if (proj.kind == Projection::Kind::Ortho) {
-            z = (-e.z - proj.near) / (proj.far - proj.near);
-        } else {
-            const double to_near = proj.near / -e.z; // similar triangles
-            x *= to_near, y *= to_near;
-            z = proj.far * (e.z + proj.near) / ((proj.far - proj.near) * e.z);
-        }
-        return {(x - proj.left) * (width / (proj.right - proj.left)) + offset.x,
-                (y - proj.bottom) * (height / (proj.top - proj.bottom)) + offset.y, z};
+glm::dvec3 Viewport::operator()(const glm::dvec4& eye_h) const {
+    const glm::dvec3 e = glm::dvec3(eye_h) / eye_h.w;
+    double x = e.x, y = e.y, z;
+    if (proj.kind == Projection::Kind::Ortho) {
+        z = (-e.z - proj.near) / (proj.far - proj.near);
+    } else {
+        const double to_near = proj.near / -e.z; // similar triangles
+        x *= to_near, y *= to_near;
+        z = proj.far * (e.z + proj.near) / ((proj.far - proj.near) * e.z);
     }
-};
+    return {(x - proj.left) * (width / (proj.right - proj.left)) + offset.x,
+            (y - proj.bottom) * (height / (proj.top - proj.bottom)) + offset.y, z};
+}
+
+namespace {
 
 bool finite(const glm::dvec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
@@ -222,6 +207,14 @@ DepthPlane plane_through(const std::vector<glm::dvec3>& poly) {
     return plane;
 }
 
+void refuse_parts(const WindowScene& scene, const char* model) {
+    for (const WindowPrimitive& w : scene.primitives)
+        if (w.continues)
+            throw Unavailable(std::string(model) + ": primitives[" + std::to_string(w.source) +
+                              "] has round caps (a union of a rectangle and two discs), which " +
+                              "this model cannot treat as one shape");
+}
+
 WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int threads) {
     WindowScene out;
     out.width = scene.width;
@@ -232,9 +225,14 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
     const Viewport vp{scene.projection, scene.width, scene.height, offset_px};
 
     // Each primitive is converted on its own into its slot; the kept ones are then gathered in
-    // scene order, so the result does not depend on the thread count.
+    // scene order, so the result does not depend on the thread count. The slots are the
+    // output's own array (on huge pages: a fresh 100k-primitive array is 17 MB of page
+    // faults, see huge_pages.h), compacted in place unless round caps add parts.
     const std::size_t n = scene.primitives.size();
-    std::vector<WindowPrimitive> slots(n);
+    std::vector<WindowPrimitive>& slots = out.primitives;
+    slots.reserve(n);
+    ref::detail::advise_huge_pages(slots.data(), n * sizeof(WindowPrimitive));
+    slots.resize(n);
     std::vector<std::uint8_t> kept(n, 0);
     constexpr std::size_t kChunk = 256;
     const int chunks = int((n + kChunk - 1) / kChunk);
@@ -269,16 +267,30 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
             }
         },
         threads);
-    out.primitives.reserve(n);
+    const bool any_parts = std::any_of(more_parts.begin(), more_parts.end(),
+                                       [](const auto& parts) { return !parts.empty(); });
+    if (!any_parts) { // the common case: drop the clipped-away ones, keeping the order
+        std::size_t to = 0;
+        for (std::size_t k = 0; k < n; ++k)
+            if (kept[k]) {
+                if (to != k) slots[to] = std::move(slots[k]);
+                ++to;
+            }
+        slots.resize(to);
+        return out;
+    }
+    std::vector<WindowPrimitive> all = std::move(slots);
+    slots = {};
+    slots.reserve(n);
     std::vector<std::size_t> next_part(static_cast<std::size_t>(chunks), 0);
     for (std::size_t k = 0; k < n; ++k) {
         if (!kept[k]) continue;
-        out.primitives.push_back(std::move(slots[k]));
+        slots.push_back(std::move(all[k]));
         std::vector<WindowPrimitive>& parts = more_parts[k / kChunk];
         for (std::size_t& p = next_part[k / kChunk]; p < parts.size() && parts[p].source == k; ++p)
-            out.primitives.push_back(std::move(parts[p]));
+            slots.push_back(std::move(parts[p]));
     }
     return out;
 }
 
-} // namespace aa::ref
+} // namespace aa::geom

@@ -1,7 +1,6 @@
-#include "reference/depth_order.h"
+#include "geometry/depth_order.h"
 
 #include "core/errors.h"
-#include "reference/window_geometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +8,7 @@
 #include <queue>
 #include <string>
 
-namespace aa::ref {
+namespace aa::geom {
 namespace {
 
 // Overlaps smaller than this (px^2) are shapes touching along an edge or at a corner, up to
@@ -159,4 +158,4 @@ DepthOrder front_to_back_order(const WindowScene& scene) {
     return order;
 }
 
-} // namespace aa::ref
+} // namespace aa::geom
