@@ -50,22 +50,6 @@ build() { # build [extra cmake args...]
     cmake --build "$dir" -j "$JOBS"
 }
 
-# Runs "$@" with every program of the suite logging its start-up (common/core/startup.h), then
-# prints the share of the run's time spent starting processes (issue 9's goal: <= 10%).
-with_startup_log() { # with_startup_log WHAT JOBS command...
-    local what=$1 jobs=$2 rc=0
-    shift 2
-    local logf="$BUILD/startup-$what.log"
-    : >"$logf"
-    local t0 t1
-    t0=$(date +%s.%N)
-    AA_STARTUP_LOG=$logf "$@" || rc=$?
-    t1=$(date +%s.%N)
-    py "$ROOT/scripts/startup_bench.py" --summarize "$logf" --what "$what" --jobs "$jobs" \
-        --wall "$(py -c "print($t1 - $t0)")" >&2 || true
-    return $rc
-}
-
 verb=${1:-main}
 shift || true
 case "$verb" in
@@ -92,13 +76,18 @@ main)
         [ "$rc" -eq 0 ] || log "hard cases exited $rc: see out/report/hard_cases.log"
         py "$ROOT/scripts/report.py" --bin "$BUILD/bin" --out "$ROOT/out" "$@"
     }
-    with_startup_log main 1 report_all "$@" ;;
+    report_all "$@" ;;
 report)
     py "$ROOT/scripts/report.py" --bin "$BUILD/bin" --out "$ROOT/out" "$@" ;;
 test)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS $TEST_PKGS
     build "$BUILD"
-    with_startup_log test "$JOBS" ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" "$@" ;;
+    ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" "$@" ;;
+test-fast)
+    # The fast tier (label "fast"): unit tests and one smoke run of each sample per backend.
+    install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS $TEST_PKGS
+    build "$BUILD"
+    ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -L fast "$@" ;;
 sanitize)
     install_missing $BUILD_PKGS $LIB_PKGS $REPORT_PKGS
     build "$ROOT/build-asan" -DAA_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo

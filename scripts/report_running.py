@@ -7,7 +7,7 @@ import subprocess
 import time
 from pathlib import Path
 
-import aa_serve
+import aa_worker
 from report_common import IMAGE_FLAGS, dig, fmt_num
 
 
@@ -81,10 +81,9 @@ def execute(run, sweep, bin_dir, report_dir, timeout):
     t0 = time.monotonic()
     cpu0 = children_cpu_s()
     try:
-        # A fresh child of the sample's server per run (aa_serve.py; AA_SERVE=0: a process).
-        # The driver goes with the request: the child reads GALLIUM_DRIVER when it makes its
-        # context, so one server serves every driver.
-        p = aa_serve.run(cmd, timeout=timeout, env_add=run_env(run))
+        # Through the sample's --batch worker (aa_worker.py; AA_WORKER=0: a process). Mesa reads
+        # GALLIUM_DRIVER once per process, so each driver's runs have workers of their own.
+        p = aa_worker.run(cmd, timeout=timeout, env_add=run_env(run))
     except subprocess.TimeoutExpired:
         rec["wall_s"] = round(time.monotonic() - t0, 3)
         rec["reason"] = f"timed out after {timeout} s"
@@ -163,14 +162,14 @@ def renderer_mismatch(driver, renderer, env=None):
 
 def probe_renderer(bin_dir, sweeps, env, backend):
     """The renderer a run with the variables `env` on `backend` gets: `--caps --json` of the
-    first built sample (a 16 x 16 probe context, about 1 s), through the same server as the
+    first built sample (a 16 x 16 probe context, about 1 s), through the same workers as the
     runs. None when it cannot run."""
     for sw in sweeps:
         prog = Path(bin_dir) / sw["program"]
         if not prog.is_file():
             continue
         try:
-            p = aa_serve.run([str(prog), "--backend", backend, "--caps", "--json"], timeout=60,
+            p = aa_worker.run([str(prog), "--backend", backend, "--caps", "--json"], timeout=60,
                              env_add=env)
         except (OSError, subprocess.TimeoutExpired):
             return None

@@ -61,24 +61,14 @@ foreach(_p IN LISTS _test_parts)
   include(${_p})
 endforeach()
 
-# A pool of socket servers for the whole run (scripts/aa_serve.py pool-start; README,
-# "Start-up"): one `PROGRAM --serve-socket` per image-writing program, started before the first
-# test and stopped after the last (a CTest fixture), so the run loads the image module once
-# per program instead of once per test process. Clients without a pool start their own servers.
-set(AA_SERVE_POOL_DIR ${CMAKE_BINARY_DIR}/serve-pool)
+# The fast tier (`ctest -L fast`, `bash run.sh test-fast`): the unit tests and, on llvmpipe, the
+# GL tests and driver_checks (every sample's --check once per backend: the smoke run), about 40 s
+# on 2 cores (measured: the sum of their CTest costs). test_scene_limits is left out: its
+# limits take 9 s. `bash run.sh test` and CI run every tier.
 get_property(_aa_tests DIRECTORY PROPERTY TESTS)
-include(${PROJECT_SOURCE_DIR}/samples/discover.cmake)
-aa_discover_samples(${PROJECT_SOURCE_DIR}/samples _pool_samples)
-add_test(NAME serve_pool_start
-         COMMAND ${AA_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/aa_serve.py pool-start
-                 --bin ${CMAKE_BINARY_DIR}/bin --dir ${AA_SERVE_POOL_DIR}
-                 refrast imgcompare ${_pool_samples})
-add_test(NAME serve_pool_stop
-         COMMAND ${AA_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/aa_serve.py pool-stop
-                 --dir ${AA_SERVE_POOL_DIR})
-set_tests_properties(serve_pool_start PROPERTIES FIXTURES_SETUP serve_pool LABELS "pool")
-set_tests_properties(serve_pool_stop PROPERTIES FIXTURES_CLEANUP serve_pool LABELS "pool")
 foreach(_t IN LISTS _aa_tests)
-  set_property(TEST ${_t} APPEND PROPERTY ENVIRONMENT AA_SERVE_POOL=${AA_SERVE_POOL_DIR})
-  set_property(TEST ${_t} APPEND PROPERTY FIXTURES_REQUIRED serve_pool)
+  if((_t MATCHES "^test_" AND NOT _t STREQUAL "test_scene_limits") OR
+     _t MATCHES "^(gl_.*|driver_checks_.*)_llvmpipe$" OR _t MATCHES "^gl_motion_")
+    set_property(TEST ${_t} APPEND PROPERTY LABELS fast)
+  endif()
 endforeach()

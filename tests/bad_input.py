@@ -33,7 +33,7 @@ import zlib
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "scripts"))
-import aa_serve  # noqa: E402  one process per program, a child per case
+import aa_worker  # noqa: E402  one worker process per program (core/worker.h)
 
 SKIP = 77
 BAD_INPUT = 2
@@ -347,7 +347,7 @@ CASES = sample_cases("accum_jitter") + [
          words=["--grating", "'nan'", "finite"]),
     dict(prog="multisample", name="sample coverage nan", args=["--sample-coverage", "nan"],
          words=["--sample-coverage", "finite"]),
-    dict(prog="smooth_lines", name="display gamma nan", args=["--display-gamma", "nan"],
+    dict(prog="smooth_lines_study", name="display gamma nan", args=["--display-gamma", "nan"],
          words=["--display-gamma", "finite"]),
     dict(prog="texture_brush", name="screen size nan",
          args=["--layout", "sizes", "--screen-size", "nan"], words=["--screen-size", "finite"]),
@@ -493,7 +493,7 @@ CASES = sample_cases("accum_jitter") + [
 # a new row. BASE_ARGS: what a program needs besides the flag (CLI11 checks the flag's value
 # before it asks for required arguments, but a case should fail for the flag alone).
 FLOAT_FLAG_PROGRAMS = ["accum_jitter", "overdraw", "multisample", "motion_blur", "polygon_smooth",
-                       "smooth_lines", "texture_brush", "refrast", "imgcompare", "pattern_study",
+                       "smooth_lines", "smooth_lines_study", "texture_brush", "refrast", "imgcompare", "pattern_study",
                        "flicker_study", "perf_targets", "aa_caps", "aa_scenes", "aa_regress"]
 BASE_ARGS = {"refrast": ["--scene", "{fx}/good.json", "--out", "r.exr"],
              "imgcompare": ["{fx}/a.png", "{fx}/b.png"]}
@@ -550,7 +550,7 @@ def check_case(case, bindir, fx, work, index):
     fx_before = listing(fx)
     args = [a.format(fx=fx, out=cwd) for a in case["args"]]
     try:
-        p = aa_serve.run([binary] + args, cwd=cwd, timeout=TIMEOUT_S, text=False, lazy=True)
+        p = aa_worker.run([binary] + args, cwd=cwd, timeout=TIMEOUT_S, text=False)
     except subprocess.TimeoutExpired:
         return "FAIL", f"no answer within {TIMEOUT_S} s"
     err = p.stderr.decode("utf-8", "replace")

@@ -10,11 +10,11 @@
             AA_THREADS=1, 2 and 3 (3: chunks then straddle the rows unevenly), and twice in a
             row with the same count.
 
-Runs alternate between two servers of the program (scripts/aa_serve.py: the test run's pool
-server, when there is one, and one of this script's; each its own process, so its own
-address-space layout), except the first run of each sample, which runs alone: a
-served run must write the bytes of a run alone (tests/test_startup.py checks it for refrast),
-and start-up is paid once per server.
+Runs alternate between two --batch workers of the program (scripts/aa_worker.py,
+common/core/worker.h; each its own process, so its own address-space layout, and each has run
+other checks' runs before, every sample's in turn), except the first run of each sample, which
+runs alone: a run in a worker must write the bytes of a run alone, so nothing a render leaves
+behind in its process (GL state, caches, stream state) reaches the next.
 
 A backend that cannot run is skipped (exit 77 from the sample). If nothing at all could run,
 this exits 77 (SKIP) after saying why; otherwise it prints one line per check and a closing
@@ -33,7 +33,7 @@ import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "scripts"))
-import aa_serve  # noqa: E402
+import aa_worker  # noqa: E402
 import sample_folders  # noqa: E402  (which samples exist: the sample folders)
 
 SKIP = 77
@@ -87,12 +87,12 @@ RAN_ALONE = set()  # the samples that have had a run in a process of its own
 
 def run(cmd, cwd, k, env_add=None, alone=False):
     """Run k of a check: (exit status, parsed last --json line or None, stderr). `alone`: in a
-    process of its own; otherwise in a child of server k % 2."""
+    process of its own; otherwise in worker k % 2."""
     if alone:
         p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=TIMEOUT_S,
                            env=dict(os.environ, **(env_add or {})), stdin=subprocess.DEVNULL)
     else:
-        p = aa_serve.run(cmd, cwd=cwd, timeout=TIMEOUT_S, env_add=env_add, instance=k % 2)
+        p = aa_worker.run(cmd, cwd=cwd, timeout=TIMEOUT_S, env_add=env_add, instance=k % 2)
     j = None
     lines = p.stdout.strip().splitlines()
     if p.returncode == 0 and lines:
@@ -123,12 +123,36 @@ def sample_names(source):
     return sample_folders.names(os.path.join(source, "samples") if source else None)
 
 
+def prime_workers(binary, backend, sample, work):
+    """Runs every figure of the sample's sample.json (other settings: other sample counts,
+    filters, blend modes, pipelines) in both workers before the checked runs, so that what a
+    render leaves behind in its process would show as a difference from the run alone. Their
+    own results are judged elsewhere; here they only come first. Returns how many ran."""
+    decl = sample_folders.discover().get(sample, {})
+    ran = 0
+    # The first four figures: enough settings to differ from the checked run's defaults in
+    # every sample (each sample.json's first figures vary its main flags), at bounded cost.
+    for i, fig in enumerate(decl.get("figures", [])[:4]):
+        cwd = os.path.join(work, f"{sample}.{backend}.prime{i}")
+        os.mkdir(cwd)
+        # A figure names its scene files from the repository's root (figures.py runs there).
+        args = [str(sample_folders.ROOT / str(a)) if (sample_folders.ROOT / str(a)).is_file()
+                else str(a) for a in fig.get("args", [])]
+        program = os.path.join(os.path.dirname(binary), fig.get("program", sample))
+        for k in (0, 1):
+            status, _, _ = run([program, "--backend", backend, "--repeat", "1", "--json", "--out",
+                                f"prime{k}.png"] + args, cwd, k)
+            ran += status == 0
+    return ran
+
+
 def check_sample(suite, bindir, work, sample, backend):
     binary = os.path.join(bindir, sample)
     name = f"{sample} --backend {backend}"
     if not os.access(binary, os.X_OK):
         suite.skip(name, f"{sample} is not built")
         return False
+    primed = prime_workers(binary, backend, sample, work)
     outputs = ["out.exr", "ref.exr", "diff.png", "aliased.exr"]
     base = ["--backend", backend, "--repeat", "1", "--json", "--out", "out.exr", "--ref-out",
             "ref.exr", "--diff-out", "diff.png", "--aliased-out", "aliased.exr"]
@@ -137,8 +161,8 @@ def check_sample(suite, bindir, work, sample, backend):
         threads = ["--threads", "1" if k == 0 else "2"]  # the reference must not care
         cwd = os.path.join(work, f"{sample}.{backend}.{k}")
         os.mkdir(cwd)
-        # Each sample's first run on a backend that runs is alone: served runs must give its
-        # bytes.
+        # Each sample's first run on a backend that runs is alone: runs in a worker must give
+        # its bytes.
         alone = k == 0 and sample not in RAN_ALONE
         status, j, err = run([binary] + base + threads, cwd, k, alone=alone)
         if alone and status == 0:
@@ -155,7 +179,8 @@ def check_sample(suite, bindir, work, sample, backend):
             return True
         folders.append(cwd)
         jsons.append(j)
-    compare_runs(suite, name + f" x{RUNS} (reference threads 1, 2, 2)", folders, outputs, jsons)
+    compare_runs(suite, name + f" x{RUNS} (reference threads 1, 2, 2; alone, then in two "
+                 f"workers after {primed} runs of the sample's figures)", folders, outputs, jsons)
     return True
 
 

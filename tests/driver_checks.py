@@ -32,7 +32,7 @@ import tempfile
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "scripts"))
-import aa_serve  # noqa: E402  (a child of the run's pool server per run, when there is one)
+import aa_worker  # noqa: E402  (one --batch worker per program, core/worker.h)
 import sample_folders  # noqa: E402
 
 SKIP = 77
@@ -70,7 +70,7 @@ def tie_scene():
 
 def run_case(binary, args):
     """(status, prediction or None, renderer, message)."""
-    p = aa_serve.run([binary] + args + ["--check", "--json", "--repeat", "1"], timeout=600)
+    p = aa_worker.run([binary] + args + ["--check", "--json", "--repeat", "1"], timeout=600)
     lines = [l for l in p.stdout.strip().splitlines() if l.startswith("{")]
     res = json.loads(lines[-1]) if lines else {}
     message = " ".join(l for l in p.stderr.strip().splitlines()
@@ -105,7 +105,7 @@ def main():
                     continue
                 rc, pred, renderer, msg = run_case(binary, ["--backend", a.backend] + extra)
                 if rc == 0 and driver != "default" and driver not in renderer:
-                    # The driver must reach the run, through a pool server too (aa_serve).
+                    # The driver must reach the run, through a worker too (aa_worker).
                     verdict = f"asked for {driver}, rendered by '{renderer}'"
                     print(f"FAIL  {name}: {verdict}")
                     failed += 1

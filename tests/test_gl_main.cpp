@@ -4,7 +4,6 @@
 #include <catch2/catch.hpp>
 
 #include "core/errors.h"
-#include "core/startup.h"
 #include "test_gl_common.h"
 
 #include <cstdio>
@@ -20,7 +19,6 @@ const std::vector<Backend>& backends() {
 } // namespace aa::gl::test
 
 int main(int argc, char** argv) {
-    aa::startup::main_entered("test_gl");
     Catch::Session session;
     std::string list;
     using namespace Catch::clara;

@@ -7,7 +7,7 @@
 #include "image/image.h"
 #include "image/mask.h"
 
-#include "serve_client.h"
+#include "worker_client.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -496,8 +496,7 @@ TEST_CASE("edge mask files: exact round trip, 0.5 threshold, size checked") {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The imgcompare program: one process for the whole test binary, a fresh child per run
-// (serve_client.h).
+// The imgcompare program: one worker process for the whole test binary (worker_client.h).
 
 namespace {
 
@@ -513,8 +512,8 @@ std::string imgcompare_path() {
 // Runs imgcompare with `args`, stdout to `out`, stderr to `err`; returns the exit status.
 int imgcompare(const TempDir& dir, const std::string& args, std::string* out = nullptr,
                std::string* err = nullptr) {
-    static aa::test::ServedProgram program(imgcompare_path());
-    const aa::test::ServedRun r = program.run(dir.path.string(), args);
+    static aa::test::BatchedProgram program(imgcompare_path());
+    const aa::test::ProgramRun r = program.run(dir.path.string(), args);
     if (out) *out = r.out;
     if (err) *err = r.err;
     REQUIRE(r.status >= 0);

@@ -1,7 +1,7 @@
 // refrast on the command line: good runs write the image and one line of JSON; bad input
 // gives exit status 2, one line on stderr naming the problem, and no output file.
 #include "image/image.h"
-#include "serve_client.h"
+#include "worker_client.h"
 
 #include <catch2/catch.hpp>
 #include <cstdlib>
@@ -37,10 +37,10 @@ struct Workdir {
     }
     ~Workdir() { fs::remove_all(dir); }
 
-    // One refrast process for the whole test binary, a fresh child per run (serve_client.h).
+    // One refrast worker for the whole test binary (worker_client.h).
     Run run(const std::string& args) const {
-        static aa::test::ServedProgram program(refrast().string());
-        const aa::test::ServedRun r = program.run(dir.string(), args);
+        static aa::test::BatchedProgram program(refrast().string());
+        const aa::test::ProgramRun r = program.run(dir.string(), args);
         return {r.status, r.out, r.err};
     }
 };

@@ -51,7 +51,7 @@ from pathlib import Path
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "scripts"))
-import aa_serve  # noqa: E402  (a server per program, so the image module loads once)
+import aa_worker  # noqa: E402  (a worker per program, so the image module loads once)
 
 SKIP = 77
 FAULTS = ["half-pixel-shift", "wrong-blend", "missing-aa", "flipped-rows", "double-gamma"]
@@ -120,9 +120,9 @@ class Regress:
                 "--backend", backends or self.backends, *args]
 
     def run(self, *args, backends=None):
-        # Through a server of aa_regress (scripts/aa_serve.py): its image module is loaded once,
+        # Through a worker of aa_regress (scripts/aa_worker.py): its image module is loaded once,
         # not once per run (0.44 s each, half of the suite's start-up time otherwise).
-        return aa_serve.run(self.cmd(*args, backends=backends), timeout=300)
+        return aa_worker.run(self.cmd(*args, backends=backends), timeout=300)
 
 
 def test_lines(stdout):
@@ -343,7 +343,7 @@ def part_bad(r, baselines):
 
 
 def run_bytes(cmd):
-    """Run without the server: stdout/stderr as bytes decoded leniently (a non-UTF-8 byte in
+    """Run without the worker: stdout/stderr as bytes decoded leniently (a non-UTF-8 byte in
     them must not stop the test from judging the run)."""
     p = subprocess.run(cmd, capture_output=True, timeout=300)
     return p.returncode, p.stdout.decode("utf-8", "replace"), p.stderr.decode("utf-8", "replace")

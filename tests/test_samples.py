@@ -22,19 +22,43 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "scripts"))
-import aa_serve  # noqa: E402  (a child of the run's pool server per case, when there is one)
+import aa_worker  # noqa: E402  (one --batch worker per program, core/worker.h)
 import sample_folders  # noqa: E402  (scripts/: the sample folders and their declarations)
 
 SKIP = 77
 
 
+class RunFailed(Exception):
+    """A run that exited non-zero: its command, status, the numbers of its --json line (a
+    --check that missed prints them before exiting 1) and its last stderr line."""
+
+
+def numbers(result):
+    """The figures a reader of a failure needs, from a --json result."""
+    p, e = result.get("prediction") or {}, result.get("metrics", {}).get("edge", {})
+    parts = []
+    if p:
+        parts.append(f"prediction {100 * p.get('fraction_within', 0):.2f}% within "
+                     f"{p.get('tolerance', 0):.4f}, max {p.get('max_abs', 0):.4f}")
+    if "rmse" in e:
+        parts.append(f"edge rmse {e['rmse']:.4f}")
+    return "; ".join(parts)
+
+
 def run(binary, args):
-    p = aa_serve.run([binary] + args + ["--json", "--repeat", "1"], timeout=300)
+    p = aa_worker.run([binary] + args + ["--json", "--repeat", "1"], timeout=300)
     if p.returncode == SKIP:
         return None, p.stderr.strip()
+    lines = p.stdout.strip().splitlines()
     if p.returncode != 0:
-        raise RuntimeError(f"exit {p.returncode}: {p.stderr.strip()}")
-    return json.loads(p.stdout.strip().splitlines()[-1]), ""
+        said = p.stderr.strip().splitlines()[-1:] or [""]
+        try:
+            figures = numbers(json.loads(lines[-1])) if lines else ""
+        except ValueError:
+            figures = ""
+        raise RunFailed(f"{os.path.basename(binary)} {' '.join(args)}: exit {p.returncode}"
+                        + (f" ({figures})" if figures else "") + f": {said[0]}")
+    return json.loads(lines[-1]), ""
 
 
 class Suite:
@@ -130,7 +154,10 @@ def main():
     if probe.returncode == SKIP:
         print(f"SKIP: {probe.stderr.strip()}")
         return SKIP
-    load_checks(a.sample)(Target(suite, binary, a.backend))
+    try:
+        load_checks(a.sample)(Target(suite, binary, a.backend))
+    except RunFailed as e:  # the sample's remaining cases need this run: they are not run
+        suite.check(a.sample, False, str(e))
     print(f"{suite.passed} passed, {suite.failed} failed, {suite.skipped} skipped")
     if suite.failed:
         return 1

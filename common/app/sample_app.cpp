@@ -359,8 +359,6 @@ int SampleApp::finish(const Outcome& o, const Scene& scene, gl::Context& ctx) co
 
 int SampleApp::run(int argc, char** argv, const std::function<int(SampleApp&)>& body) {
     retain_freed_memory(); // frame times must not depend on what ran before (core/memory.h)
-    if (serve::requested(argc, argv) || serve::socket_requested(argc, argv)) // core/serve.h
-        return tool_main(name_, argc, argv, [&](int c, char** v) { return run(c, v, body); });
     return tool_main(name_, [&] {
         parse_cli(cli_, argc, argv);
         // Fail fast on output paths, before any rendering: each must be writable and name a

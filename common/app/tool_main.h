@@ -7,8 +7,7 @@
 #pragma once
 
 #include "core/errors.h"
-#include "core/serve.h"
-#include "core/startup.h"
+#include "core/worker.h"
 
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -97,7 +96,6 @@ inline CLI::Validator IntegerIn(long long lo, long long hi) {
 
 // Runs body() and maps what it throws to the conventions above.
 inline int tool_main(const std::string& program, const std::function<int()>& body) {
-    startup::main_entered(program.c_str());
     // Past a file-size limit (ulimit -f) write() then fails with EFBIG, reported like a full
     // disk (core/atomic_file.h), instead of SIGXFSZ killing the program with its temporaries.
     std::signal(SIGXFSZ, SIG_IGN);
@@ -117,28 +115,27 @@ inline int tool_main(const std::string& program, const std::function<int()>& bod
     }
 }
 
-// A program that parses its own argv inside run(argc, argv): also serves (`--serve`,
-// core/serve.h), each request running run() in a fresh child.
+// A program that parses its own argv inside run(argc, argv).
 inline int tool_main(const std::string& program, int argc, char** argv,
                      const std::function<int(int, char**)>& run) {
-    // Each served child maps what run() throws like a process.
-    const auto child = [&](int c, char** v) {
-        return tool_main(program, [&] { return run(c, v); });
-    };
-    if (serve::requested(argc, argv))
-        return tool_main(program, [&] { return serve::run_server(argc, argv, child); });
-    if (serve::socket_requested(argc, argv))
-        return tool_main(program, [&] { return serve::run_socket_server(argc, argv, child); });
     return tool_main(program, [&] { return run(argc, argv); });
 }
 
-// The usual main: parse `app`, then run(); everything reported by tool_main. `--serve` runs
-// the server; each child parses its request's args into `app`, untouched in the server.
+// The usual body: parse `app`, then run(); everything reported by tool_main.
 inline int tool_main(CLI::App& app, int argc, char** argv, const std::function<int()>& run) {
-    return tool_main(app.get_name(), argc, argv, [&](int c, char** v) {
-        parse_cli(app, c, v);
+    return tool_main(app.get_name(), [&] {
+        parse_cli(app, argc, argv);
         return run();
     });
+}
+
+// Every program's main: `PROGRAM --batch` is a worker that runs many requests in this process
+// (core/worker.h), each through `program` exactly as a process would run it, so `program` must
+// build everything it parses into (its CLI::App, its flags' variables) anew on each call;
+// anything else runs `program` once.
+inline int program_main(int argc, char** argv, int (*program)(int, char**)) {
+    if (worker::requested(argc, argv)) return worker::serve_requests(argv[0], program);
+    return program(argc, argv);
 }
 
 } // namespace aa

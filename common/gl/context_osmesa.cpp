@@ -9,7 +9,6 @@
 #include "gl/backends.h"
 
 #include "core/errors.h"
-#include "core/serve.h"
 
 #include <GL/osmesa.h>
 #include <dlfcn.h>
@@ -37,8 +36,6 @@ template <class F> void resolve(void* lib, F& f, const char* name) {
     if (!f) throw Unavailable(std::string("osmesa: ") + AA_OSMESA_LIBRARY + " has no " + name);
 }
 
-extern const int g_osmesa_module;
-
 const OSMesaApi& osmesa() {
     static const OSMesaApi api = [] {
         // The library this build was configured with (its development link, which names the
@@ -55,15 +52,10 @@ const OSMesaApi& osmesa() {
         resolve(lib, a.make_current, "OSMesaMakeCurrent");
         resolve(lib, a.pixel_store, "OSMesaPixelStore");
         resolve(lib, a.get_proc_address, "OSMesaGetProcAddress");
-        serve::module_loaded(g_osmesa_module);
         return a;
     }();
     return api;
 }
-
-// A server (core/serve.h) maps libOSMesa and LLVM once a child has needed them; contexts and
-// Mesa's threads are still made in each child.
-const int g_osmesa_module = serve::add_module([] { osmesa(); });
 
 class OSMesaBackendContext final : public Context {
   public:

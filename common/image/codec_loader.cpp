@@ -1,8 +1,6 @@
 #include "image/codec.h"
 
 #include "core/errors.h"
-#include "core/serve.h"
-#include "core/startup.h"
 #include "core/timing.h"
 
 #include <cstdlib>
@@ -16,7 +14,6 @@ namespace {
 namespace fs = std::filesystem;
 
 double g_load_ms = 0.0;
-extern const int g_module;
 
 fs::path module_path() {
     if (const char* env = std::getenv("AA_IMAGE_CODEC"); env && *env) return env;
@@ -27,8 +24,8 @@ fs::path module_path() {
 }
 
 ImageCodec* load() {
-    // CPU time, like the start-up record's pre_main_ms: on a busy machine the wall time of
-    // loading 260 libraries mostly measures the neighbours.
+    // CPU time: on a busy machine the wall time of loading 260 libraries mostly measures the
+    // neighbours.
     const double cpu0 = process_cpu_ms();
     const fs::path path = module_path();
     void* handle = dlopen(path.c_str(), RTLD_LAZY | RTLD_LOCAL);
@@ -43,13 +40,8 @@ ImageCodec* load() {
                                  "' has no aa_image_codec_v2");
     ImageCodec* codec = entry();
     g_load_ms = process_cpu_ms() - cpu0;
-    startup::add_load_ms(g_load_ms);
-    serve::module_loaded(g_module);
     return codec;
 }
-
-// A server (core/serve.h) loads the module once a child has needed it.
-const int g_module = serve::add_module([] { image_codec(); });
 
 } // namespace
 

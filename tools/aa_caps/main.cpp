@@ -122,7 +122,8 @@ void print_bench_text(const nlohmann::json& b) {
 
 } // namespace
 
-int main(int argc, char** argv) {
+// The program's body, run once per process or once per request of a --batch worker.
+static int run_program(int argc, char** argv) {
     CLI::App app{"aa_caps: measure what the GL driver really does for antialiasing", "aa_caps"};
     std::string backend = "egl", device;
     bool json = false, list = false, do_bench = false;
@@ -166,4 +167,8 @@ int main(int argc, char** argv) {
         if (json) std::cout << aa::json_text(out, 2) << "\n";
         return aa::kExitOk;
     });
+}
+
+int main(int argc, char** argv) {
+    return aa::program_main(argc, argv, run_program);
 }

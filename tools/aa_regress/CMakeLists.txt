@@ -1,5 +1,5 @@
 # aa_regress: the visual regression harness for folders of scene files (README, "Regress your
-# own scenes"). It drives the samples (the techniques) through their --serve mode, so the list of
+# own scenes"). It drives the samples (the techniques) through their --batch workers (core/worker.h), so the list of
 # techniques is the list of sample folders.
 include(${PROJECT_SOURCE_DIR}/samples/discover.cmake)
 aa_discover_samples(${PROJECT_SOURCE_DIR}/samples _aa_regress_techniques)

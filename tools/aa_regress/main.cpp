@@ -39,7 +39,8 @@ fs::path own_folder() {
 
 } // namespace
 
-int main(int argc, char** argv) {
+// The program's body, run once per process or once per request of a --batch worker.
+static int run_program(int argc, char** argv) {
     CLI::App app{"aa_regress: regression-test a folder of scene files against the exact "
                  "reference and stored baselines",
                  "aa_regress"};
@@ -88,4 +89,8 @@ int main(int argc, char** argv) {
         if (o.bin_dir.empty()) o.bin_dir = own_folder();
         return aa::regress::run(o);
     });
+}
+
+int main(int argc, char** argv) {
+    return aa::program_main(argc, argv, run_program);
 }

@@ -3,7 +3,7 @@
 #include "baseline.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
-#include "core/serve_client.h"
+#include "core/worker.h"
 #include "faults.h"
 #include "image/compare.h"
 #include "reference/reference.h"
@@ -30,8 +30,7 @@ namespace aa::regress {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using serve::RunResult;
-using serve::ServedProgram;
+using worker::RunResult;
 
 namespace {
 
@@ -78,11 +77,11 @@ std::string last_line(const std::string& text) {
 }
 
 // The technique program's own capability probe (`--caps --json`, the suite's aa_caps inside
-// every sample), run as its own process: it reads no image, so it needs no server (~0.2 s).
+// every sample), run as its own process: it reads no image, so it needs no worker (~0.2 s).
 Probe probe_backend(const fs::path& program, const std::string& backend) {
     Probe p{backend, "", "", "", "", false, ""};
     const RunResult r =
-        ServedProgram(program.string()).run_alone({"--caps", "--json", "--backend", backend});
+        worker::Client(program.string()).run_alone({"--caps", "--json", "--backend", backend});
     if (r.rc != 0) {
         p.why = one_line(last_line(r.err));
         if (p.why.empty())
@@ -338,7 +337,7 @@ void check_baselines(const Test& t, const Image& image, double bound, std::optio
 }
 
 Result run_test(Context& cx, const Test& t,
-                std::map<std::string, std::unique_ptr<ServedProgram>>& servers, int index) {
+                std::map<std::string, std::unique_ptr<worker::Client>>& workers, int index) {
     Result r;
     if (!t.variant) { // a bad scene's row
         r.status = "error", r.error = t.scene->error, r.exact_ok = false;
@@ -383,10 +382,11 @@ Result run_test(Context& cx, const Test& t,
         if (cx.opt.fault == "missing-aa")
             args.insert(args.end(), {"--aliased-out", (dir / "aliased.png").string()});
         args.insert(args.end(), v.args.begin(), v.args.end());
-        auto& server = servers[v.technique];
-        if (!server)
-            server = std::make_unique<ServedProgram>((cx.opt.bin_dir / v.technique).string());
-        const RunResult run = server->run(args);
+        // The technique's worker (core/worker.h): one process per technique and thread runs
+        // every test of it, a new one after a run that crashed it.
+        auto& w = workers[v.technique];
+        if (!w) w = std::make_unique<worker::Client>((cx.opt.bin_dir / v.technique).string());
+        const RunResult run = w->run(args);
         r.wall_s = run.wall_s;
         if (run.rc == kExitUnavailable) {
             r.status = "skip", r.skip_reason = one_line(last_line(run.err));
@@ -781,11 +781,11 @@ int run(const Options& opt) {
     std::mutex m;
     std::size_t printed = 0;
     auto worker = [&] {
-        std::map<std::string, std::unique_ptr<ServedProgram>> servers;
+        std::map<std::string, std::unique_ptr<worker::Client>> workers;
         for (std::size_t i; (i = next++) < tests.size();) {
             Result r;
             try {
-                r = run_test(cx, tests[i], servers, int(i));
+                r = run_test(cx, tests[i], workers, int(i));
             } catch (const std::exception& e) {
                 r.status = "fail";
                 r.exact_ok = false;

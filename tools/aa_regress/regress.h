@@ -1,5 +1,5 @@
 // aa_regress's run: the tests of a scene folder (scene x technique variant x backend), each
-// rendered through the technique's served program and checked against the exact reference
+// rendered by the technique's program (a --batch worker, core/worker.h) and checked against the exact reference
 // and against the stored baselines of its renderer; then the update step and the reports.
 #pragma once
 

@@ -11,7 +11,8 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-int main(int argc, char** argv) {
+// The program's body, run once per process or once per request of a --batch worker.
+static int run_program(int argc, char** argv) {
     CLI::App cli("Built-in scenes of aa-suite", "aa_scenes");
     std::string write_dir, print_name;
     bool list = false;
@@ -35,4 +36,8 @@ int main(int argc, char** argv) {
         }
         return aa::kExitOk;
     });
+}
+
+int main(int argc, char** argv) {
+    return aa::program_main(argc, argv, run_program);
 }

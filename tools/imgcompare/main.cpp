@@ -230,7 +230,8 @@ int run(const Options& opt) {
 
 } // namespace
 
-int main(int argc, char** argv) {
+// The program's body, run once per process or once per request of a --batch worker.
+static int run_program(int argc, char** argv) {
     Options opt;
     CLI::App app{"Compares TEST against the reference REF pixel by pixel (idiff-like).\n"
                  "A pixel fails when any of its R,G,B,A channels differs by more than --fail;\n"
@@ -279,4 +280,8 @@ int main(int argc, char** argv) {
             throw;
         }
     });
+}
+
+int main(int argc, char** argv) {
+    return aa::program_main(argc, argv, run_program);
 }

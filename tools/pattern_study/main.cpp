@@ -463,6 +463,11 @@ int run(int argc, char** argv) {
 
 } // namespace
 
-int main(int argc, char** argv) {
+// The program's body, run once per process or once per request of a --batch worker.
+static int run_program(int argc, char** argv) {
     return aa::tool_main("pattern_study", argc, argv, run);
+}
+
+int main(int argc, char** argv) {
+    return aa::program_main(argc, argv, run_program);
 }

@@ -242,7 +242,8 @@ int run(const Options& o) {
 
 } // namespace
 
-int main(int argc, char** argv) {
+// The program's body, run once per process or once per request of a --batch worker.
+static int run_program(int argc, char** argv) {
     Options o;
     CLI::App app{"The software reference image of a scene: exact area sampling, GL point-sampling "
                  "emulation, or filtered area sampling.",
@@ -264,4 +265,8 @@ int main(int argc, char** argv) {
     app.add_option("--quadrature", o.quadrature, "filtered: Gauss-Legendre points per slab");
     app.add_flag("--json", o.json, "print one line of JSON with the timing");
     return aa::tool_main(app, argc, argv, [&] { return run(o); });
+}
+
+int main(int argc, char** argv) {
+    return aa::program_main(argc, argv, run_program);
 }
