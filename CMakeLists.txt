@@ -49,6 +49,6 @@ endif()
 
 enable_testing()
 add_subdirectory(common)
-add_subdirectory(tools)
 add_subdirectory(samples)
+add_subdirectory(tools)
 add_subdirectory(tests)

@@ -8,7 +8,10 @@ and sample.json, its declaration for everything outside the program:
     "checks": "checks.py",                     # optional: tests/test_samples.py imports it and
                                                #   calls its checks(t) once per backend
     "figures": [{"args": [...],                # optional: runs for the page's pictures
-                 "images": {"--out": "book4"}}]  #   (scripts/figures.py writes img/<name>.png)
+                 "images": {"--out": "book4"},   #   (scripts/figures.py writes img/<name>.png)
+                 "program": "<name>_study"}],    #   optional: another program of the sample
+    "techniques": ["accum_jitter"]             # optional: other samples' technique libraries
+                                               #   it calls (samples/CMakeLists.txt links them)
   }
 
 Stored regression images are not declared here: they are aa_regress's baselines of the scene
@@ -23,7 +26,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 DECLARATION = "sample.json"
-KEYS = {"summary", "checks", "figures", "comment"}
+KEYS = {"summary", "checks", "figures", "comment", "techniques"}
 
 
 class BadDeclaration(Exception):

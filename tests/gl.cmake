@@ -6,6 +6,8 @@ add_executable(test_gl test_gl_main.cpp test_gl_context.cpp test_gl_render.cpp t
                        test_gl_filter.cpp)
 target_link_libraries(test_gl PRIVATE aa_gl aa_scene aa_image aa_core Catch2::Catch2
                       nlohmann_json::nlohmann_json)
+# test_gl_accum.cpp's passes go through accum_jitter's loop.
+target_link_libraries(test_gl PRIVATE aa_technique_accum_jitter)
 target_include_directories(test_gl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 foreach(_backend osmesa egl)
   aa_add_gl_test(gl_${_backend} COMMAND test_gl --backend ${_backend} --use-colour no LABELS gl)

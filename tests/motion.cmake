@@ -6,6 +6,8 @@ aa_add_test(test_reference_motion test_reference_motion.cpp LIBS aa_reference)
 add_executable(test_gl_motion test_gl_main.cpp test_gl_motion.cpp)
 target_link_libraries(test_gl_motion PRIVATE aa_gl aa_reference aa_scene aa_image aa_core
                       Catch2::Catch2)
+# The time loop with its static-scene optimisations: motion_blur's technique.
+target_link_libraries(test_gl_motion PRIVATE aa_technique_motion_blur)
 target_include_directories(test_gl_motion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 foreach(_backend osmesa egl)
   add_test(NAME gl_motion_${_backend} COMMAND test_gl_motion --backend ${_backend} --use-colour no)

@@ -26,3 +26,9 @@ add_test(NAME sample_discovery
          COMMAND ${AA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_sample_discovery.py
                  --cmake ${CMAKE_COMMAND} --source ${PROJECT_SOURCE_DIR})
 set_tests_properties(sample_discovery PROPERTIES LABELS "samples" TIMEOUT 120)
+
+# The technique files keep their shape: the judge stays out, the page's markers are there.
+add_test(NAME technique_files
+         COMMAND ${AA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/test_technique_files.py
+                 --source ${PROJECT_SOURCE_DIR})
+set_tests_properties(technique_files PROPERTIES LABELS "samples;fast" TIMEOUT 60)

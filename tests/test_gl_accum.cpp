@@ -2,6 +2,7 @@
 // float paths against each other (the same bits).
 #include <catch2/catch.hpp>
 
+#include "accum_jitter/technique.h"
 #include "core/errors.h"
 #include "gl/accumulator.h"
 #include "gl/backends.h"
@@ -9,7 +10,6 @@
 #include "gl/functions.h"
 #include "gl/scene_renderer.h"
 #include "scene/builtin.h"
-#include "scene/jitter.h"
 #include "test_gl_common.h"
 
 #include <algorithm>
@@ -462,16 +462,17 @@ TEST_CASE("batched accumulation restores the caller's GL state", "[gl][accum]") 
 
 namespace {
 
-// 37 jittered passes of a real scene (depth test, many edges), added into each accumulator:
-// 37 is prime, so no batch divides it. Two weightings: all weights different (one negative,
-// and with `negative_first` the first too), which every batch adds term by term, and all equal,
-// which batches sum as integers. Returns sum |w|.
+// 37 jittered passes of a real scene (depth test, many edges), added into each accumulator by
+// accum_jitter's loop: 37 is prime, so no batch divides it. Two weightings: all weights
+// different (one negative, and with `negative_first` the first too), which every batch adds
+// term by term, and all equal, which batches sum as integers. Returns sum |w|.
 double accumulate_scene(Context& ctx, const Scene& scene,
                         std::vector<std::unique_ptr<Accumulator>>& accumulators, bool equal_weights,
                         bool negative_first = false) {
     SceneRenderer renderer(ctx, scene);
     const int passes = 37;
     double sum_abs_weight = 0;
+    std::vector<WeightedSample> samples;
     for (int k = 0; k < passes; ++k) {
         const glm::dvec2 position((k * 0.618034) - std::floor(k * 0.618034), (k + 0.5) / passes);
         const double weight = equal_weights                ? 1.0 / passes
@@ -479,17 +480,14 @@ double accumulate_scene(Context& ctx, const Scene& scene,
                               : (k == 0 && negative_first) ? -0.3
                                                            : (1.1 + 0.01 * k) / (passes - 1);
         sum_abs_weight += std::abs(weight);
-        const glm::dmat4 projection =
-            jittered_projection(scene.projection, shift_for_sample_position(position), scene.width,
-                                scene.height)
-                .matrix();
-        for (auto& acc : accumulators) {
-            acc->begin_pass();
-            renderer.clear(scene);
-            renderer.draw(projection);
-            acc->add(weight);
-        }
+        samples.push_back({position, weight, 0.0});
     }
+    for (auto& acc : accumulators)
+        accum_jitter::accumulate_jittered(*acc, scene, samples,
+                                          [&](const glm::dmat4& jittered, const WeightedSample&) {
+                                              renderer.clear(scene);
+                                              renderer.draw(jittered);
+                                          });
     return sum_abs_weight;
 }
 

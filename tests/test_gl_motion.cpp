@@ -1,15 +1,20 @@
 // SceneRenderer under motion: a turning primitive (moved in double and re-uploaded at each new
 // time), together with translating and still ones, lands where the reference puts it
 // (Primitive::at_time in ref::to_window), seen through one sample per pixel centre; so do moving
-// primitives that reach 9e9 px out or slide out of the guard band (clipped at each time).
+// primitives that reach 9e9 px out or slide out of the guard band (clipped at each time). And
+// motion_blur's time loop: its static-scene optimisations against the full redraw.
 #include <catch2/catch.hpp>
 
+#include "core/errors.h"
+#include "gl/accumulator.h"
 #include "gl/context.h"
 #include "gl/framebuffer.h"
 #include "gl/scene_renderer.h"
+#include "motion_blur/technique.h"
 #include "reference/reference.h"
 #include "test_gl_common.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -131,4 +136,76 @@ TEST_CASE("motion: moving primitives reaching far outside are clipped at the tim
         // the fix), 683-693 of the 1920 differed at every time.
         CHECK(pixels_differing(got, ref::render_emulated(s, centre, o)) <= 3);
     }
+}
+
+namespace {
+
+// Still parts first (a bar along the bottom, a triangle in the top right corner), then moving
+// ones that pass over the black background only: a square sliding 10 px right and a spoke
+// turning 90 degrees about a hub clear of the still parts. Here the book's `accum` (moving
+// parts on black added to the static frame) and `restore` (static frame copied back under each
+// time sample) must show what redrawing everything shows.
+Scene over_black_scene() {
+    Scene s;
+    s.width = 48, s.height = 40;
+    s.projection = {Projection::Kind::Ortho, 0, 48, 0, 40, -1, 1};
+    s.background = {0, 0, 0, 1};
+    s.primitives.push_back(tri({0, 0}, {48, 0}, {48, 5}, {0.2, 0.4, 0.9, 1}));
+    s.primitives.push_back(tri({0, 0}, {48, 5}, {0, 5}, {0.2, 0.4, 0.9, 1}));
+    s.primitives.push_back(tri({38, 30}, {47, 32}, {40, 39}, {0.9, 0.5, 0.1, 1}));
+    for (const auto& [a, b, c] : {std::array<glm::dvec2, 3>{{{3, 10}, {11, 10}, {11, 18}}},
+                                  std::array<glm::dvec2, 3>{{{3, 10}, {11, 18}, {3, 18}}}}) {
+        Primitive slide = tri(a, b, c, {1, 1, 1, 1});
+        slide.motion_translate = {10, 0, 0};
+        s.primitives.push_back(slide);
+    }
+    Primitive spoke = tri({26, 24}, {36, 26}, {36, 22}, {1, 0.85, 0.3, 1});
+    spoke.motion_rotate = {{26, 24, 0}, {0, 0, 1}, 90};
+    s.primitives.push_back(spoke);
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("motion blur: the static-scene optimisations show the full redraw over black", "[gl]") {
+    using motion_blur::StaticOpt;
+    const Scene s = over_black_scene();
+    auto ctx = make_context(s.width, s.height);
+    Accumulator accum(*ctx, AccumPath::Auto, s.width, s.height);
+    INFO(to_string(accum.path()));
+    const std::vector<WeightedSample> samples = motion_blur::box_time_samples(8);
+    auto frame = [&](StaticOpt opt) {
+        motion_blur::TimeLoop loop(*ctx, s, opt, accum);
+        loop.accumulate(samples);
+        return accum.result();
+    };
+    const Image full = frame(StaticOpt::None);
+    // The blur is really there: the frame differs from the scene at mid-shutter.
+    const ref::Sample centre[] = {{{0.5, 0.5}, 1.0, 0.5}};
+    ref::EmulateOptions o;
+    o.threads = 1;
+    CHECK(pixels_differing(full, ref::render_emulated(s, centre, o)) > 50);
+    for (StaticOpt opt : {StaticOpt::Accum, StaticOpt::Restore}) {
+        INFO(motion_blur::to_string(opt));
+        const Image got = frame(opt);
+        float worst = 0;
+        for (std::size_t i = 0; i < got.rgba.size(); ++i)
+            worst = std::max(worst, std::abs(got.rgba[i] - full.rgba[i]));
+        INFO("worst " << double(worst));
+        if (opt == StaticOpt::Restore) {
+            // Every pass shows the same pixels as the full redraw's, added with the same
+            // weights in the same order: the same sums. Measured 0 on llvmpipe and softpipe.
+            CHECK(worst == 0.0f);
+        } else {
+            // Other terms (the static frame loaded with weight 1, then the moving part on
+            // black): each of the 9 adds rounds by at most 2^-24 of a partial sum <= 1.
+            // Measured 2^-24 (one rounding) on llvmpipe and softpipe.
+            CHECK(worst <= 9 * std::ldexp(1.0f, -24));
+        }
+    }
+    // Time samples off the pixel centre are refused: the static scene is drawn there once.
+    motion_blur::TimeLoop loop(*ctx, s, StaticOpt::Accum, accum);
+    std::vector<WeightedSample> jittered = samples;
+    jittered[3].position = {0.25, 0.75};
+    CHECK_THROWS_AS(loop.accumulate(jittered), BadInput);
 }

@@ -1,18 +1,12 @@
-// accum_jitter — supersampling with the accumulation buffer (book section 10.2.2).
-//
-// The scene is drawn once per sample of the pattern. Before each pass the projection is
-// jittered so that pixel (i, j), which GL samples at its centre, sees the scene at
-// (i + px, j + py); the pass is then added into the accumulation buffer with the filter's
-// weight for that sample. After N passes the buffer holds the filtered image.
+// accum_jitter — supersampling with the accumulation buffer (book section 10.2.2): the
+// technique is technique.cpp; this program maps its flags to Settings and judges the frame.
+#include "accum_jitter/technique.h"
 #include "app/sample_app.h"
 #include "app/tool_main.h"
 #include "core/errors.h"
-#include "gl/accumulator.h"
-#include "gl/scene_renderer.h"
 #include "patterns/patterns.h"
 #include "reference/reference.h"
 #include "scene/builtin.h"
-#include "scene/jitter.h"
 
 #include <algorithm>
 
@@ -44,26 +38,26 @@ void check_pattern_count(const std::string& pattern, int samples) {
 
 } // namespace
 
-int main(int argc, char** argv) {
+// Everything built anew on each call: `--batch` runs it many times in one process.
+static int run_program(int argc, char** argv) {
     SampleApp app("accum_jitter", "Accumulation-buffer jitter antialiasing (book 10.2.2)");
-    int samples = 8;
-    std::uint64_t seed = 1;
-    std::string pattern_name = "book", filter_name = "box", accum_name = "auto";
+    accum_jitter::Settings s;
+    std::string accum_name = "auto";
     app.cli()
-        .add_option("--samples", samples,
+        .add_option("--samples", s.samples,
                     "passes (samples per pixel): the counts --pattern has (" +
                         pattern_counts_text() + ")")
         ->capture_default_str()
         ->check(IntegerIn(1, kMaxPatternCount));
     app.cli()
-        .add_option("--pattern", pattern_name, "sample pattern")
+        .add_option("--pattern", s.pattern, "sample pattern")
         ->capture_default_str()
         ->check(CLI::IsMember(pattern_names()));
     app.cli()
-        .add_option("--seed", seed, "seed of the seeded patterns (jittered, rooks)")
+        .add_option("--seed", s.seed, "seed of the seeded patterns (jittered, rooks)")
         ->check(CLI::Range(std::uint64_t(1), std::uint64_t(1) << 53));
     app.cli()
-        .add_option("--filter", filter_name, "reconstruction filter")
+        .add_option("--filter", s.filter, "reconstruction filter")
         ->capture_default_str()
         ->check(CLI::IsMember({"box", "tent", "gaussian"}));
     app.cli()
@@ -76,52 +70,33 @@ int main(int argc, char** argv) {
 
     app.cli().footer("Without --scene or --builtin: the built-in scene 'perspective'.");
     return app.run(argc, argv, [&](SampleApp& app) {
-        check_pattern_count(pattern_name, samples);
+        check_pattern_count(s.pattern, s.samples);
         const Scene scene = app.scene([] { return builtin_scene("perspective"); });
-        const Filter filter = filter_from_name(filter_name);
-        const Pattern pattern = make_pattern(pattern_name, samples, seed);
-        const std::vector<WeightedSample> passes = weighted_samples(pattern, filter);
-        const gl::AccumPath asked = gl::parse_accum_path(accum_name);
+        s.accum = gl::parse_accum_path(accum_name);
 
         // GL memory per pixel, measured with the frame's peak resident memory (README,
         // "Limits"): legacy, the window's colour, depth and 16-bit accumulation buffer and the
         // float read-back; fbo, besides the window, the batch of RGBA8 pass layers, two RGBA32F
         // sums and the read-back (fbo-blend has one sum: 124 is the float paths' most, and
         // auto's, which takes a float path on a context made without an accumulation buffer).
-        const bool legacy = asked == gl::AccumPath::Legacy;
+        const bool legacy = s.accum == gl::AccumPath::Legacy;
         const FrameNeeds needs{scene.width, scene.height, legacy ? 32.0 : 124.0,
                                legacy ? 0 : scene.width, legacy ? 0 : scene.height};
         auto ctx = app.context(scene, needs, legacy);
-        gl::SceneRenderer renderer(*ctx, scene);
-        gl::Accumulator accum(*ctx, asked, scene.width, scene.height);
-        const gl::AccumPath path = accum.path(); // auto resolved: what --json reports
-
-        // --- The technique: one jittered pass per sample, weighted into the accumulator. ---
-        auto render_frame = [&] {
-            accum.reset();
-            for (const WeightedSample& s : passes) {
-                const glm::dvec2 shift = shift_for_sample_position(s.position);
-                const Projection jittered =
-                    jittered_projection(scene.projection, shift, scene.width, scene.height);
-                accum.begin_pass();
-                renderer.clear(scene);
-                renderer.draw(jittered.matrix());
-                accum.add(s.weight);
-            }
-            return accum.result();
-        };
-        // ------------------------------------------------------------------------------------
+        accum_jitter::Technique technique(*ctx, scene, s);
+        const gl::AccumPath path = technique.accum_path(); // auto resolved: what --json reports
+        const std::vector<WeightedSample>& passes = technique.passes();
 
         Outcome out;
         out.technique = "accum_jitter";
         out.settings = {
-            {"pattern", pattern_name}, {"filter", filter_name}, {"accum", gl::to_string(path)}};
-        if (seed != 1) out.settings["seed"] = seed; // the default stays out: old results match
-        out.samples_per_pixel = samples;
-        out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
+            {"pattern", s.pattern}, {"filter", s.filter}, {"accum", gl::to_string(path)}};
+        if (s.seed != 1) out.settings["seed"] = s.seed; // the default stays out: old results match
+        out.samples_per_pixel = s.samples;
+        out.frame_ms = app.time_frames([&] { out.image = technique.frame(); });
 
         // The ideal image, and what a correct GL must output with these very positions/weights.
-        app.set_reference(out, scene, filter);
+        app.set_reference(out, scene, filter_from_name(s.filter));
         // The fill rule decides samples lying exactly on edges: measure it where passes land.
         // Legacy passes land in the default framebuffer, float ones in FBO layers.
         const gl::DrawTarget target = path == gl::AccumPath::Legacy
@@ -134,4 +109,8 @@ int main(int argc, char** argv) {
 
         return app.finish(out, scene, *ctx);
     });
+}
+
+int main(int argc, char** argv) {
+    return program_main(argc, argv, run_program);
 }

@@ -1,75 +1,30 @@
-// motion_blur — motion blur with the accumulation buffer (book section 10.7.1).
-//
-// The scene is drawn once per time sample t_k of the shutter, each frame added into the
-// accumulation buffer with its time weight w_k: the buffer holds a weighted average of N point
-// samples in time, a box filter for equal weights. --static-opt picks how much is redrawn:
-//   none     the whole scene every time sample (the plain method)
-//   accum    the book's three steps: glAccum(GL_LOAD, 1) of the static scene, the moving
-//            objects drawn on black and accumulated with w_k, GL_RETURN. Right only where the
-//            moving objects pass over black: elsewhere their colour is added to the static one
-//            (and under the depth test static parts in front of them are ignored).
-//   restore  the static colour and depth drawn once into an FBO and copied back (a blit)
-//            before the moving objects of each time sample are drawn with the depth test.
+// motion_blur — motion blur with the accumulation buffer (book section 10.7.1): the technique
+// (the time loop and --static-opt's static-scene optimisations) is technique.cpp; this program
+// maps its flags to Settings and judges the frame against the shutter-integrated reference.
 #include "app/sample_app.h"
 #include "app/tool_main.h"
 #include "core/errors.h"
-#include "gl/accumulator.h"
-#include "gl/motion_blur.h"
+#include "motion_blur/sample_scenes.h"
+#include "motion_blur/technique.h"
 #include "patterns/patterns.h"
 #include "reference/motion.h"
 #include "reference/reference.h"
 #include "scene/motion_parts.h"
+#include "scene/scene.h"
 
 #include <algorithm>
-#include <array>
-#include <cmath>
-#include <numbers>
+#include <string>
 
 using namespace aa;
+using aa::motion_blur::StaticOpt;
 
 namespace {
 
-Primitive triangle(glm::dvec3 a, glm::dvec3 b, glm::dvec3 c, glm::dvec4 colour) {
-    Primitive p;
-    p.vertices = {a, b, c};
-    p.color = colour;
-    return p;
-}
-
-// The default scene, 160 x 96: a still ground strip and a still blue pennant; a wheel of
-// eight spokes rolling right above the ground (turning clockwise by 45 degrees while its hub
-// moves the arc length, 15.7 px) and a white square sliding 40 px right above it. Every moving part
-// passes over black only: the case where the book's `accum` optimisation is exact.
+// The default scene (scenes/rolling.json, compiled in): a wheel rolling and a square sliding
+// over black, beside still parts.
 Scene default_scene() {
-    Scene s;
-    s.name = "rolling";
-    s.width = 160, s.height = 96;
-    s.projection = {Projection::Kind::Ortho, 0, 160, 0, 96, -1, 1};
-    const glm::dvec4 grey{0.45, 0.45, 0.45, 1}, blue{0.2, 0.35, 0.9, 1};
-    s.primitives.push_back(triangle({0, 0, 0}, {160, 0, 0}, {160, 10, 0}, grey));
-    s.primitives.push_back(triangle({0, 0, 0}, {160, 10, 0}, {0, 10, 0}, grey));
-    s.primitives.push_back(triangle({120, 60, 0}, {156, 70, 0}, {120, 90, 0}, blue));
-    const double radius = 22, turn_deg = -45;
-    const glm::dvec3 hub{40, 38, 0};
-    const double roll = -radius * glm::radians(turn_deg); // arc length: rolling without slip
-    for (int k = 0; k < 8; ++k) {
-        const double a = k * std::numbers::pi / 4, half = 0.09;
-        Primitive spoke =
-            triangle(hub, hub + radius * glm::dvec3(std::cos(a - half), std::sin(a - half), 0),
-                     hub + radius * glm::dvec3(std::cos(a + half), std::sin(a + half), 0),
-                     k == 0 ? glm::dvec4(1, 0.3, 0.2, 1) : glm::dvec4(1, 0.85, 0.3, 1));
-        spoke.motion_rotate = {hub, {0, 0, 1}, turn_deg};
-        spoke.motion_translate = {roll, 0, 0};
-        s.primitives.push_back(spoke);
-    }
-    const glm::dvec3 corner{16, 66, 0}, x{12, 0, 0}, y{0, 12, 0};
-    for (const auto& [a, b, c] : {std::array{corner, corner + x, corner + x + y},
-                                  std::array{corner, corner + x + y, corner + y}}) {
-        Primitive half = triangle(a, b, c, {1, 1, 1, 1});
-        half.motion_translate = {40, 0, 0};
-        s.primitives.push_back(half);
-    }
-    return s;
+    return parse_scene(std::string(motion_blur::scenes::text("rolling")),
+                       "samples/motion_blur/scenes/rolling.json");
 }
 
 void check_pattern_count(const std::string& pattern, int samples) {
@@ -99,7 +54,8 @@ Image sum(const Image& a, const Image& b) {
 
 } // namespace
 
-int main(int argc, char** argv) {
+// Everything built anew on each call: `--batch` runs it many times in one process.
+static int run_program(int argc, char** argv) {
     SampleApp app("motion_blur", "Motion blur with the accumulation buffer (book 10.7.1)");
     int samples = 8, slabs = 64, frame = 0;
     double shutter = 1.0;
@@ -156,12 +112,14 @@ int main(int argc, char** argv) {
     return app.run(argc, argv, [&](SampleApp& app) {
         const ref::ShutterWeights weights =
             ref::ShutterWeights::parse(weights_text, "--time-weights");
-        const gl::StaticOpt opt = gl::parse_static_opt(static_name);
+        motion_blur::Settings settings;
+        settings.static_opt = motion_blur::parse_static_opt(static_name);
+        const StaticOpt opt = settings.static_opt;
         std::vector<glm::dvec2> positions;
         if (!pattern_name.empty()) {
             // The optimisations draw the static scene once, at the pixel centres: a pattern
             // would jitter only the moving part, and the two halves would not match.
-            if (opt != gl::StaticOpt::None)
+            if (opt != StaticOpt::None)
                 throw BadInput("--pattern: needs --static-opt none (the static scene is drawn "
                                "once, at the pixel centres)");
             check_pattern_count(pattern_name, samples);
@@ -172,39 +130,31 @@ int main(int argc, char** argv) {
         const Scene scene = frame == 0 && shutter == 1.0
                                 ? app.scene(default_scene)
                                 : ref::shutter_scene(app.scene(default_scene), frame, shutter);
-        const gl::AccumPath asked = gl::parse_accum_path(accum_name);
+        settings.time_samples = passes;
+        settings.accum = gl::parse_accum_path(accum_name);
 
         // GL memory per pixel as accum_jitter's (README there, "Limits"), plus for restore the
         // saved RGBA8 colour and depth/stencil (8 B). Auto takes a float path here (no
         // accumulation buffer is asked for).
-        const bool legacy = asked == gl::AccumPath::Legacy;
-        const double restore_bytes = opt == gl::StaticOpt::Restore ? 8.0 : 0.0;
+        const bool legacy = settings.accum == gl::AccumPath::Legacy;
+        const double restore_bytes = opt == StaticOpt::Restore ? 8.0 : 0.0;
         const FrameNeeds needs{scene.width, scene.height, (legacy ? 32.0 : 124.0) + restore_bytes,
                                legacy ? 0 : scene.width, legacy ? 0 : scene.height};
         auto ctx = app.context(scene, needs, legacy);
-        gl::Accumulator accum(*ctx, asked, scene.width, scene.height);
-        gl::MotionBlur blur(*ctx, scene, opt, accum);
-
-        // --- The technique (gl/motion_blur.cpp): one frame per time sample, each added with
-        // its weight; with --static-opt accum the book's LOAD / ACCUM / RETURN steps. ---
-        auto render_frame = [&] {
-            blur.render(passes);
-            return accum.result();
-        };
-        // ------------------------------------------------------------------------------------
+        motion_blur::Technique technique(*ctx, scene, settings);
 
         Outcome out;
         out.technique = "motion_blur";
         out.settings = {{"time_weights", weights.name() == "steps" ? weights_text : weights.name()},
                         {"static_opt", static_name},
-                        {"accum", gl::to_string(accum.path())}, // auto resolved
+                        {"accum", gl::to_string(technique.accum_path())}, // auto resolved
                         {"pattern", pattern_name.empty() ? "centre" : pattern_name}};
         if (seed != 1) out.settings["seed"] = seed;
         if (slabs != 64) out.settings["shutter_slabs"] = slabs;
         if (frame != 0) out.settings["frame"] = frame;
         if (shutter != 1.0) out.settings["shutter"] = shutter;
         out.samples_per_pixel = samples;
-        out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
+        out.frame_ms = app.time_frames([&] { out.image = technique.frame(); });
 
         // The ideal image: the exact one integrated over the shutter with the same weights.
         ref::ExactResult exact = ref::render_exact_over_shutter(
@@ -218,16 +168,16 @@ int main(int argc, char** argv) {
             legacy ? gl::DrawTarget::DefaultFramebuffer : gl::DrawTarget::Fbo;
         if (auto eo = app.emulation(*ctx, target, ref::Geometry::Jittered)) {
             switch (opt) {
-            case gl::StaticOpt::None:
+            case StaticOpt::None:
                 out.prediction = ref::render_emulated(scene, passes, *eo);
                 break;
-            case gl::StaticOpt::Accum: {
+            case StaticOpt::Accum: {
                 const ref::Sample load[] = {{{0.5, 0.5}, 1.0, 0.0}};
                 out.prediction = sum(ref::render_emulated(motion_part(scene, false), load, *eo),
                                      ref::render_emulated(moving_on_black(scene), passes, *eo));
                 break;
             }
-            case gl::StaticOpt::Restore:
+            case StaticOpt::Restore:
                 out.prediction = ref::render_emulated(static_first(scene), passes, *eo);
                 break;
             }
@@ -235,8 +185,12 @@ int main(int argc, char** argv) {
         if (legacy && out.prediction) out.prediction = legacy_return(std::move(*out.prediction));
         if (legacy)
             out.prediction_tolerance +=
-                gl::legacy_truncation_bound(int(passes.size()) + (opt == gl::StaticOpt::Accum));
+                gl::legacy_truncation_bound(int(passes.size()) + (opt == StaticOpt::Accum));
 
         return app.finish(out, scene, *ctx);
     });
+}
+
+int main(int argc, char** argv) {
+    return program_main(argc, argv, run_program);
 }

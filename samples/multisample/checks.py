@@ -261,7 +261,7 @@ def interpenetrating(t, n):
 
 
 def pixel_aligned_content(t, accum):
-    """The page's claims about 10.2.4 (drawbacks.py): drawn aliased (the fix), the text and the
+    """The page's claims about 10.2.4 (drawbacks.py): drawn unjittered, the text and the
     frame are crisp (1.00) at every 1/8 px step but lag by up to half a pixel; with 4x MSAA and
     8 accumulated passes they lose no light (intensity within 1% of 1: the box reference's
     area is conserved, rounding aside) and accumulation keeps the position within 0.01 px, but

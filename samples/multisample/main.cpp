@@ -1,45 +1,25 @@
-// multisample — full-scene antialiasing by multisampling (book section 10.2.3).
-//
-// The scene is drawn ONCE into a framebuffer that keeps N colour and depth samples per pixel,
-// at positions the driver chooses; a primitive covers each sample it contains, and the
-// fragment's colour is stored in every covered sample. The resolve (glBlitFramebuffer into a
-// single-sampled target) averages each pixel's samples: a box filter over the pixel. Unlike
-// accumulation the geometry is not moved: the samples are.
-//
-// `--passes K` combines multisampling with accumulation (10.2.2): K passes of the N-sample target,
-// each with the image moved by its own sub-pixel offset, resolved and accumulated with weight
-// 1/K, so the pixel sees K x N positions: the only way past the driver's sample count.
-//
-// `--resolve` picks the resolve: `blit` (glBlitFramebuffer, the driver's box) or a shader that
-// reads every sample of the pixel and of its neighbours (texelFetch on a multisample texture)
-// and weights each by the reconstruction filter at its distance from the pixel centre: `box`
-// (the blit's filter, as a shader), `tent` or `gaussian` (wider than a pixel; judged against
-// the filtered reference). A wide filter needs the samples of pixels beyond the window's
-// border, so the scene is drawn with that many pixels of apron on every side.
+// multisample — full-scene antialiasing by multisampling (book section 10.2.3): the technique
+// (the multisampled target, its coverage controls and resolves, --passes' accumulation) is
+// technique.cpp; this program maps its flags to Settings and judges the frame. --grating and
+// --sprite draw the studies' procedural surfaces instead of the scene.
 #include "app/sample_app.h"
 #include "app/tool_main.h"
 #include "core/errors.h"
-#include "gl/accumulator.h"
-#include "gl/framebuffer.h"
-#include "gl/functions.h"
 #include "gl/grating_surface.h"
-#include "gl/msaa_resolve.h"
-#include "gl/scene_renderer.h"
 #include "gl/sprite_surface.h"
-#include "patterns/edge_measure.h"
+#include "multisample/pass_offsets.h"
+#include "multisample/technique.h"
 #include "reference/procedural.h"
 #include "reference/reference.h"
 #include "scene/builtin.h"
-#include "scene/jitter.h"
 
 #include <algorithm>
-#include <numeric>
 #include <optional>
-
 #include <string>
 #include <vector>
 
 using namespace aa;
+using namespace aa::multisample;
 
 namespace {
 
@@ -47,12 +27,6 @@ namespace {
 constexpr int kMaxAskedSamples = 256;
 // The largest --passes: 16 passes of 4 samples make 64 positions.
 constexpr int kMaxPasses = 16;
-
-// The resolve's filter: blit and box are the pixel's own box; tent and Gaussian are the
-// suite's filters (patterns/filter.h).
-Filter resolve_filter(const std::string& resolve) {
-    return resolve == "blit" ? Filter::box() : filter_from_name(resolve);
-}
 
 // The samples the resolve sums, as the reference's emulation takes them: every sample of the
 // pixel and of its neighbours within the filter's reach, at the driver's positions, weighted by
@@ -76,126 +50,6 @@ std::vector<ref::Sample> resolve_samples(const std::vector<glm::vec2>& positions
     for (ref::Sample& s : samples)
         s.weight /= total;
     return samples;
-}
-
-// The K pass offsets of MSAA with accumulation: pass k moves the image by o_k, so its samples
-// see the scene at p_s - o_k, and the pixel sees the union of K copies of the driver's pattern.
-// Every p_s - o_k must stay inside the pixel, or the pixel would average scene points of its
-// neighbours (a wider filter than the box it is judged against); with the driver's positions
-// spread over [1/8, 7/8] (llvmpipe) that leaves offsets in a box 1/N wide, so the K N
-// positions form N clusters whatever the choice (the page measures what that costs). Within
-// it the offsets start as an N-rooks set of step 1/(K N) centred on zero (x in pass order, y in
-// the order k -> (g k) mod K, g coprime to K, the best g), then kRefineSweeps sweeps re-choose
-// each offset on the lattice of step 1/(K N) given the others, keeping only improvements of
-// the edge-coverage error (patterns/edge_measure.h) of the K N positions. Deterministic (ties
-// keep the earlier candidate). The steps are multiples of
-// 1/256 px while K N divides 256, so moving the geometry by o_k commutes with GL's 1/256 vertex
-// snapping and the emulation with fixed geometry at p_s - o_k predicts the passes exactly.
-struct PassOffsets {
-    std::vector<glm::dvec2> offsets;   // per pass, in pixels
-    std::vector<glm::dvec2> positions; // p_s - o_k, pass-major
-    EdgeError edge;                    // of `positions`, on the full edge set
-};
-constexpr int kRefineSweeps = 2;
-
-std::vector<glm::dvec2> union_of(const std::vector<glm::vec2>& driver,
-                                 const std::vector<glm::dvec2>& offsets) {
-    std::vector<glm::dvec2> positions;
-    for (const glm::dvec2& o : offsets) {
-        for (const glm::vec2& p : driver)
-            positions.push_back(glm::dvec2(p) - o);
-        if (driver.empty()) positions.push_back(glm::dvec2(0.5) - o);
-    }
-    return positions;
-}
-
-PassOffsets pass_offsets(const std::vector<glm::vec2>& driver, int passes) {
-    if (passes == 1) return {{{0.0, 0.0}}, union_of(driver, {{0.0, 0.0}}), {}}; // nothing to place
-    const int n = std::max<int>(1, int(driver.size()));
-    const int cells = n * passes; // candidates per axis
-    const double step = 1.0 / cells;
-    // A coarse edge set (every 4 degrees, 16 offsets) ranks the candidates; the result is
-    // measured on the full one.
-    const EdgeSet coarse = make_edge_set(45, 16);
-    std::vector<glm::dvec2> chosen;
-    double chosen_e = 0.0;
-    for (int g = 1; g <= passes; ++g) { // the rooks start
-        if (std::gcd(g, passes) != 1) continue;
-        std::vector<glm::dvec2> rooks;
-        const double centre = (passes - 1) / 2.0;
-        for (int k = 0; k < passes; ++k)
-            rooks.push_back({(k - centre) * step, ((g * k) % passes - centre) * step});
-        const double e = edge_error(union_of(driver, rooks), coarse).rms;
-        if (chosen.empty() || e < chosen_e) chosen = rooks, chosen_e = e;
-    }
-    auto inside = [&](glm::dvec2 o) {
-        for (const glm::dvec2& q : union_of(driver, {o}))
-            if (q.x < 0.0 || q.x >= 1.0 || q.y < 0.0 || q.y >= 1.0) return false;
-        return true;
-    };
-    auto best_for = [&](std::size_t slot) {
-        glm::dvec2 best_o = chosen[slot];
-        double best_e = edge_error(union_of(driver, chosen), coarse).rms;
-        for (int j = 0; j < cells; ++j)
-            for (int i = 0; i < cells; ++i) {
-                const glm::dvec2 o{(i - cells / 2) * step, (j - cells / 2) * step};
-                if (!inside(o)) continue;
-                chosen[slot] = o;
-                const double e = edge_error(union_of(driver, chosen), coarse).rms;
-                if (e < best_e) best_e = e, best_o = chosen[slot];
-            }
-        chosen[slot] = best_o;
-    };
-    for (int sweep = 0; sweep < kRefineSweeps; ++sweep)
-        for (std::size_t k = 0; k < chosen.size(); ++k)
-            best_for(k);
-    PassOffsets result{chosen, union_of(driver, chosen), {}};
-    result.edge = edge_error(result.positions, make_edge_set());
-    return result;
-}
-
-// The coverage controls of 10.2.3, applied around the scene's draw (clears are not masked):
-//   --sample-mask M        glSampleMaski(0, M): only the samples whose bit is set are written
-//   --sample-coverage V    glSampleCoverage(V): the driver covers about V N of the N samples,
-//                          which ones being its choice (implementation-defined)
-//   --alpha-to-coverage    GL_SAMPLE_ALPHA_TO_COVERAGE: the fragment's alpha picks the count
-struct CoverageControls {
-    std::optional<unsigned> sample_mask;
-    std::optional<double> sample_coverage;
-    bool alpha_to_coverage = false;
-
-    bool any() const { return sample_mask || sample_coverage || alpha_to_coverage; }
-    // Only the mask is predictable: the others leave the choice of samples to the driver.
-    bool predictable() const { return !sample_coverage && !alpha_to_coverage; }
-
-    void enable(const gl::Functions& gl) const {
-        if (sample_mask) {
-            gl.Enable(GL_SAMPLE_MASK);
-            gl.SampleMaski(0, GLbitfield(*sample_mask));
-        }
-        if (sample_coverage) {
-            gl.Enable(GL_SAMPLE_COVERAGE);
-            gl.SampleCoverage(GLfloat(*sample_coverage), GL_FALSE);
-        }
-        if (alpha_to_coverage) gl.Enable(GL_SAMPLE_ALPHA_TO_COVERAGE);
-    }
-    void disable(const gl::Functions& gl) const {
-        gl.Disable(GL_SAMPLE_MASK);
-        gl.Disable(GL_SAMPLE_COVERAGE);
-        gl.Disable(GL_SAMPLE_ALPHA_TO_COVERAGE);
-    }
-};
-
-// The smooth flags while multisampling (--smooth-flags): the spec makes GL_LINE_SMOOTH,
-// GL_POLYGON_SMOOTH and GL_POINT_SMOOTH have no effect while GL_MULTISAMPLE is on and the
-// target has samples, and flags enabled and disabled again must leave nothing behind (Mesa
-// clears them in its rasterizer state while multisampling: st_atom_rasterizer.c). `during`
-// keeps them on through the draw, `before` turns them on and off again before it: both must
-// give the very bytes of a run without them (checks.py), or the driver leaks smooth state into
-// multisampling.
-void smooth_flags(const gl::Functions& gl, bool on) {
-    for (GLenum flag : {GL_LINE_SMOOTH, GL_POLYGON_SMOOTH, GL_POINT_SMOOTH})
-        (on ? gl.Enable : gl.Disable)(flag);
 }
 
 // What the sample mask does to the prediction: sample s of every pass (index s of the driver's
@@ -225,16 +79,18 @@ Image masked_prediction(const Scene& scene, std::vector<ref::Sample> samples, in
 
 } // namespace
 
-int main(int argc, char** argv) {
+// Everything built anew on each call: `--batch` runs it many times in one process.
+static int run_program(int argc, char** argv) {
     SampleApp app("multisample",
                   "Multisample antialiasing, resolved by blit or shader (book 10.2.3)");
-    int samples = 4;
-    std::string resolve = "blit";
-    int passes = 1;
-    CoverageControls controls;
-    std::string smooth = "off";
+    Settings st; // the flags below write its fields
+    int& samples = st.samples;
+    std::string& resolve = st.resolve;
+    int& passes = st.passes;
+    CoverageControls& controls = st.controls;
+    std::string& smooth = st.smooth_flags;
+    bool& sample_shading = st.sample_shading;
     std::optional<double> grating_period;
-    bool sample_shading = false;
     bool sprite_demo = false;
     std::optional<unsigned> shader_mask;
     app.cli()
@@ -338,33 +194,6 @@ int main(int argc, char** argv) {
                                    (passes > 1 ? 124.0 : 0.0),
                                floats ? scene.width : 0, floats ? scene.height : 0};
         auto ctx = app.context(scene, needs);
-        const int max_samples = gl::max_samples(*ctx);
-        if (samples > 1 && samples > max_samples)
-            throw Unavailable("--samples " + std::to_string(samples) +
-                              ": the driver's GL_MAX_SAMPLES is " + std::to_string(max_samples));
-        gl::SceneRenderer renderer(*ctx, scene);
-        const Projection view =
-            widened_projection(scene.projection, apron, scene.width, scene.height);
-        gl::Framebuffer msaa(*ctx, {.width = target_w,
-                                    .height = target_h,
-                                    .samples = samples,
-                                    .color = gl::ColorFormat::RGBA8,
-                                    .depth = true,
-                                    .color_texture = shader_resolve});
-        const std::vector<glm::vec2> positions = gl::sample_positions(msaa);
-        std::optional<gl::Framebuffer> resolved;
-        std::optional<gl::ShaderResolve> shader;
-        if (shader_resolve)
-            shader.emplace(*ctx, filter, positions, scene.width, scene.height);
-        else
-            resolved.emplace(*ctx, gl::FramebufferConfig{.width = scene.width,
-                                                         .height = scene.height,
-                                                         .samples = 1,
-                                                         .color = gl::ColorFormat::RGBA8,
-                                                         .depth = false});
-        const gl::Functions& gl = ctx->gl();
-        if (sample_shading && !gl.MinSampleShading)
-            throw Unavailable("--sample-shading: glMinSampleShading (GL 4.0) is missing");
         // The interior-aliasing surface, 30 degrees so that neither axis lines up with it.
         const ref::Grating grating = ref::Grating::stripes(grating_period.value_or(1.0), 30.0);
         std::optional<gl::GratingSurface> surface;
@@ -375,69 +204,15 @@ int main(int argc, char** argv) {
         const gl::Sprite sprite{{scene.width / 2.0, scene.height / 2.0}, 0.3 * side, 0.3 * side};
         std::optional<gl::SpriteSurface> sprite_surface;
         if (sprite_demo) sprite_surface.emplace(*ctx, sprite, shader_mask);
-        const PassOffsets jitter = pass_offsets(positions, passes);
-        std::optional<gl::Accumulator> accum;
-        // The best float path the context has (auto: no accumulation buffer was asked for).
-        if (passes > 1) accum.emplace(*ctx, gl::AccumPath::Auto, scene.width, scene.height);
-
-        // --- The technique: the scene drawn into the multisampled target, then resolved. ---
-        // One pass into the multisampled target, with the coverage controls and smooth flags
-        // the flags ask for around the draw.
-        auto draw_multisampled = [&](const Projection& projection) {
-            msaa.bind();
-            gl.Enable(GL_MULTISAMPLE);
-            renderer.clear(scene);
-            if (smooth != "off") smooth_flags(gl, true);
-            if (smooth == "before") smooth_flags(gl, false);
-            controls.enable(gl);
-            if (sample_shading) {
-                gl.Enable(GL_SAMPLE_SHADING);
-                gl.MinSampleShading(1.0f); // every sample shaded at its own position
-            }
-            if (surface)
-                surface->draw(msaa.width(), msaa.height());
-            else if (sprite_surface)
-                sprite_surface->draw(msaa.width(), msaa.height());
-            else
-                renderer.draw(projection.matrix());
-            if (sample_shading) gl.Disable(GL_SAMPLE_SHADING); // GL 4.0: unknown to softpipe
-            controls.disable(gl);
-            smooth_flags(gl, false);
+        if (surface) st.surface = [&](int w, int h) { surface->draw(w, h); };
+        if (sprite_surface) st.surface = [&](int w, int h) { sprite_surface->draw(w, h); };
+        PassOffsets jitter;
+        st.pass_offsets = [&](const std::vector<glm::vec2>& driver, int k) {
+            jitter = multisample::pass_offsets(driver, k);
+            return jitter.offsets;
         };
-
-        // With --passes K: K jittered multisampled passes, each resolved and accumulated.
-        auto render_accumulated = [&] {
-            accum->reset();
-            for (const glm::dvec2& offset : jitter.offsets) {
-                const Projection moved =
-                    jittered_projection(scene.projection, offset, scene.width, scene.height);
-                draw_multisampled(moved);
-                accum->begin_pass(); // binds the pass's 8-bit target: the blit resolves into it
-                gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa.id());
-                gl.BlitFramebuffer(0, 0, scene.width, scene.height, 0, 0, scene.width, scene.height,
-                                   GL_COLOR_BUFFER_BIT, GL_NEAREST);
-                accum->add(1.0 / passes);
-            }
-            ctx->check();
-            return accum->result();
-        };
-        // One pass resolved by the shader or the blit.
-        auto render_frame = [&] {
-            if (accum) return render_accumulated(); // --passes K: K of these, accumulated
-            draw_multisampled(view);
-            if (shader) { // the filter-weighted sum over the samples of the pixel's neighbourhood
-                shader->resolve(msaa);
-                return shader->read();
-            }
-            // The blit: every pixel's samples averaged into the single-sampled target.
-            gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa.id());
-            gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, resolved->id());
-            gl.BlitFramebuffer(0, 0, scene.width, scene.height, 0, 0, scene.width, scene.height,
-                               GL_COLOR_BUFFER_BIT, GL_NEAREST);
-            ctx->check();
-            return resolved->read_rgba();
-        };
-        // ------------------------------------------------------------------------------------
+        Technique technique(*ctx, scene, st);
+        const std::vector<glm::vec2>& positions = technique.sample_positions();
 
         std::vector<ref::Sample> emulated = resolve_samples(positions, filter);
         if (passes > 1) {
@@ -465,7 +240,7 @@ int main(int argc, char** argv) {
             for (const glm::dvec2& q : jitter.positions)
                 all.push_back({q.x, q.y});
             out.settings["passes"] = passes;
-            out.settings["accum"] = gl::to_string(accum->path());
+            out.settings["accum"] = gl::to_string(technique.accum_path());
             out.settings["pass_offsets"] = offsets;
             out.settings["effective_positions"] = all;
             out.settings["pattern_edge_rms"] = jitter.edge.rms;
@@ -479,7 +254,7 @@ int main(int argc, char** argv) {
         if (sprite_demo) out.settings["sprite"] = true;
         if (shader_mask) out.settings["shader_sample_mask"] = *shader_mask;
         out.samples_per_pixel = granted * passes;
-        out.frame_ms = app.time_frames([&] { out.image = render_frame(); });
+        out.frame_ms = app.time_frames([&] { out.image = technique.frame(); });
 
         // The ideal image (exact box, or filtered for tent and Gaussian), and what a correct GL
         // must output: the scene point sampled at the driver's positions in this pixel and its
@@ -539,4 +314,8 @@ int main(int argc, char** argv) {
 
         return app.finish(out, scene, *ctx);
     });
+}
+
+int main(int argc, char** argv) {
+    return program_main(argc, argv, run_program);
 }

@@ -1,4 +1,5 @@
-"""smooth_lines' end-to-end checks (tests/test_samples.py calls checks(t) once per backend)."""
+"""smooth_lines' end-to-end checks (tests/test_samples.py calls checks(t) once per backend);
+the per-primitive sums, colour index and gamma are smooth_lines_study's measurements."""
 import filecmp
 import os
 import tempfile
@@ -27,7 +28,8 @@ def driver_lines(t):
 def per_line_coverage(t):
     """Each line drawn alone: its summed coverage against width x length (issue 11: +-5% at
     0..90 degrees in 5-degree steps, widths 0.5-8)."""
-    res, why = t.run(["--layout", "grid", "--coverage", "driver", "--line-sums"])
+    res, why = t.sibling("smooth_lines_study").run(["--layout", "grid", "--coverage", "driver",
+                                                    "--line-sums"])
     if res is None:
         t.suite.skip("per-line coverage", why)
         return
@@ -76,7 +78,8 @@ def shader_path(t):
             t.suite.check(name, c["pass"] and c["bound"] <= 2 / 255 + 1e-12,
                           f"edge rmse {c['edge_rmse']:.5f} (bound {c['bound']:.5f}), interior "
                           f"max {c['interior_max_abs']:.5f} (bound {c['interior_bound']:.5f})")
-    res, why = t.run(["--coverage", "shader", "--layout", "grid", "--line-sums"])
+    res, why = t.sibling("smooth_lines_study").run(["--coverage", "shader", "--layout", "grid",
+                                                    "--line-sums"])
     if res is None:
         t.suite.skip("shader per-primitive coverage", why)
         return
@@ -156,8 +159,8 @@ def color_index(t):
     res = {}
     for layout in ["lines", "crossings"]:
         for ci in [False, True]:
-            r, why = t.run(["--layout", layout, "--coverage", "shader"] +
-                           (["--color-index"] if ci else []))
+            r, why = t.sibling("smooth_lines_study").run(
+                ["--layout", layout, "--coverage", "shader"] + (["--color-index"] if ci else []))
             if r is None:
                 t.suite.skip("colour index", why)
                 return
@@ -182,8 +185,8 @@ def gamma(t):
     runs = {}
     for layout in ["roping", "fan"]:
         for srgb in [False, True]:
-            r, why = t.run(["--layout", layout, "--coverage", "shader"] +
-                           (["--srgb"] if srgb else []))
+            r, why = t.sibling("smooth_lines_study").run(
+                ["--layout", layout, "--coverage", "shader"] + (["--srgb"] if srgb else []))
             if r is None:
                 t.suite.skip("gamma", why)
                 return

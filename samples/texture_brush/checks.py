@@ -13,6 +13,11 @@ sys.path.insert(0, HERE)
 import disparity  # noqa: E402  (this folder: the 10.5 study, shared with scripts/figures.py)
 
 
+def study(t):
+    """texture_brush_study beside the sample: the same flags, each primitive also drawn alone."""
+    return t.sibling(disparity.PROGRAM)
+
+
 def matched_coverage(t):
     """Issue 12: each point and line drawn alone sums to pi r^2 and width x length within 3%,
     sizes 1-64 px, at the matched brush size (T = 2 x size), trilinear; and --check holds there
@@ -22,8 +27,8 @@ def matched_coverage(t):
         check = size >= 2
         name = f"matched brush {2 * size} texels, {size} px: summed coverage" + \
             (" and --check" if check else "")
-        res, why = t.run(["--layout", "sizes", "--brush-size", str(2 * size),
-                          "--check" if check else "--sums"])
+        res, why = (t if check else study(t)).run(["--layout", "sizes", "--brush-size",
+                                                   str(2 * size)] + (["--check"] if check else []))
         if res is None:
             t.suite.skip(name, why)
             continue
@@ -115,7 +120,7 @@ def symmetry(t, tmp):
 def soft_points(t):
     """Soft edges where the driver's GL_POINT_SMOOTH has none (llvmpipe: hard-edged points, the
     caps probe): every brush point of 2 px and more has partially covered pixels."""
-    res, why = t.run(["--layout", "sizes", "--screen-size", "8", "--brush-size", "16", "--sums"])
+    res, why = study(t).run(["--layout", "sizes", "--screen-size", "8", "--brush-size", "16"])
     if res is None:
         t.suite.skip("soft points", why)
         return
@@ -135,7 +140,7 @@ def disparity_claims(t):
     runs = {}
     for f, m in [("linear", "off"), ("trilinear", "on")]:
         for s in [4, 8, 16, 32, 64]:
-            r = disparity.measure(lambda a: t.run(a)[0], T, s, f, m)
+            r = disparity.measure(lambda a: study(t).run(a)[0], T, s, f, m)
             if r is None:
                 t.suite.skip("disparity", "a run was skipped")
                 return
@@ -192,7 +197,7 @@ def supersampling(t, tmp):
 
 def caps(t):
     """Butt, square and round caps against the reference's capped lines (the grid layout)."""
-    res, why = t.run(["--layout", "grid", "--brush-size", "16", "--sums"])
+    res, why = study(t).run(["--layout", "grid", "--brush-size", "16"])
     if res is None:
         t.suite.skip("caps", why)
         return

@@ -1,7 +1,8 @@
 """The book's condition on texture brushes (10.5): they work while the texture's size and the
 window-space size of the primitive are not far apart.
 
-Every run draws the `sizes` layout (four points at sub-pixel offsets and four lines at 0-80
+Every run is texture_brush_study (PROGRAM: texture_brush with each primitive also drawn alone)
+on the `sizes` layout (four points at sub-pixel offsets and four lines at 0-80
 degrees, all S pixels across) with a brush of T texels, whose shape is T/2 texels across: the
 brush matches at S = T/2 (one texel per pixel), is minified below (S < T/2: several texels per
 pixel) and magnified above. Measured per run, against render_composited of the exact coverage:
@@ -10,6 +11,7 @@ pixel) and magnified above. Measured per run, against render_composited of the e
 Used by checks.py (asserting the page's claims) and scripts/figures.py (the page's tables).
 """
 
+PROGRAM = "texture_brush_study"
 BRUSH_SIZES = [8, 16, 32, 64, 128, 256]
 SCREEN_SIZES = [0.5, 1, 2, 4, 8, 16, 32, 64]
 # (--texture-filter, --mipmaps, what the page calls it[, --supersample])
@@ -28,13 +30,13 @@ def supersample_of(f):
 
 def args(brush, screen, texture_filter, mipmaps, supersample=1):
     return ["--layout", "sizes", "--screen-size", f"{screen:g}", "--brush-size", str(brush),
-            "--texture-filter", texture_filter, "--mipmaps", mipmaps, "--sums"] + \
+            "--texture-filter", texture_filter, "--mipmaps", mipmaps] + \
         (["--supersample", str(supersample)] if supersample > 1 else [])
 
 
 def measure(run, brush, screen, texture_filter, mipmaps, supersample=1):
-    """{'edge': ..., 'sum': ...} of one run, None when it was skipped. `run(args)` returns the
-    sample's JSON (or None)."""
+    """{'edge': ..., 'sum': ...} of one run, None when it was skipped. `run(args)` runs PROGRAM
+    and returns its JSON (or None)."""
     r = run(args(brush, screen, texture_filter, mipmaps, supersample))
     if r is None or "skipped" in r:
         return None

@@ -10,7 +10,8 @@
 // layer, one add per pass; fbo-blend = the GL 3.0 float path (texelFetch, additive blending),
 // batched as fbo, with its frame time / fbo's printed after the table; --sweep adds other
 // batch sizes K)
-//   (a) N jittered passes with accumulation / the same N passes without: the median over the
+//   (a) N jittered passes with accumulation (accum_jitter::accumulate_jittered, ended by
+//       accum.flush(): no read-back) / the same N passes without: the median over the
 //       repeats of the ratio of two ADJACENT runs (paired, so slow drift of the machine's load
 //       cancels), wall time; CPU time (the process's, llvmpipe's threads included) beside it
 //                                                                          target <= 1.25
@@ -30,30 +31,37 @@
 //       interleaved in the same loop (wall; per CPU-second beside it)     target >= 0.5
 //       The bytes are those the step must touch (accum_frame_bytes_per_pixel): the batched
 //       path moves ~5 B/pixel/pass instead of 37, so it is faster with less "bandwidth".
-//   (c) exact reference (ref::render_exact) / the fastest N-pass GL accumulation render
+//   (c) exact reference (ref::render_exact) / the fastest N-pass GL accumulation render of (a)
 //                                                                          target <= 1.0
 //       and the reference's speed-up from 1 to 2 threads                  target >= 1.8
 //   (d) peak memory (VmHWM, reset before each frame) of an N = 256-pass frame minus that of
-//       an N = 16-pass frame, after one warm-up frame of each size         must not grow
-//   (e) motion blur's static-scene optimisations (gl/motion_blur.h) on a scene whose static
-//       part is heavy (8000 random triangles, 512^2) and whose moving part is light (a turning
-//       8-spoke wheel in front, depth test on): frame time of `accum` and of `restore` / the
-//       full re-render, N = 8 and 32 time samples, medians of paired ratios  target <= 0.5
-//   (f) multisampling (samples/multisample), paired ratios of adjacent frames, wall time:
-//       one 4x MSAA frame (draw + glBlitFramebuffer resolve) / one aliased frame (the same
-//       draw into a single-sampled RGBA8 FBO)                               target <= 2.5
-//       the same MSAA frame resolved by the box shader (gl::ShaderResolve) / by the blit
+//       an N = 16-pass frame (the frames of (a)), after one warm-up frame of each size
+//                                                                          must not grow
+//   (e) motion blur's static-scene optimisations (motion_blur::TimeLoop::accumulate, ended by
+//       accum.flush(): no read-back) on a scene whose static part is heavy (8000 random
+//       triangles, 512^2) and whose moving part is light (a turning 8-spoke wheel in front,
+//       depth test on): frame time of `accum` and of `restore` / the full re-render (`none`),
+//       N = 8 and 32 box time samples, medians of paired ratios             target <= 0.5
+//   (f) multisampling, multisample::Technique::frame() (drawn, resolved, read back), paired
+//       ratios of adjacent frames, wall time: one 4x MSAA frame (blit resolve) / one aliased
+//       frame (the same technique with samples = 1)                         target <= 2.5
+//       the same MSAA frame resolved by the box shader (resolve "box") / by the blit
 //                                                                          target <= 1.2
-//   (g) smooth lines on 10,000 lines: smooth / aliased, smooth / 16-pass accumulation,
-//       exact-coverage shader / driver smoothing (measure_smooth_lines)
-//   (h) polygon_smooth's shader path (exact coverage, SRC_ALPHA_SATURATE, one pass) / one
-//       aliased pass, on the benchmark scene and on a mesh of as many triangles  target <= 2
-//   (i) texture brushes (samples/texture_brush) on 10,000 lines and 10,000 points: brush /
-//       driver smooth (GL_LINE_SMOOTH, GL_POINT_SMOOTH), brush / exact-coverage shader, the
-//       fixed-function path / the shader path (measure_texture_brush)
+//   (g) smooth lines on 10,000 lines, each frame read back: smooth (smooth_lines::Technique,
+//       coverage driver) / aliased (its target and GL_LINES without smoothing), smooth /
+//       16-pass accumulation (accum_jitter::Technique::frame()), exact-coverage shader
+//       (smooth_lines::Technique, coverage shader) / driver smoothing (measure_smooth_lines)
+//   (h) polygon_smooth's shader path (polygon_smooth::Technique::frame(), coverage Shader:
+//       exact coverage, SRC_ALPHA_SATURATE, one pass) / one aliased pass, both read back, on
+//       the benchmark scene and on a mesh of as many triangles              target <= 2
+//   (i) texture brushes on 10,000 lines and 10,000 points, each frame read back: brush
+//       (texture_brush::Technique, 16-texel brush) / driver smooth (smooth_lines::Technique,
+//       coverage driver), brush / exact-coverage shader (coverage shader), the fixed-function
+//       pipeline / the shader pipeline (measure_texture_brush)
 // and prints a table and writes JSON {targets: [{id, name, measured, target, compare, unit,
 // pass, detail}], measurements: {...}}. These are report numbers: the exit status says whether
 // the MEASUREMENT worked (0), not whether a target was met.
+#include "accum_jitter/technique.h"
 #include "app/tool_main.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -61,21 +69,20 @@
 #include "core/parallel.h"
 #include "core/timing.h"
 #include "gl/accumulator.h"
-#include "gl/brush_strokes.h"
 #include "gl/context.h"
 #include "gl/framebuffer.h"
-#include "gl/fullscreen_pass.h"
 #include "gl/functions.h"
-#include "gl/motion_blur.h"
-#include "gl/msaa_resolve.h"
 #include "gl/scene_renderer.h"
-#include "gl/shader.h"
-#include "gl/smooth_strokes.h"
+#include "motion_blur/technique.h"
+#include "multisample/technique.h"
 #include "patterns/patterns.h"
-#include "reference/brush.h"
+#include "polygon_smooth/technique.h"
 #include "reference/reference.h"
 #include "scene/builtin.h"
 #include "scene/jitter.h"
+#include "smooth_lines/technique.h"
+#include "smooth_lines/window_strokes.h"
+#include "texture_brush/technique.h"
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -320,45 +327,41 @@ class GlBench {
         return *slot;
     }
 
-    // N passes drawn into the default framebuffer, nothing accumulated.
+    // N passes drawn into the default framebuffer, nothing accumulated: the baseline, the same
+    // pass draws as frame_accumulated() without an accumulator.
     void frame_plain(int passes) {
         const auto& samples = passes_for(passes);
         ctx_->bind_default_framebuffer();
-        for (const WeightedSample& s : samples) {
-            renderer_->clear(scene_);
-            renderer_->draw(jittered(s));
-        }
+        for (const WeightedSample& s : samples)
+            draw_pass(jittered(s));
         finish();
     }
 
-    // The same N passes, each added into the accumulator (accum_jitter's loop). flush() ends
-    // the frame: every pass is in the GL sum, as result() would need, without the read-back.
+    // The same N passes, each added into the accumulator: accum_jitter's loop itself
+    // (accumulate_jittered). flush() ends the frame: every pass is in the GL sum, as result()
+    // would need, without the read-back (glAccum(GL_RETURN) is not what (a) times).
     void frame_accumulated(const Variant& v, int passes) {
         gl::Accumulator& acc = accumulator(v);
-        const auto& samples = passes_for(passes);
-        acc.reset();
-        for (const WeightedSample& s : samples) {
-            acc.begin_pass();
-            renderer_->clear(scene_);
-            renderer_->draw(jittered(s));
-            acc.add(s.weight);
-        }
+        accum_jitter::accumulate_jittered(
+            acc, scene_, passes_for(passes),
+            [&](const glm::dmat4& jittered, const WeightedSample&) { draw_pass(jittered); });
         acc.flush();
         finish();
     }
 
     // The floor of any accumulation that keeps its passes apart: the same N passes, each into
     // the next of the batch's K layers as frame_accumulated() renders them, but nothing added
-    // (the weights are dropped at the end of each batch, so no add is ever issued). With
-    // N = K it also fills every layer with a real pass for accumulate_only().
+    // (the weights are dropped at the end of each batch, so no add is ever issued). Built from
+    // the accumulator's steps rather than accumulate_jittered, which adds every pass: the
+    // floor is that loop with its adds taken out. With N = K it also fills every layer with a
+    // real pass for accumulate_only().
     void frame_kept(const Variant& v, int passes) {
         gl::Accumulator& acc = accumulator(v);
         const auto& samples = passes_for(passes);
         acc.reset();
         for (std::size_t i = 0; i < samples.size(); ++i) {
             acc.begin_pass();
-            renderer_->clear(scene_);
-            renderer_->draw(jittered(samples[i]));
+            draw_pass(jittered(samples[i]));
             if ((int(i) + 1) % acc.batch() != 0)
                 acc.add(0.0);
             else
@@ -389,10 +392,18 @@ class GlBench {
         return v;
     }
 
+    // accumulate_jittered's projection for the loops that cannot call it (the plain baseline
+    // and the kept-only floor).
     glm::dmat4 jittered(const WeightedSample& s) const {
         return jittered_projection(scene_.projection, shift_for_sample_position(s.position),
                                    scene_.width, scene_.height)
             .matrix();
+    }
+
+    // accum_jitter's pass: clear, then the scene with the jittered projection.
+    void draw_pass(const glm::dmat4& jittered) {
+        renderer_->clear(scene_);
+        renderer_->draw(jittered);
     }
 
     // The clocks stop only after the GL has done the work (llvmpipe defers rasterisation).
@@ -411,9 +422,9 @@ class GlBench {
 };
 
 // legacy, the default float path (what accum_jitter's --accum fbo gets), and the float path
-// with one layer (one add per pass); --sweep adds other batch sizes. The variants measured
-// before issue 17 removed them from the library (the texelFetch reader, blended batches,
-// term-by-term sums of equal weights) and their numbers are in common/gl/accumulator.md.
+// with one layer (one add per pass); --sweep adds other batch sizes. Paths the library does not
+// have (the texelFetch reader, blended batches, term-by-term sums of equal weights) and their
+// numbers are in common/gl/accumulator.md.
 std::vector<Variant> wanted_variants(const Options& o) {
     using gl::AccumPath;
     std::vector<Variant> v = {{"legacy", AccumPath::Legacy, {}},
@@ -760,48 +771,31 @@ void write_json(const Options& o, const Scene& scene, GlBench& bench,
     write_text_atomically(o.json_out, j.dump(2) + "\n");
 }
 
-// (f) multisampling: three frames of the benchmark scene, each ended by glFinish, timed in an
-// order rotated per repeat; the ratios are taken within each repeat (paired).
+// (f) multisampling: three frames of the benchmark scene, each multisample::Technique::frame()
+// (drawn, resolved, read back), timed in an order rotated per repeat; the ratios are taken
+// within each repeat (paired). The aliased frame is the same technique with samples = 1: the
+// same draw, a copying blit and the same RGBA8 read-back, so the ratio is multisampling's cost
+// alone. The technique offers no frame without its read-back, so every frame includes one
+// (the shader resolve's RGBA32F target reads back 16 bytes a pixel against the blit's 4).
 void measure_multisample(const Options& o, const Scene& scene, GlBench& bench, nlohmann::json& meas,
                          std::vector<Target>& targets) {
     gl::Context& ctx = bench.context();
-    const gl::Functions& gl = ctx.gl();
     const int n = std::min(4, gl::max_samples(ctx));
     if (n < 2) {
         meas["multisample_unavailable"] = fmt("GL_MAX_SAMPLES is %d", gl::max_samples(ctx));
         return;
     }
-    const int W = scene.width, H = scene.height;
-    gl::SceneRenderer renderer(ctx, scene);
-    gl::Framebuffer single(ctx, {.width = W, .height = H, .samples = 1});
-    gl::Framebuffer msaa(ctx, {.width = W, .height = H, .samples = n});
-    gl::Framebuffer msaa_texture(ctx,
-                                 {.width = W, .height = H, .samples = n, .color_texture = true});
-    gl::Framebuffer resolved(ctx, {.width = W, .height = H, .samples = 1, .depth = false});
-    gl::ShaderResolve shader(ctx, Filter::box(), gl::sample_positions(msaa_texture), W, H);
-    auto draw_into = [&](gl::Framebuffer& target) {
-        target.bind();
-        gl.Enable(GL_MULTISAMPLE);
-        renderer.clear(scene);
-        renderer.draw();
+    auto settings = [](int samples, const char* resolve) {
+        multisample::Settings s; // (assigned, not designated: some members have no initialiser)
+        s.samples = samples;
+        s.resolve = resolve;
+        return s;
     };
+    multisample::Technique aliased(ctx, scene, settings(1, "blit"));
+    multisample::Technique blit(ctx, scene, settings(n, "blit"));
+    multisample::Technique box(ctx, scene, settings(n, "box"));
     const std::vector<std::function<void()>> frames = {
-        [&] { // aliased
-            draw_into(single);
-            gl.Finish();
-        },
-        [&] { // MSAA, blit resolve
-            draw_into(msaa);
-            gl.BindFramebuffer(GL_READ_FRAMEBUFFER, msaa.id());
-            gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, resolved.id());
-            gl.BlitFramebuffer(0, 0, W, H, 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-            gl.Finish();
-        },
-        [&] { // MSAA, shader resolve
-            draw_into(msaa_texture);
-            shader.resolve(msaa_texture);
-            gl.Finish();
-        }};
+        [&] { aliased.frame(); }, [&] { blit.frame(); }, [&] { box.frame(); }};
     for (const auto& f : frames) // warm-up: first touch of each target, shader compiles
         f();
     ctx.check();
@@ -824,12 +818,14 @@ void measure_multisample(const Options& o, const Scene& scene, GlBench& bench, n
     meas["multisample_samples"] = n;
     targets.push_back({"f.msaa", fmt("%dx MSAA frame with blit resolve / one aliased frame", n),
                        median(msaa_ratio), 2.5, "<=", "x",
-                       fmt("median of %d paired ratios; medians %.2f vs %.2f ms wall", o.repeat,
-                           median(ms[1].wall), median(ms[0].wall))});
+                       fmt("median of %d paired ratios; medians %.2f vs %.2f ms wall; each "
+                           "frame read back",
+                           o.repeat, median(ms[1].wall), median(ms[0].wall))});
     targets.push_back({"f.resolve", fmt("%dx MSAA frame, box shader resolve / blit resolve", n),
                        median(resolve_ratio), 1.2, "<=", "x",
-                       fmt("median of %d paired ratios; medians %.2f vs %.2f ms wall", o.repeat,
-                           median(ms[2].wall), median(ms[1].wall))});
+                       fmt("median of %d paired ratios; medians %.2f vs %.2f ms wall; each "
+                           "frame read back (RGBA32F vs RGBA8)",
+                           o.repeat, median(ms[2].wall), median(ms[1].wall))});
 }
 
 // (e): the heavy-static scene, built here (seeded, as random2000).
@@ -859,16 +855,17 @@ void measure_motion_blur(const Options& o, nlohmann::json& meas, std::vector<Tar
     config.device = o.device;
     auto ctx = gl::create_context(config);
     gl::Accumulator accum(*ctx, gl::AccumPath::FloatFbo, scene.width, scene.height);
-    std::map<gl::StaticOpt, std::unique_ptr<gl::MotionBlur>> blur;
-    for (gl::StaticOpt opt : {gl::StaticOpt::None, gl::StaticOpt::Accum, gl::StaticOpt::Restore})
-        blur[opt] = std::make_unique<gl::MotionBlur>(*ctx, scene, opt, accum);
+    // motion_blur's time loop into one accumulator (its TimeLoop, as its Technique::frame runs
+    // it), each frame ended by accum.flush() instead of the read-back.
+    using motion_blur::StaticOpt;
+    std::map<StaticOpt, std::unique_ptr<motion_blur::TimeLoop>> blur;
+    for (StaticOpt opt : {StaticOpt::None, StaticOpt::Accum, StaticOpt::Restore})
+        blur[opt] = std::make_unique<motion_blur::TimeLoop>(*ctx, scene, opt, accum);
     for (int n : {8, 32}) {
-        std::vector<WeightedSample> samples;
-        for (int k = 0; k < n; ++k)
-            samples.push_back({{0.5, 0.5}, 1.0 / n, (k + 0.5) / n});
-        auto frame = [&](gl::StaticOpt opt) {
+        const std::vector<WeightedSample> samples = motion_blur::box_time_samples(n);
+        auto frame = [&](StaticOpt opt) {
             return timed([&] {
-                blur[opt]->render(samples);
+                blur[opt]->accumulate(samples);
                 accum.flush();
                 ctx->gl().Finish();
             });
@@ -876,27 +873,27 @@ void measure_motion_blur(const Options& o, nlohmann::json& meas, std::vector<Tar
         for (auto& [opt, b] : blur)
             frame(opt); // warm-up: shader compiles, first touch of the targets
         // Paired: each repeat times the three frames back to back, so slow drift cancels.
-        std::map<gl::StaticOpt, std::vector<double>> ms, ratio;
+        std::map<StaticOpt, std::vector<double>> ms, ratio;
         for (int r = 0; r < o.repeat; ++r) {
-            const double full = frame(gl::StaticOpt::None).wall_ms;
-            ms[gl::StaticOpt::None].push_back(full);
-            for (gl::StaticOpt opt : {gl::StaticOpt::Accum, gl::StaticOpt::Restore}) {
+            const double full = frame(StaticOpt::None).wall_ms;
+            ms[StaticOpt::None].push_back(full);
+            for (StaticOpt opt : {StaticOpt::Accum, StaticOpt::Restore}) {
                 const double t = frame(opt).wall_ms;
                 ms[opt].push_back(t);
                 ratio[opt].push_back(t / full);
             }
         }
         for (auto& [opt, v] : ms)
-            meas["motion_blur_ms"][gl::to_string(opt)][std::to_string(n)] = median(v);
-        for (gl::StaticOpt opt : {gl::StaticOpt::Accum, gl::StaticOpt::Restore}) {
-            const std::string name = gl::to_string(opt);
+            meas["motion_blur_ms"][motion_blur::to_string(opt)][std::to_string(n)] = median(v);
+        for (StaticOpt opt : {StaticOpt::Accum, StaticOpt::Restore}) {
+            const std::string name = motion_blur::to_string(opt);
             targets.push_back(
                 {fmt("e.%s.n%d", name.c_str(), n),
                  fmt("motion blur %s / full re-render, N = %d", name.c_str(), n),
                  median(ratio[opt]), 0.5, "<=", "x",
                  fmt("%.2f ms vs %.2f ms (medians of %d; %d static triangles, 8 moving, %dx%d, "
                      "fbo)",
-                     median(ms[opt]), median(ms[gl::StaticOpt::None]), o.repeat,
+                     median(ms[opt]), median(ms[StaticOpt::None]), o.repeat,
                      int(scene.primitives.size()) - 8, scene.width, scene.height)});
         }
     }
@@ -932,29 +929,17 @@ std::unique_ptr<gl::Context> square_context(const Options& o, int size) {
     return gl::create_context(config);
 }
 
-// One frame of coverage-as-alpha primitives over the background: the target cleared to the
-// scene's background, SRC_ALPHA / ONE_MINUS_SRC_ALPHA around `draw`, glFinish inside the clock.
-void blended_frame(gl::Context& ctx, gl::Framebuffer& target, gl::SceneRenderer& clearer,
-                   const Scene& scene, const std::function<void()>& draw) {
-    const gl::Functions& gl = ctx.gl();
-    target.bind();
-    clearer.clear(scene);
-    gl.Enable(GL_BLEND);
-    gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-    draw();
-    gl.Disable(GL_BLEND);
-    gl.Finish();
-    ctx.check();
-}
-
-// ---- (g) smooth lines (issue 11) ------------------------------------------------------------
+// ---- (g) smooth lines ----------------------------------------------------------------------
 // On 10,000 seeded random lines (1024^2 in pixel units, widths 1-3 px, lengths 4-64 px), one
-// frame of each (drawn into a single-sampled RGBA8 target, glFinish inside the clock):
-//   aliased  GL_LINES with glLineWidth, no smoothing, no blending (gl/smooth_strokes.h)
-//   smooth   the same with GL_LINE_SMOOTH and SRC_ALPHA / ONE_MINUS_SRC_ALPHA
-//   shader   the exact-coverage shader (SceneRenderer Shading::Coverage), blended the same way
-//   accum16  16 (--passes) jittered passes of the lines as rectangles, added into the float
-//            accumulator
+// frame of each, read back (the techniques' frame() ends with the read-back, so every frame
+// here does), glFinish inside the clock:
+//   aliased  the driver technique's parts: its target cleared, its GL_LINES drawn with no
+//            smoothing and no blending, read back (a variant the technique does not offer)
+//   smooth   smooth_lines::Technique::frame(), coverage "driver": GL_LINE_SMOOTH, SRC_ALPHA /
+//            ONE_MINUS_SRC_ALPHA, depth test on, depth mask off
+//   shader   the same with coverage "shader": the exact-coverage shader, the same blend state
+//   accum16  accum_jitter::Technique::frame(): 16 (--passes) rooks passes of the lines as
+//            rectangles, accumulated in the float path and returned (glAccum(GL_RETURN))
 // Each ratio is the median of ratios of adjacent runs (paired, as (a)). Goals, chosen: a
 // smooth line may cost twice an aliased one (one alpha and a blend per fragment, a footprint
 // one pixel wider); one smoothed pass must cost under a quarter of 16 passes; the shader path
@@ -981,64 +966,33 @@ Scene smooth_lines_scene(int size, int lines) {
 }
 
 void measure_smooth_lines(const Options& o, nlohmann::json& meas, std::vector<Target>& targets) {
-    // 10,000 lines at the default --size 1024 (the issue's >= 10,000); as many per pixel at
+    // 10,000 lines at the default --size 1024 (the goal's >= 10,000); as many per pixel at
     // other sizes (the report's quick run: 256^2, 625 lines). --passes for the accumulation.
     const int kSize = o.size, kPasses = o.passes;
     const int kLines = std::max(500, int(10000.0 * kSize * kSize / (1024.0 * 1024.0)));
     const Scene scene = smooth_lines_scene(kSize, kLines);
     const auto ctx = square_context(o, kSize);
-    const gl::Functions& gl = ctx->gl();
-    std::vector<gl::Stroke> strokes;
-    for (const Primitive& p : scene.primitives) // pixel units: object = window (z 0 -> 0.5)
-        strokes.push_back({true, glm::dvec3(glm::dvec2(p.vertices[0]), 0.5),
-                           glm::dvec3(glm::dvec2(p.vertices[1]), 0.5), float(p.width),
-                           glm::vec4(p.color)});
-    gl::SmoothStrokes lines(*ctx, strokes, kSize, kSize);
-    gl::SceneRenderer shaded(*ctx, scene, gl::Shading::Coverage);
-    gl::SceneRenderer plain(*ctx, scene);
-    gl::Accumulator acc(*ctx, gl::AccumPath::FloatFbo, kSize, kSize);
-    gl::Framebuffer target(*ctx, {.width = kSize, .height = kSize, .depth = false});
-    const auto passes = weighted_samples(make_pattern("rooks", kPasses), Filter::box());
-    auto done = [&] {
-        gl.Finish();
-        ctx->check();
-    };
-    auto blended = [&](const std::function<void()>& draw) {
-        blended_frame(*ctx, target, plain, scene, draw);
-    };
+    const auto strokes = smooth_lines::window_strokes(scene);
+    smooth_lines::Technique driver(*ctx, scene, {.coverage = "driver"}, strokes);
+    smooth_lines::Technique shader(*ctx, scene, {.coverage = "shader"}, strokes);
+    accum_jitter::Technique accum(
+        *ctx, scene, {.samples = kPasses, .pattern = "rooks", .accum = gl::AccumPath::FloatFbo});
     const std::function<void()> frames[] = {
         [&] {
-            target.bind();
-            plain.clear(scene);
-            lines.draw();
-            done();
+            driver.target().bind();
+            driver.opaque().clear(); // the background, depth 1
+            driver.draw_strokes();   // GL_LINES, no state set: no smoothing, no blending
+            driver.target().read_rgba();
+            ctx->check();
         },
-        [&] {
-            gl.Enable(GL_LINE_SMOOTH);
-            blended([&] { lines.draw(); });
-            gl.Disable(GL_LINE_SMOOTH);
-        },
-        [&] { blended([&] { shaded.draw(); }); },
-        [&] {
-            acc.reset();
-            for (const WeightedSample& w : passes) {
-                acc.begin_pass();
-                plain.clear(scene);
-                plain.draw(jittered_projection(scene.projection,
-                                               shift_for_sample_position(w.position), kSize, kSize)
-                               .matrix());
-                acc.add(w.weight);
-            }
-            acc.flush();
-            done();
-        }};
+        [&] { driver.frame(); }, [&] { shader.frame(); }, [&] { accum.frame(); }};
     const char* names[] = {"aliased", "smooth", "shader", "accum16"};
     const auto ms = round_robin_ms(o, frames);
     for (int k = 0; k < 4; ++k)
         meas["smooth_lines_ms_median"][names[k]] = median(ms[k]);
     const std::string what =
         fmt("%d lines, 1-3 px, %dx%d; medians %.1f aliased, %.1f smooth, "
-            "%.1f shader, %.1f accum16 ms",
+            "%.1f shader, %.1f accum16 ms; each frame read back",
             kLines, kSize, kSize, median(ms[0]), median(ms[1]), median(ms[2]), median(ms[3]));
     targets.push_back({"g.smooth_vs_aliased", "smooth lines / the same lines aliased (driver)",
                        paired_ratio(ms, 1, 0), 2.0, "<=", "x", what});
@@ -1049,15 +1003,17 @@ void measure_smooth_lines(const Options& o, nlohmann::json& meas, std::vector<Ta
                        paired_ratio(ms, 2, 1), 2.0, "<=", "x", what});
 }
 
-// ---- (i) texture brushes (issue 12) ---------------------------------------------------------
+// ---- (i) texture brushes --------------------------------------------------------------------
 // 10,000 lines (smooth_lines_scene: widths 1-3 px) and 10,000 seeded random points (1-8 px) at
-// --size 1024 (as many per pixel at other sizes), one frame each, drawn over the background
-// into a single-sampled RGBA8 target with SRC_ALPHA / ONE_MINUS_SRC_ALPHA, glFinish inside
-// the clock:
-//   brush    textured quads, the 16-texel disc brush, trilinear, the shader pipeline
-//   fixed    the same through glTexEnv(GL_MODULATE) and client arrays
-//   driver   GL_LINES / GL_POINTS with GL_LINE_SMOOTH / GL_POINT_SMOOTH (gl/smooth_strokes.h)
-//   shader   the exact-coverage shader (SceneRenderer Shading::Coverage)
+// --size 1024 (as many per pixel at other sizes), one frame each of a technique's frame()
+// (each over the background into its single-sampled RGBA8 + depth target, SRC_ALPHA /
+// ONE_MINUS_SRC_ALPHA, depth test on and depth mask off, read back):
+//   brush    texture_brush::Technique: textured quads, the 16-texel disc brush, trilinear, the
+//            shader pipeline
+//   fixed    the same with the fixed-function pipeline: glTexEnv(GL_MODULATE), client arrays
+//   driver   smooth_lines::Technique, coverage "driver": GL_LINES / GL_POINTS with
+//            GL_LINE_SMOOTH / GL_POINT_SMOOTH
+//   shader   smooth_lines::Technique, coverage "shader": the exact-coverage shader
 // Ratios are medians of paired ratios. Goals, chosen: a brush quad has three times the fill
 // of the primitive (the brush's margin and the reach beyond it) but no per-fragment geometry:
 // at most twice the driver's smoothing and no slower than the exact-coverage shader; the
@@ -1084,52 +1040,17 @@ void measure_texture_brush(const Options& o, nlohmann::json& meas, std::vector<T
     const int kSize = o.size;
     const int kCount = std::max(500, int(10000.0 * kSize * kSize / (1024.0 * 1024.0)));
     const auto ctx = square_context(o, kSize);
-    const gl::Functions& gl = ctx->gl();
-    gl::Framebuffer target(*ctx, {.width = kSize, .height = kSize, .depth = false});
-    auto texture = [](const std::vector<ref::BrushLevel>& levels) {
-        gl::BrushTexture t;
-        for (const ref::BrushLevel& l : levels) {
-            t.sizes.push_back(l.size);
-            t.levels.push_back(l.alpha);
-        }
-        return t;
-    };
-    gl::BrushSet brushes;
-    brushes.point =
-        texture(ref::brush_levels(ref::BrushShape::Disc, false, LineCap::Butt, 16, true));
-    brushes.ends[0] =
-        texture(ref::brush_levels(ref::BrushShape::Disc, true, LineCap::Butt, 16, true));
     for (const bool lines : {true, false}) {
         const Scene scene =
             lines ? smooth_lines_scene(kSize, kCount) : brush_points_scene(kSize, kCount);
-        std::vector<gl::Stroke> strokes;
-        std::vector<gl::BrushStroke> brush_strokes;
-        for (const Primitive& p : scene.primitives) { // pixel units: object = window
-            gl::Stroke st{lines, glm::dvec3(glm::dvec2(p.vertices[0]), 0.5),
-                          glm::dvec3(glm::dvec2(p.vertices.back()), 0.5),
-                          float(lines ? p.width : p.size), glm::vec4(p.color)};
-            strokes.push_back(st);
-            brush_strokes.push_back({st, LineCap::Butt});
-        }
-        gl::SmoothStrokes driver(*ctx, strokes, kSize, kSize);
-        gl::SceneRenderer shaded(*ctx, scene, gl::Shading::Coverage);
-        gl::SceneRenderer plain(*ctx, scene);
-        gl::BrushStrokes brush(*ctx, brush_strokes, brushes, gl::BrushFilter::Trilinear, true,
-                               gl::BrushPipeline::Shader, kSize, kSize);
-        gl::BrushStrokes fixed(*ctx, brush_strokes, brushes, gl::BrushFilter::Trilinear, true,
-                               gl::BrushPipeline::Fixed, kSize, kSize);
-        auto blended = [&](const std::function<void()>& draw) {
-            blended_frame(*ctx, target, plain, scene, draw);
-        };
-        const GLenum smooth = lines ? GL_LINE_SMOOTH : GL_POINT_SMOOTH;
-        const std::function<void()> frames[] = {[&] { blended([&] { brush.draw(); }); },
-                                                [&] { blended([&] { fixed.draw(); }); },
-                                                [&] {
-                                                    gl.Enable(smooth);
-                                                    blended([&] { driver.draw(); });
-                                                    gl.Disable(smooth);
-                                                },
-                                                [&] { blended([&] { shaded.draw(); }); }};
+        texture_brush::Technique brush(*ctx, scene, {.brush_size = 16});
+        texture_brush::Technique fixed(*ctx, scene,
+                                       {.brush_size = 16, .pipeline = gl::BrushPipeline::Fixed});
+        const auto strokes = smooth_lines::window_strokes(scene);
+        smooth_lines::Technique driver(*ctx, scene, {.coverage = "driver"}, strokes);
+        smooth_lines::Technique shaded(*ctx, scene, {.coverage = "shader"}, strokes);
+        const std::function<void()> frames[] = {[&] { brush.frame(); }, [&] { fixed.frame(); },
+                                                [&] { driver.frame(); }, [&] { shaded.frame(); }};
         const char* names[] = {"brush", "fixed", "driver", "shader"};
         const auto ms = round_robin_ms(o, frames);
         const char* kind = lines ? "lines" : "points";
@@ -1137,7 +1058,7 @@ void measure_texture_brush(const Options& o, nlohmann::json& meas, std::vector<T
             meas["texture_brush_ms_median"][kind][names[k]] = median(ms[k]);
         const std::string what =
             fmt("%d %s (%s), %dx%d; medians %.1f brush, %.1f fixed, %.1f driver smooth, %.1f "
-                "exact-coverage shader ms",
+                "exact-coverage shader ms; each frame read back",
                 kCount, kind, lines ? "1-3 px" : "1-8 px", kSize, kSize, median(ms[0]),
                 median(ms[1]), median(ms[2]), median(ms[3]));
         const std::string id = lines ? "i.lines" : "i.points";
@@ -1152,9 +1073,12 @@ void measure_texture_brush(const Options& o, nlohmann::json& meas, std::vector<T
     }
 }
 
-// (h) polygon_smooth's shader path (exact coverage, SRC_ALPHA_SATURATE front to back, the
-// background last) / one aliased pass of the same scene into the same RGBA8 target: the median
-// of the ratios of adjacent runs, as (a). On the benchmark scene, whose triangles overlap, and
+// (h) polygon_smooth's shader path, polygon_smooth::Technique::frame() with coverage Shader
+// (exact coverage, SRC_ALPHA_SATURATE front to back, the background last, read back) / one
+// aliased pass of the same scene into an RGBA8 target of the same kind, read back too (the
+// technique's frame() ends with its read-back): the median of the ratios of adjacent runs, as
+// (a). Both scenes are painter's scenes (no depth test), whose front-to-back order, the one
+// the technique's sort_primitives finds, is the file order reversed. On the benchmark scene, whose triangles overlap, and
 // on a mesh of about as many triangles that share edges and never overlap (a jittered grid of
 // 32 x 32 cells at the same size, two triangles each, every triangle its own colour).
 Scene mesh_scene(int size) {
@@ -1196,41 +1120,21 @@ Scene mesh_scene(int size) {
 void measure_polygon_smooth(const Options& o, const Scene& benchmark, GlBench& bench,
                             nlohmann::json& meas, std::vector<Target>& targets) {
     gl::Context& ctx = bench.context();
-    const gl::Functions& gl = ctx.gl();
     for (const Scene& scene : {benchmark, mesh_scene(benchmark.width)}) {
-        Scene front_to_back = scene; // painter's scenes: the file order reversed
-        std::reverse(front_to_back.primitives.begin(), front_to_back.primitives.end());
+        polygon_smooth::Technique smooth(ctx, scene,
+                                         {.coverage = polygon_smooth::Coverage::Shader});
         gl::Framebuffer target(ctx, {.width = scene.width,
                                      .height = scene.height,
                                      .color = gl::ColorFormat::RGBA8,
                                      .depth = false});
         gl::SceneRenderer aliased(ctx, scene);
-        gl::SceneRenderer smooth(ctx, front_to_back, gl::Shading::Coverage);
-        gl::FullscreenPass pass(ctx);
-        gl::Program background(ctx, {gl::FullscreenPass::vertex_shader(), "",
-                                     "#version 330\nuniform vec4 u_color;\nout vec4 c;\n"
-                                     "void main() { c = u_color; }\n"});
-        const glm::vec4 bg(scene.background);
         auto aliased_frame = [&] {
             target.bind();
             aliased.clear(scene);
             aliased.draw();
-            gl.Finish();
+            target.read_rgba();
         };
-        auto smooth_frame = [&] {
-            target.bind();
-            gl.ClearColor(0, 0, 0, 0);
-            gl.Clear(GL_COLOR_BUFFER_BIT);
-            gl.Enable(GL_BLEND);
-            gl.BlendFunc(GL_SRC_ALPHA_SATURATE, GL_ONE);
-            smooth.draw();
-            background.use();
-            gl.Uniform4f(background.uniform("u_color"), bg.r, bg.g, bg.b, 1.0f);
-            pass.draw();
-            gl.UseProgram(0); // no program of ours stays current past its owner
-            gl.Disable(GL_BLEND);
-            gl.Finish();
-        };
+        auto smooth_frame = [&] { smooth.frame(); };
         aliased_frame(), smooth_frame(); // warm-up: shader compiles, first touches
         std::vector<double> ratios, aliased_ms, smooth_ms;
         for (int r = 0; r < o.repeat; ++r) {
@@ -1245,9 +1149,10 @@ void measure_polygon_smooth(const Options& o, const Scene& benchmark, GlBench& b
             {"h." + id,
              fmt("polygon_smooth shader path / one aliased pass (%s)", scene.name.c_str()),
              median(ratios), 2.0, "<=", "x",
-             fmt("%dx%d, %d triangles: median %.1f ms vs %.1f ms (paired, %d repeats)", scene.width,
-                 scene.height, int(scene.primitives.size()), median(smooth_ms), median(aliased_ms),
-                 o.repeat)});
+             fmt("%dx%d, %d triangles: median %.1f ms vs %.1f ms (paired, %d repeats); both "
+                 "frames read back",
+                 scene.width, scene.height, int(scene.primitives.size()), median(smooth_ms),
+                 median(aliased_ms), o.repeat)});
     }
 }
 

@@ -1,0 +1,33 @@
+// texture_brush_study — texture_brush with each point and line also drawn alone: its summed
+// alpha against its exact area (--json: per_primitive and worst_sum_error). The measurement
+// behind disparity.py's tables (the book's condition: the brush works while the texture's size
+// and the primitive's size on screen are close) and checks.py's coverage claims. The same flags
+// as texture_brush; --check bounds the same things.
+#include "app/sample_app.h"
+#include "app/tool_main.h"
+#include "texture_brush/program.h"
+
+using namespace aa;
+
+namespace {
+
+// Everything built anew on each call: `--batch` runs it many times in one process.
+int program(int argc, char** argv) {
+    SampleApp app("texture_brush_study",
+                  "texture_brush's points and lines, each also drawn alone: its summed coverage "
+                  "against its exact area");
+    texture_brush::program::Flags flags;
+    texture_brush::program::add_flags(app.cli(), flags);
+    bool sums = true;
+    app.cli().add_flag("--sums", sums, "each point and line drawn alone, its summed alpha against its "
+                                 "exact area (always on here)");
+    return app.run(argc, argv, [&](SampleApp& app) {
+        return texture_brush::program::run(app, flags, /*sums=*/true);
+    });
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    return program_main(argc, argv, program);
+}
