@@ -508,6 +508,132 @@ def write_rgb(pixels, dst):
     tmp.replace(dst)
 
 
+@block("multisample-resolves")
+def multisample_resolves(runs):
+    """4x MSAA on the perspective scene with each resolve: the pictures (img/msaa_*.png, 3x) and
+    each one's error against its own reference (the box for blit and box, the filtered image
+    for tent and Gaussian)."""
+    img = ROOT / "samples" / "multisample" / "img"
+    img.mkdir(exist_ok=True)
+    heads, caps, errs = [], [], []
+    for resolve in ("blit", "box", "tent", "gaussian"):
+        out, diff = runs.tmp / f"msaa_{resolve}.png", runs.tmp / f"msaa_diff_{resolve}.png"
+        extra = ["--out", out, "--diff-out", diff]
+        if resolve == "blit":
+            extra += ["--aliased-out", runs.tmp / "msaa_aliased.png",
+                      "--ref-out", runs.tmp / "msaa_reference.png"]
+        r = run_sample(runs.bin, "multisample", ["--samples", 4, "--resolve", resolve, *extra],
+                       1)
+        if "skipped" in r:
+            return f"(skipped: {r['skipped']})"
+        scale_up(out, img / f"msaa_{resolve}.png")
+        if resolve in ("blit", "tent"):  # the two the page shows: box and the filtered ideal
+            scale_up(diff, img / f"diff_msaa_{resolve}.png")
+        if resolve == "blit":
+            scale_up(runs.tmp / "msaa_aliased.png", img / "msaa_aliased.png")
+            scale_up(runs.tmp / "msaa_reference.png", img / "msaa_reference.png")
+        errs.append(f"| {resolve} | {r.get('reference', '')} | {cell(r, 'err')} | "
+                    f"{cell(r, 'all')} | {cell(r, 'pred')} |")
+        heads += [f"![{resolve}](img/msaa_{resolve}.png)"]
+        caps += [f"4× MSAA, `--resolve {resolve}`"]
+    diffs = [f"![difference, {x}](img/diff_msaa_{x}.png)" for x in ("blit", "tent")]
+    return "\n".join([
+        "| ![aliased](img/msaa_aliased.png) | " + " | ".join(heads[:2]) +
+        " | ![reference](img/msaa_reference.png) |", "|---|---|---|---|",
+        "| aliased: one sample per pixel | " + " | ".join(caps[:2]) +
+        " | exact area-sampled reference |",
+        "", "| " + " | ".join(heads[2:] + diffs) + " |", "|---|---|---|---|",
+        "| " + " | ".join(caps[2:]) + " | \\|blit − box reference\\| | \\|tent − tent-filtered "
+        "reference\\| |", "",
+        "![Colour legend: black ≤ 0.51/255; dark blue to white 0 to 0.25](../img/diff_legend.png)",
+        "",
+        "*The perspective scene, 192 × 128, 4 samples granted (llvmpipe), shown 3× enlarged. "
+        "Errors, each against its own reference (box for blit and box, the filtered image for "
+        "tent and Gaussian), with the share of pixels within 2/255 of the prediction:*", "",
+        "| resolve | judged against | edge RMSE | all-pixel RMSE | prediction |",
+        "|---|---|---:|---:|---|", *errs])
+
+
+@block("multisample-vs-accum")
+def multisample_vs_accum(runs):
+    """Edge RMSE against the exact box image: one sample, 4x MSAA, accum_jitter book 4 and 16."""
+    out = ["| scene | 1 sample | 4× MSAA (blit) | accum_jitter `book` 4 | accum_jitter `book` 16 |",
+           "|---|---:|---:|---:|---:|"]
+    for scene in ("perspective", "wedges", "edge"):
+        one = runs.get("multisample", ["--builtin", scene, "--samples", 1])
+        ms = runs.get("multisample", ["--builtin", scene, "--samples", 4])
+        b4 = runs.get("accum_jitter", accum(scene, "book", 4))
+        b16 = runs.get("accum_jitter", accum(scene, "book", 16))
+        out.append(f"| {scene} | {cell(one, 'err')} | {cell(ms, 'err')} | {cell(b4, 'err')} | "
+                   f"{cell(b16, 'err')} |")
+    return "\n".join(out)
+
+
+@block("multisample-granted")
+def multisample_granted(runs):
+    """What the driver grants for each asked count: the count and the sample positions."""
+    rows = ["| asked | granted | positions (in the pixel, y up) |", "|---:|---|---|"]
+    for n in (1, 2, 4, 8, 16):
+        r = runs.get("multisample", ["--samples", n])
+        if "skipped" in r:
+            rows.append(f"| {n} | SKIP: {r['skipped'].split(': ', 2)[-1]} | |")
+            continue
+        st = r["settings"]
+        pos = ", ".join(f"({x:g}, {y:g})" for x, y in st["sample_positions"])
+        granted = st["samples_granted"]
+        rows.append(f"| {n} | {granted}" + (" (single-sampled: the pixel centre)"
+                                            if granted <= 1 else "") + f" | {pos} |")
+    return "\n".join(rows + ["", f"Renderer: {renderer_of(list(runs.cache.values()))}."])
+
+
+@block("multisample-passes")
+def multisample_passes(runs):
+    """--passes K: K jittered passes of the 4x target, accumulated: the pattern's edge-coverage
+    error, each scene's edge RMSE against the exact box image and the prediction; accum_jitter's
+    book 16 beside them."""
+    scenes = ("perspective", "wedges", "edge")
+    rows = ["| passes × samples | pattern edge error | " + " | ".join(
+        f"{s} edge RMSE" for s in scenes) + " | prediction (worst scene) |",
+        "|---|---:|" + "---:|" * len(scenes) + "---|"]
+    for k in (1, 2, 4, 8, 16):
+        rs = [runs.get("multisample", ["--builtin", sc, "--samples", 4, "--passes", k])
+              for sc in scenes]
+        if any("skipped" in r for r in rs):
+            rows.append(f"| {k} × 4 | skip | " + " | ".join("–" for _ in scenes) + " | |")
+            continue
+        pe = rs[0]["settings"].get("pattern_edge_rms")
+        worst = min(rs, key=lambda r: r["prediction"]["fraction_within"] if r.get("prediction")
+                    else 1)
+        rows.append(f"| {k} × {rs[0]['settings']['samples_granted']}"
+                    + (" (plain MSAA)" if k == 1 else "") + " | "
+                    + (f"{pe:.4f}" if pe is not None else "–") + " | "
+                    + " | ".join(cell(r, "err") for r in rs) + f" | {pred(worst)} |")
+    b16 = [runs.get("accum_jitter", accum(sc, "book", 16)) for sc in scenes]
+    rows.append("| `accum_jitter` book 16 | – | " + " | ".join(cell(r, "err") for r in b16)
+                + " | |")
+    return "\n".join(rows)
+
+
+@block("multisample-grating")
+def multisample_grating(runs):
+    """Interior aliasing: the grating's interior RMSE against its exact pixel average, with one
+    sample, 4x MSAA and 4x MSAA with sample shading, and the worst prediction share."""
+    rows = ["| period | 1 sample | 4× MSAA | 4× MSAA + sample shading | prediction (worst) |",
+            "|---|---:|---:|---:|---|"]
+    for period in (1.3, 2.5, 8):
+        rs = [runs.get("multisample", ["--grating", period, "--samples", 1]),
+              runs.get("multisample", ["--grating", period, "--samples", 4]),
+              runs.get("multisample", ["--grating", period, "--samples", 4,
+                                       "--sample-shading"])]
+        if any("skipped" in r for r in rs):
+            rows.append(f"| {period:g} px | skip | skip | skip | |")
+            continue
+        worst = min(rs, key=lambda r: r["prediction"]["fraction_within"])
+        rows.append(f"| {period:g} px | " + " | ".join(
+            f"{r['metrics']['interior']['rmse']:.4f}" for r in rs) + f" | {pred(worst)} |")
+    return "\n".join(rows)
+
+
 @block("multisample-drawbacks")
 def multisample_drawbacks(runs):
     """10.2.4: pixel-aligned text and a 1-px box moving in 1/8 px steps, with and without
@@ -535,8 +661,9 @@ def multisample_drawbacks(runs):
     img = ROOT / "samples" / "multisample" / "img"
     img.mkdir(exist_ok=True)
     write_rgb(strip, img / "drawbacks.png")
-    return "\n".join(rows + ["", "![The eight steps (top to bottom, 1/8 px each) for each "
-                               "method (left to right, in the table's order)](img/drawbacks.png)"])
+    return "\n".join(rows + ["", "![The eight steps for each method](img/drawbacks.png)", "",
+                              "*The eight steps, top to bottom, 1/8 px each; the methods left "
+                              "to right in the table's order.*"])
 
 
 # ------------------------------------------------------------------------------------------------
@@ -775,11 +902,11 @@ def smooth_edge_rmse(runs):
 
 @block("smooth-gamma")
 def smooth_gamma(runs):
-    rope = {c: runs.get("smooth_lines", smooth("roping", c))
+    rope = {c: runs.get("smooth_lines_study", smooth("roping", c))
             for c in ("shader", "driver")}
-    fan = runs.get("smooth_lines", smooth("fan", "shader"))
-    rope_srgb = runs.get("smooth_lines", smooth("roping", "shader", "--srgb"))
-    fan_srgb = runs.get("smooth_lines", smooth("fan", "shader", "--srgb"))
+    fan = runs.get("smooth_lines_study", smooth("fan", "shader"))
+    rope_srgb = runs.get("smooth_lines_study", smooth("roping", "shader", "--srgb"))
+    fan_srgb = runs.get("smooth_lines_study", smooth("fan", "shader", "--srgb"))
     if any("skipped" in r for r in [*rope.values(), fan, rope_srgb, fan_srgb]):
         return "(skipped: the sample could not run here)"
     out = ["| display | roping (`roping`, shader) | roping (driver) | moiré (`fan`, shader) | "
@@ -802,7 +929,7 @@ def texture_brush_disparity(runs):
     unmipmapped linear brush."""
     sys.path.insert(0, str(ROOT / "samples" / "texture_brush"))
     import disparity
-    results = disparity.study(lambda args: runs.get("texture_brush", args))
+    results = disparity.study(lambda args: runs.get(disparity.PROGRAM, args))
     out = []
     for entry in disparity.FILTERS:
         f, m, name = entry[:3]
@@ -814,10 +941,269 @@ def texture_brush_disparity(runs):
     out += ["Worst summed coverage of one primitive (relative), linear without mipmaps:", ""]
     out += disparity.table(results, "linear", "off", "sum") + [""]
     out += ["The same, trilinear:", ""] + disparity.table(results, "trilinear", "on", "sum")
-    r = runs.get("texture_brush", disparity.args(64, 32, "trilinear", "on"))
+    r = runs.get(disparity.PROGRAM, disparity.args(64, 32, "trilinear", "on"))
     if "skipped" not in r:
         out += ["", f"Renderer: {r['renderer']}, backend {r['backend']}."]
     return "\n".join(out)
+
+
+# ------------------------------------------------------------------------------------------------
+# Blocks that run no sample ("static"): the technique's code between its markers, the
+# performance targets from their one stored run, the heatmap legend and the sample patterns.
+# `--check` regenerates exactly these and compares them with the pages byte for byte, so a page
+# whose code or cross-page figures drifted from their sources fails a test (tests/test_pages.py).
+
+STATIC = set()
+
+
+def static_block(name):
+    def register(f):
+        BLOCKS[name] = f
+        STATIC.add(name)
+        return f
+    return register
+
+
+TECHNIQUE_BEGIN, TECHNIQUE_END = "// [technique]", "// [/technique]"
+
+
+def technique_lines(path):
+    """The code between the `// [technique]` and `// [/technique]` lines of `path`, one string
+    per marked part; [] when the file or its markers are missing."""
+    if not Path(path).exists():
+        return []
+    parts, cur = [], None
+    for line in Path(path).read_text().splitlines():
+        if line.strip() == TECHNIQUE_BEGIN:
+            cur = []
+        elif line.strip() == TECHNIQUE_END and cur is not None:
+            parts.append("\n".join(cur).strip("\n"))
+            cur = None
+        elif cur is not None:
+            cur.append(line)
+    return parts
+
+
+def technique_code(sample):
+    """The page's code block: the marked part of samples/<sample>/technique.cpp, verbatim. None
+    (the block keeps what it holds) while the file has no markers."""
+    parts = technique_lines(ROOT / "samples" / sample / "technique.cpp")
+    if not parts:
+        return None
+    code = "\n\n// ...\n\n".join(parts)
+    return (f"From [`technique.cpp`](technique.cpp), the lines between its `{TECHNIQUE_BEGIN}` "
+            f"markers (the page is regenerated from the file, so it shows what runs):\n\n"
+            f"```cpp\n{code}\n```")
+
+
+def register_code_blocks(samples):
+    """One block `code-<sample>` per sample folder (underscores written as hyphens)."""
+    for s in samples:
+        static_block("code-" + s.replace("_", "-"))(lambda _runs, s=s: technique_code(s))
+
+
+# One run of perf_targets (its --json output), the only source of the performance ratios that
+# the pages and README.md quote: `figures.py --perf --bin build/bin` remakes it.
+PERF_FILE = ROOT / "scripts" / "figures_data" / "perf_targets.json"
+# Which targets each page quotes (perf_targets' ids, by prefix).
+PERF_OF = {"accum-jitter": ("a.", "b.", "c.", "d."), "motion-blur": ("e.",),
+           "multisample": ("f.",), "smooth-lines": ("g.",), "polygon-smooth": ("h.",),
+           "texture-brush": ("i.",), "all": ("",)}
+
+
+def perf_targets():
+    return json.loads(PERF_FILE.read_text()) if PERF_FILE.exists() else None
+
+
+def perf_value(t):
+    v = t.get("measured")
+    return "–" if v is None else f"{v:.3g}"
+
+
+def perf_table(prefixes):
+    p = perf_targets()
+    if p is None:
+        return f"(no stored run: {PERF_FILE.relative_to(ROOT)} is missing)"
+    rows = [t for t in p["targets"] if t["id"].startswith(prefixes)]
+    out = [f"`perf_targets --backend {p['backend']} --repeat {p['repeat']}`, one run "
+           f"({PERF_FILE.relative_to(ROOT)}): renderer *{p['renderer']}*, scene {p['scene']} "
+           f"{p['width']} × {p['height']}, {p['passes']} passes where a row has passes; "
+           f"{p.get('load', 'load not recorded')}. Ratios within one run, so they carry to "
+           f"another machine only as far as its renderer scales alike; on a shared machine "
+           f"the load moves them.", "",
+           "| id | target | goal | measured | |", "|---|---|---:|---:|---|"]
+    for t in rows:
+        goal = f"{t['compare']} {t['target']:g}" if t.get("target") is not None else ""
+        met = {True: "met", False: "not met"}.get(t.get("pass"), "")
+        out.append(f"| {t['id']} | {t['name']} | {goal} | {perf_value(t)} | {met} |")
+    return "\n".join(out)
+
+
+def register_perf_blocks():
+    for page, prefixes in PERF_OF.items():
+        static_block("perf-" + page)(lambda _runs, p=prefixes: perf_table(p))
+
+
+# The --diff-out heatmap's scale and ramp (common/app/sample_app.h kDiffFullScale and
+# kDiffNoiseFloor; common/image/compare.cpp ramp and diff_heatmap); tests/test_pages.py checks
+# that these copies equal the C++ constants.
+DIFF_FULL_SCALE = 0.25
+DIFF_NOISE_FLOOR = 0.51 / 255
+RAMP_STOPS = [(0.00, (0.00, 0.00, 0.00)), (0.10, (0.05, 0.05, 0.45)), (0.35, (0.45, 0.10, 0.75)),
+              (0.60, (0.90, 0.15, 0.35)), (0.85, (1.00, 0.85, 0.10)), (1.00, (1.00, 1.00, 1.00))]
+LEGEND = ROOT / "samples" / "img" / "diff_legend.png"
+FONT = Path("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")  # Debian fonts-dejavu-core
+
+
+def ramp(t):
+    t = min(max(t, 0.0), 1.0)
+    for (t0, c0), (t1, c1) in zip(RAMP_STOPS, RAMP_STOPS[1:]):
+        if t <= t1:
+            f = (t - t0) / (t1 - t0)
+            return tuple(a + f * (b - a) for a, b in zip(c0, c1))
+    return RAMP_STOPS[-1][1]
+
+
+def heat_colour(err):
+    """The heatmap's colour of a pixel whose largest channel error is `err`."""
+    return ramp(0.0 if err <= DIFF_NOISE_FLOOR else 0.10 + 0.90 * min(err / DIFF_FULL_SCALE, 1))
+
+
+def label(buf, x, y, text, size=13, colour=(1, 1, 1)):
+    """Text on an image where the font exists; a legend without its labels otherwise (the page's
+    caption says the same numbers)."""
+    if FONT.exists():
+        ImageBufAlgo.render_text(buf, x, y, text, size, str(FONT), colour)
+
+
+def to_buf(px):
+    spec = oiio.ImageSpec(px.shape[1], px.shape[0], 3, oiio.FLOAT)
+    buf = oiio.ImageBuf(spec)
+    buf.set_pixels(oiio.ROI(0, px.shape[1], 0, px.shape[0], 0, 1, 0, 3),
+                   np.ascontiguousarray(px, dtype=np.float32))
+    return buf
+
+
+def write_buf(buf, dst):
+    Path(dst).parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(dst).with_name("." + Path(dst).name + ".tmp.png")
+    if buf.has_error or not buf.write(str(tmp), oiio.UINT8):
+        raise RuntimeError(f"{dst}: cannot write: {buf.geterror()}")
+    tmp.replace(dst)
+
+
+def write_legend(dst=LEGEND):
+    """A strip: the colour of every error from 0 to the full scale, a black box for errors at or
+    under the noise floor, ticks at every 1/16."""
+    w, h, left, bar = 560, 56, 110, 22
+    px = np.full((h, w, 3), 1.0, np.float32)
+    px[4:4 + bar, 8:8 + 40] = 0.0
+    span = w - left - 30
+    for x in range(span + 1):
+        px[4:4 + bar, left + x] = heat_colour(DIFF_FULL_SCALE * max(x, 1) / span)
+    ticks = [i / 16 for i in range(5)]
+    for e in ticks:
+        x = left + round(span * e / DIFF_FULL_SCALE)
+        px[4 + bar:4 + bar + 6, max(x - 1, 0):x + 1] = 0.0
+    buf = to_buf(px)
+    dark = (0, 0, 0)
+    label(buf, 8, h - 8, "<= 0.51/255", 12, dark)
+    for e in ticks:
+        x = left + round(span * e / DIFF_FULL_SCALE)
+        label(buf, x - 12, h - 8, f"{e:g}" if e < DIFF_FULL_SCALE else ">= 0.25", 12, dark)
+    write_buf(buf, dst)
+
+
+def book_table(count):
+    """Table 10.1's set for `count`, as common/patterns/tables.cpp stores it (parsed from it, so
+    the plot shows the positions the programs use)."""
+    src = (ROOT / "common" / "patterns" / "tables.cpp").read_text()
+    body = src[src.index(f"case {count}:"):]
+    body = body[body.index("return"):]
+    body = body[:body.index(";")]
+    lat = re.search(r"lattice\(\{(.*)\}\s*,\s*(\d+)\s*,\s*(\d+)\)", body, re.S)
+    if lat:
+        dx, dy = int(lat.group(2)), int(lat.group(3))
+        pts = re.findall(r"\{\s*(\d+)\s*,\s*(\d+)\s*\}", lat.group(1))
+        return [(int(a) / dx, int(b) / dy) for a, b in pts]
+    return [(float(a), float(b)) for a, b in
+            re.findall(r"\{\s*([0-9.]+)\s*,\s*([0-9.]+)\s*\}", body)]
+
+
+def optimized_table(count):
+    """The pattern study's winner for `count` (common/patterns/optimized_tables.inc)."""
+    for line in (ROOT / "common" / "patterns" / "optimized_tables.inc").read_text().splitlines():
+        m = re.match(r"\{(\d+), [0-9.e-]+, [0-9.e-]+, \{(.*)\}\},?$", line.strip())
+        if m and int(m.group(1)) == count:
+            return [(int(a) / 256, int(b) / 256)
+                    for a, b in re.findall(r"\{(\d+), (\d+)\}", m.group(2))]
+    raise KeyError(count)
+
+
+PATTERN_PLOTS = ROOT / "samples" / "accum_jitter" / "img" / "patterns.png"
+
+
+def pattern_panels():
+    grid4 = [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)]
+    return [("regular 2 x 2 grid", grid4), ("book 4", book_table(4)), ("book 8", book_table(8)),
+            ("book 16", book_table(16)), ("optimized 4", optimized_table(4)),
+            ("optimized 8", optimized_table(8)), ("optimized 16", optimized_table(16))]
+
+
+def write_patterns(dst=PATTERN_PLOTS):
+    """One square per pattern: the pixel (grey border), the subpixel grid four times finer than
+    the sample spacing (the book's first rule), the centre (cross) and the samples (dots); y up."""
+    side, pad, top = 150, 14, 22
+    panels = pattern_panels()
+    w = len(panels) * (side + pad) + pad
+    px = np.full((side + top + pad, w, 3), 1.0, np.float32)
+    buf_labels = []
+    for k, (name, pts) in enumerate(panels):
+        x0, y0 = pad + k * (side + pad), top
+        sq = px[y0:y0 + side, x0:x0 + side]
+        n = len(pts)
+        cells = 4 * max(2, math.ceil(math.sqrt(n)))
+        for i in range(1, cells):
+            c = round(i * side / cells)
+            sq[:, c] = sq[c, :] = 0.88
+        sq[0, :] = sq[-1, :] = sq[:, 0] = sq[:, -1] = 0.35
+        m = side // 2
+        sq[m - 5:m + 6, m] = sq[m, m - 5:m + 6] = (0.9, 0.15, 0.35)
+        for (u, v) in pts:
+            cx, cy = u * (side - 1), (1 - v) * (side - 1)
+            yy, xx = np.ogrid[:side, :side]
+            sq[(xx - cx) ** 2 + (yy - cy) ** 2 <= 16] = (0.05, 0.05, 0.45)
+        buf_labels.append((x0, name))
+    buf = to_buf(px)
+    for x0, name in buf_labels:
+        label(buf, x0, 16, name, 13, (0, 0, 0))
+    write_buf(buf, dst)
+
+
+# Enlarged crops of pictures whose effect is a few pixels wide: (sample, source image in its
+# img/, x, y, width, height in the source's pixels, factor, crop's name). The sources are the
+# 3x figures, so a crop's pixel is factor x 3 screen pixels wide.
+CROPS = [("smooth_lines", "crossings_mask_on", 222, 138, 120, 96, 4, "crop_mask_on"),
+         ("smooth_lines", "crossings_mask_off", 222, 138, 120, 96, 4, "crop_mask_off"),
+         ("smooth_lines", "roping_gamma_1.0", 20, 950, 180, 54, 4, "crop_roping_gamma_1.0"),
+         ("smooth_lines", "roping_gamma_2.2", 20, 950, 180, 54, 4, "crop_roping_gamma_2.2")]
+
+
+def write_crops():
+    for sample, src, x, y, w, h, k, name in CROPS:
+        path = ROOT / "samples" / sample / "img" / f"{src}.png"
+        if not path.exists():
+            continue
+        px = read_pixels(path)[y:y + h, x:x + w, :3]
+        px = np.repeat(np.repeat(px, k, axis=0), k, axis=1)
+        write_rgb(px, path.with_name(f"{name}.png"))
+
+
+def static_images():
+    """The images that need no sample run (the crops: of the pictures already made)."""
+    write_legend()
+    write_patterns()
+    write_crops()
 
 
 def page_blocks(text):
@@ -825,8 +1211,14 @@ def page_blocks(text):
 
 
 def fill_page(text, made):
-    return BLOCK_RE.sub(lambda m: m.group(1) + made[m.group(2)].rstrip("\n") + "\n" + m.group(4),
-                        text)
+    """`text` with each block replaced by what was made for it; a block made as None (a static
+    block whose source is not there yet) keeps what it holds."""
+    def one(m):
+        body = made.get(m.group(2))
+        if body is None:
+            return m.group(0)
+        return m.group(1) + body.rstrip("\n") + "\n" + m.group(4)
+    return BLOCK_RE.sub(one, text)
 
 
 def sample_images(runs, name, decl):
@@ -835,15 +1227,76 @@ def sample_images(runs, name, decl):
     for fig in decl.get("figures", []):
         args = [str(a) for a in fig.get("args", [])]
         outs = {flag: runs.tmp / f"{name}_{image}.png" for flag, image in fig["images"].items()}
-        run_sample(runs.bin, name, args + [x for f, p in outs.items() for x in (f, p)], 1)
+        # "program": a figure made by another program of the sample (its study).
+        run_sample(runs.bin, fig.get("program", name),
+                   args + [x for f, p in outs.items() for x in (f, p)], 1)
         for flag, image in fig["images"].items():
             scale_up(outs[flag], img / f"{image}.png")
 
 
+def static_pages(samples, only):
+    """(page, text) of every page whose static blocks are checked: the chosen samples' pages,
+    the chapter index and the top README."""
+    pages = [samples[p]["dir"] / "README.md" for p in only]
+    pages += [ROOT / "samples" / "README.md", ROOT / "README.md"]
+    return [(p, p.read_text()) for p in pages if p.exists()]
+
+
+def check_static(samples, only):
+    """Regenerates every static block and compares it with the page; 0 when all are equal."""
+    bad = 0
+    for page, text in static_pages(samples, only):
+        made = {n: BLOCKS[n](None) for n in page_blocks(text) if n in STATIC}
+        new = fill_page(text, made)
+        if new != text:
+            names = [n for n in made if made[n] is not None and
+                     f"<!-- figures:begin {n} -->\n{made[n].rstrip()}\n<!-- figures:end -->"
+                     not in text]
+            print(f"figures.py --check: {page.relative_to(ROOT)}: blocks {', '.join(names)} "
+                  f"differ from what their sources give (run figures.py --static)",
+                  file=sys.stderr)
+            bad += 1
+    return 1 if bad else 0
+
+
+def write_static(samples, only):
+    for page, text in static_pages(samples, only):
+        made = {n: BLOCKS[n](None) for n in page_blocks(text) if n in STATIC}
+        new = fill_page(text, made)
+        if new != text:
+            write_page(page, new)
+
+
+def write_page(page, new):
+    tmp_page = page.with_name("." + page.name + ".tmp")
+    tmp_page.write_text(new)
+    tmp_page.replace(page)
+    print(f"figures.py: wrote {page.relative_to(ROOT)}")
+
+
+def run_perf(bin_dir):
+    """The one perf_targets run every page's performance figures come from."""
+    PERF_FILE.parent.mkdir(parents=True, exist_ok=True)
+    tmp = PERF_FILE.with_name("." + PERF_FILE.name + ".tmp")
+    cmd = [str(Path(bin_dir) / "perf_targets"), "--backend", "osmesa", "--repeat", "5",
+           "--json", str(tmp)]
+    p = subprocess.run(cmd, capture_output=True, text=True, stdin=subprocess.DEVNULL)
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)}: exit {p.returncode}: {p.stderr.strip()}")
+    j = json.loads(tmp.read_text())
+    # The machine's load over the run, as perf_targets prints it: the tables' caption says it.
+    loads = re.findall(r"\(load average .*\)", p.stdout + p.stderr)
+    j["load"] = loads[-1].strip("()") if loads else "load not printed"
+    tmp.write_text(json.dumps(j, indent=1) + "\n")
+    tmp.replace(PERF_FILE)
+
+
 def main(argv=None):
     samples = sample_folders.discover()
+    register_code_blocks(samples)
+    register_perf_blocks()
     ap = argparse.ArgumentParser(description="Make the sample pages' figures and tables.")
-    ap.add_argument("--bin", required=True, help="folder with the built programs (build/bin)")
+    ap.add_argument("--bin", help="folder with the built programs (build/bin)")
     ap.add_argument("--only", default=",".join(samples), help="comma-separated samples")
     ap.add_argument("--repeat", type=int, default=7, help="timed frames per table run")
     ap.add_argument("--no-images", action="store_true", help="blocks only")
@@ -851,22 +1304,41 @@ def main(argv=None):
     ap.add_argument("--print", action="store_true",
                     help="print the blocks instead of writing them into the pages")
     ap.add_argument("--data", help="also write every run's JSON result here")
+    ap.add_argument("--static", action="store_true",
+                    help="only the blocks and images that run no sample (code, performance "
+                         "targets from their stored run, legend, patterns); needs no --bin")
+    ap.add_argument("--check", action="store_true",
+                    help="regenerate the static blocks and exit 1 where a page differs")
+    ap.add_argument("--perf", action="store_true",
+                    help=f"first run perf_targets once into {PERF_FILE.relative_to(ROOT)}")
     a = ap.parse_args(argv)
-    if MISSING_MODULE and not a.no_images:
-        pkg = MODULE_PACKAGES.get(MISSING_MODULE, "python3-openimageio")
-        print(f"figures.py: Python module {MISSING_MODULE} missing: install the Debian package "
-              f"{pkg} (for {sys.executable})", file=sys.stderr)
-        return 2
-    bin_dir = Path(a.bin)
     only = [s for s in a.only.split(",") if s]
     for prog in only:
         if prog not in samples:
             print(f"figures.py: --only: no sample folder '{prog}' (samples: "
                   f"{', '.join(samples)})", file=sys.stderr)
             return 2
+    if a.check:
+        return check_static(samples, only)
+    if MISSING_MODULE and not (a.no_images and not a.static):
+        pkg = MODULE_PACKAGES.get(MISSING_MODULE, "python3-openimageio")
+        print(f"figures.py: Python module {MISSING_MODULE} missing: install the Debian package "
+              f"{pkg} (for {sys.executable})", file=sys.stderr)
+        return 2
+    if a.static:
+        static_images()
+        write_static(samples, only)
+        return 0
+    if not a.bin:
+        print("figures.py: --bin is needed (or --static / --check)", file=sys.stderr)
+        return 2
+    bin_dir = Path(a.bin)
+    for prog in only:
         if not (bin_dir / prog).is_file():
             print(f"figures.py: --bin {a.bin}: {prog} not built", file=sys.stderr)
             return 2
+    if a.perf:
+        run_perf(bin_dir)
     pages = {}
     for prog in only:
         page = samples[prog]["dir"] / "README.md"
@@ -876,6 +1348,8 @@ def main(argv=None):
             print(f"figures.py: {page}: no generator for block '{unknown[0]}'", file=sys.stderr)
             return 2
         pages[prog] = (page, text)
+    if not a.no_images:
+        static_images()
     with tempfile.TemporaryDirectory(prefix="aa-figures-") as tmp:
         runs = Runs(bin_dir, a.repeat, tmp)
         made = {}
@@ -891,12 +1365,13 @@ def main(argv=None):
                 if a.print:
                     print(f"\n<!-- {page.relative_to(ROOT)}: {name} -->\n{made[name]}")
             if not a.print and made:
+                # The page as it is now: it may have been edited while the samples ran.
+                text = page.read_text()
                 new = fill_page(text, made)
                 if new != text:
-                    tmp_page = page.with_name("." + page.name + ".tmp")
-                    tmp_page.write_text(new)
-                    tmp_page.replace(page)
-                    print(f"figures.py: wrote {page.relative_to(ROOT)}")
+                    write_page(page, new)
+        if not a.print and not a.no_tables:
+            write_static(samples, [])  # the chapter index and README.md
         if a.data:
             Path(a.data).write_text(json.dumps(runs.all_runs(), indent=1, default=str) + "\n")
     return 0

@@ -49,12 +49,12 @@ sweep.json (a new sample adds rows to the report by adding this file, nothing el
   }
 A flag whose value is true is passed bare (a switch); false or null leaves it out.
 
-This file is the entry point and assembles the page; each job is a module beside it:
+This file is the entry point; each job is a module beside it:
   report_sweeps.py   reading sweep.json files and planning the runs
-  report_running.py  running the samples (through aa_serve when enabled) and the tools
+  report_running.py  running the samples (through aa_worker: --batch workers) and the tools
   report_csv.py      results.csv
   report_plots.py    the gnuplot plots of speed against error
-  report_html.py     the page's sections built from the records
+  report_html.py     index.html: its sections built from the records, and their order
   report_studies.py  pattern_study and flicker_study and their sections
   report_common.py   constants and small helpers the others share
 """
@@ -68,101 +68,19 @@ import time
 from pathlib import Path
 
 
-from report_common import (BadSweep, DEFAULT_SAMPLES_DIR, DEFAULT_THRESHOLDS, driver_of,
-                           write_atomically)
+from report_common import BadSweep, DEFAULT_SAMPLES_DIR, DEFAULT_THRESHOLDS, write_atomically
 from report_sweeps import load_sweeps, plan_runs
 from report_running import (default_backend_first, execute, parse_drivers, progress_line,
                             resolve_drivers, run_perf_targets)
 from report_csv import write_csv
-from report_plots import front_indices, write_plots
-from report_html import (CSS, esc, html_hard_cases, html_levels, html_perf, html_plots,
-                         html_run_table, html_showcase, html_skipped)
-from report_studies import html_flicker_study, html_pattern_study, run_studies
-
-
-def drivers_text(meta, records):
-    """"llvmpipe (llvmpipe (LLVM 15.0.6, 256 bits)) on osmesa, egl; softpipe (softpipe) on egl"."""
-    drivers = meta.get("drivers") or [
-        {"name": d, "backends": meta["backends"], "renderer": None}
-        for d in dict.fromkeys(driver_of(r) for r in records)]
-    return "; ".join(f"{d['name']}" + (f" ({d['renderer']})" if d.get("renderer") else "")
-                     + f" on {', '.join(d['backends'])}"
-                     + (f" ({d['sweep']} sweep)" if d.get("sweep") else "") for d in drivers)
+from report_plots import write_plots
+from report_html import html_page
+from report_studies import run_studies
 
 
 def write_html(report_dir, meta, records, sweeps, plots, perf):
-    counts = {s: sum(1 for r in records if r["status"] == s) for s in ("ok", "skipped", "error")}
-    by_driver = {}
-    for r in records:
-        c = by_driver.setdefault(driver_of(r), {"ok": 0, "skipped": 0, "error": 0, "cpu_s": 0.0})
-        c[r["status"]] += 1
-        c["cpu_s"] += r.get("cpu_s") or 0.0
-    fronts = front_indices(records)
-    body = [
-        "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-        "<title>aa-suite: speed against error</title>", f"<style>{CSS}</style></head><body>",
-        "<h1>aa-suite: speed against error</h1>",
-        f"<p>{esc(meta['mode'])} sweep; Mesa drivers (GALLIUM_DRIVER, renderer) and backends: "
-        f"{esc(drivers_text(meta, records))}; "
-        f"{len(records)} runs: {counts['ok']} ok, {counts['skipped']} skipped, "
-        f"{counts['error']} errors; {meta['elapsed_s']:.0f} s ("
-        + esc(", ".join(f"{d}: {c['ok']} ok, {c['skipped']} skipped, {c['error']} errors, "
-                        f"{c['cpu_s']:.0f} CPU s" for d, c in by_driver.items()))
-        + "). Every sweep is run once per driver and backend; perf_targets and the studies "
-        f"on the default driver ({esc(meta.get('default_driver', 'default'))}) only. "
-        "Errors are measured against the "
-        "exact area-coverage reference (or the filtered reference for tent/gaussian); "
-        "\"edge\" = pixels the reference sees partly covered. Frame time is the median of "
-        "the --repeat timed frames. Data: <a href=\"results.csv\">results.csv</a>, "
-        "<a href=\"results.json\">results.json</a>.</p>",
-    ]
-    if counts["error"]:
-        body.append("<h2>Errors</h2><ul>")
-        for r in records:
-            if r["status"] == "error":
-                body.append(f"<li>#{r['index']} {esc(r['sample'])} {esc(driver_of(r))} "
-                            f"{esc(r['backend'])} "
-                            f"{esc(r['scene'])} {esc(r['settings'])}: {esc(r['reason'])}</li>")
-        body.append("</ul>")
-    body.append("<h2>Fastest technique for each error level</h2>")
-    body.append("<p>Among the runs judged against the scene's reference (the exact box one "
-                "where the scene has runs judged against it, else the one most of them are; the "
-                "heading names it), per scene, driver "
-                "and backend: the lowest median frame time whose edge RMSE is at most the level "
-                "(first side by side for each scene, then each driver and backend with the "
-                "run's settings).</p>")
-    body.append(html_levels(records, meta["thresholds"]))
-    body.append("<h2>Error against frame time</h2>")
-    body.append("<p>Log-log, one plot per scene, driver and backend, on the scene's common "
-                "axes; one line per series, its points along the first axis of the "
-                "sample's sweep; circles on the dashed staircase are the Pareto front (no other "
-                "run of that driver and backend is both faster and more accurate; those rows "
-                "are green in the tables). A scene seen by several drivers or backends first "
-                "gets a plot of their fronts together.</p>")
-    body.append(html_plots(plots, records))
-    body.append('<h2 id="skipped">Skipped runs</h2>')
-    body.append("<p>A run skips (exit 77) when the driver or backend lacks what it needs; "
-                "the reason is the program's. These are not errors.</p>")
-    body.append(html_skipped(records))
-    for sw in sweeps:
-        recs = [r for r in records if r["sample"] == sw["program"]]
-        body.append(f'<h2 id="{esc(sw["program"])}">{esc(sw["title"])}</h2>')
-        if sw["description"]:
-            body.append(f"<p>{esc(sw['description'])}</p>")
-        body.append(html_showcase(sw, records))
-        body.append(html_run_table(recs, fronts))
-    body.append("<h2>Performance targets (perf_targets)</h2>")
-    body.append(html_perf(report_dir, perf))
-    body.append('<h2 id="pattern_study">Pattern study: where to put the samples (10.2)</h2>')
-    body.append(html_pattern_study(report_dir, meta))
-    body.append('<h2 id="flicker_study">Flicker study: a moving quarter-pixel fragment (10.3)</h2>')
-    body.append(html_flicker_study(report_dir, meta))
-    hard = html_hard_cases(report_dir)
-    if hard is not None:
-        body.append("<h2>Hard cases</h2>")
-        body.append(hard)
-    body.append("</body></html>")
-    write_atomically(report_dir / "index.html", "\n".join(body) + "\n")
+    write_atomically(report_dir / "index.html",
+                     html_page(report_dir, meta, records, sweeps, plots, perf))
 
 
 # ------------------------------------------------------------------------------------------------

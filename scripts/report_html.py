@@ -1,11 +1,15 @@
-"""index.html: the page's sections built from the records."""
+"""index.html: the page's sections built from the records, and the page itself (html_page):
+what a technique does first (the speed-error plots, one image row per technique), then the
+tables (fastest technique per error level, every run), then the skips, the performance targets
+and the studies."""
 
 import html
 import json
 import os
 
 from report_common import dig, driver_of, fmt_num, num
-from report_plots import group_label, plot_groups, point, reference_of, scene_references
+from report_plots import (group_label, plot_groups, point, reference_of, scene_reference_counts,
+                          scene_references)
 
 # ------------------------------------------------------------------------------------------------
 # index.html
@@ -21,13 +25,45 @@ tr.skipped td { color: #888; } tr.error td { background: #fdd; } tr.front td { b
 .showcase { display: grid; grid-template-columns: repeat(4, minmax(0, max-content)); gap: 12px; }
 .showcase figure { min-width: 0; }
 .showcase img.px { max-width: 100%; height: auto; }
+.showcase figcaption { width: 0; min-width: 100%; } /* a caption wraps to its image's width */
 .plots { display: flex; flex-wrap: wrap; gap: 12px; }
 figure { margin: 0; } figcaption { font-size: 12px; text-align: center; }
 img.plot { width: 640px; }
 img.px { image-rendering: pixelated; border: 1px solid #999; }
 .pass { color: #070; font-weight: bold; } .fail { color: #b00; font-weight: bold; }
 code { font-size: 12px; }
+/* The heatmap's colour legend under the diff image: the ramp from just above the noise floor
+   to the full scale, ticks at the ramp's stops. width 0 + min-width 100%: it takes the
+   heatmap's width and never widens its column. */
+.legend { margin-top: 4px; font-size: 10px; width: 0; min-width: 100%; }
+.legend .strip { height: 12px; border: 1px solid #999; }
+.legend .ticks { position: relative; height: 13px; }
+.legend .ticks span { position: absolute; transform: translateX(-50%); white-space: nowrap; }
+.legend .ticks span.first { transform: none; } .legend .ticks span.last { transform: translateX(-100%); }
+.legend .floor { display: inline-block; width: 10px; height: 10px; background: #000;
+                 vertical-align: middle; }
 """
+
+# The --diff-out heatmap's scale and colour ramp, for the legend: common/app/sample_app.h
+# (kDiffFullScale, kDiffNoiseFloor) and common/image/compare.cpp (ramp, diff_heatmap: an error
+# e above the floor maps to t = 0.10 + 0.90 min(e / scale, 1), at or below it to black).
+# tests/test_report_page.py checks that these copies equal the C++ ones. A run's JSON carries
+# the scale and floor it used (diff_scale, diff_noise_floor); the legend takes those first.
+DIFF_FULL_SCALE = 0.25
+DIFF_NOISE_FLOOR = 0.51 / 255
+RAMP_STOPS = [(0.00, (0.00, 0.00, 0.00)), (0.10, (0.05, 0.05, 0.45)), (0.35, (0.45, 0.10, 0.75)),
+              (0.60, (0.90, 0.15, 0.35)), (0.85, (1.00, 0.85, 0.10)), (1.00, (1.00, 1.00, 1.00))]
+RAMP_START = 0.10  # diff_heatmap's t for an error just above the floor
+
+# What each reference kind a program names (its JSON "reference") is, for table headings.
+REFERENCE_WORDS = {
+    "exact-box": "exact area coverage per pixel, box filter",
+    "exact-shutter-box": "exact coverage integrated over the shutter interval, box in time",
+    "filtered-tent": "exact coverage through a tent filter",
+    "filtered-gaussian": "exact coverage through a gaussian filter",
+    "composited-area-over": "exact line areas composited with over blending",
+    "composited-area-add": "exact line areas composited with additive blending",
+}
 
 
 def esc(x):
@@ -45,30 +81,100 @@ def img_tag(rel, alt, width=None, height=None, scale=2):
     return f'<img class="px" src="{esc(rel)}" alt="{esc(alt)}"{size}>'
 
 
-def html_showcase(sweep, records):
-    parts = []
-    for rec in records:
-        if rec["sample"] != sweep["program"] or not rec["showcase"] or rec["status"] != "ok":
+def reference_text(kind):
+    """ "exact-shutter-box (exact coverage integrated over the shutter ...)" or the bare kind."""
+    words = REFERENCE_WORDS.get(kind)
+    return f"{kind} ({words})" if words else str(kind)
+
+
+def css_rgb(c):
+    return "rgb(" + ", ".join(str(round(255 * x)) for x in c) + ")"
+
+
+def legend_ticks(scale):
+    """[(fraction along the strip, error)] at the ramp's stops above its start: where the
+    colour turns, so a reader can name the error of each hue."""
+    return [((t - RAMP_START) / (1 - RAMP_START), scale * (t - RAMP_START) / (1 - RAMP_START))
+            for t, _ in RAMP_STOPS if t >= RAMP_START]
+
+
+def html_legend(scale=DIFF_FULL_SCALE, floor=DIFF_NOISE_FLOOR):
+    """The colour legend of a heatmap drawn with full scale `scale` and noise floor `floor`: a
+    CSS strip whose gradient has the ramp's stops, the error at each stop under it, and the
+    black of errors at or under the floor."""
+    stops = ", ".join(f"{css_rgb(c)} {100 * (t - RAMP_START) / (1 - RAMP_START):.2f}%"
+                      for t, c in RAMP_STOPS if t >= RAMP_START)
+    ticks = legend_ticks(scale)
+    spans = []
+    for i, (f, e) in enumerate(ticks):
+        cls = ' class="first"' if i == 0 else ' class="last"' if i == len(ticks) - 1 else ""
+        text = "0" if i == 0 else (f"&ge;{e:.3g}" if i == len(ticks) - 1 else f"{e:.3g}")
+        spans.append(f'<span{cls} style="left: {100 * f:.2f}%">{text}</span>')
+    return (f'<div class="legend" data-scale="{scale:.6g}" data-floor="{floor:.6g}">'
+            f'<div class="strip" style="background: linear-gradient(to right, {stops})"></div>'
+            f'<div class="ticks">{"".join(spans)}</div>'
+            f'<div><span class="floor"></span> &le; {floor:.2g} ({floor * 255:.2g}/255): none; '
+            f"white: {scale:g} or more</div></div>")
+
+
+def showcase_runs(sweep, records):
+    """The sweep's ok showcase runs in run order (the default driver and backend first)."""
+    return [rec for rec in records if rec["sample"] == sweep["program"] and rec["showcase"]
+            and rec["status"] == "ok"]
+
+
+def image_row(rec):
+    """aliased | technique | reference | difference (with its legend) of one run."""
+    r = rec["result"]
+    w, h = r.get("width"), r.get("height")
+    scale = 2 if (w or 0) <= 256 else 1  # small windows: show the pixels
+    captions = [("aliased", "aliased (1 sample at the pixel centre)"),
+                ("out", f"technique: {rec['sample']}"),
+                ("ref", f"reference: {r.get('reference', '')}"),
+                ("diff", "difference |technique - reference|")]
+    parts = ['<div class="showcase">']
+    for kind, cap in captions:
+        if kind not in rec["images"]:
             continue
-        r = rec["result"]
-        w, h = r.get("width"), r.get("height")
-        scale = 2 if (w or 0) <= 256 else 1  # small windows: show the pixels
-        parts.append(f"<p>{esc(group_label(driver_of(rec), rec['backend']))} "
-                     f"({esc(r.get('renderer', ''))}), scene "
-                     f"<b>{esc(rec['scene'])}</b>, {esc(rec['settings'])}: "
-                     f"{esc(fmt_num(r.get('frame_ms'), 4))} ms, edge RMSE "
-                     f"{esc(fmt_num(dig(r, 'metrics', 'edge', 'rmse'), 4))}</p>")
-        parts.append('<div class="showcase">')
-        captions = [("aliased", "aliased (1 sample, pixel centre)"), ("out", "antialiased"),
-                    ("ref", f"reference ({r.get('reference', '')})"),
-                    ("diff", "|antialiased - reference| heatmap")]
-        for kind, cap in captions:
-            if kind in rec["images"]:
-                parts.append(f"<figure>{img_tag(rec['images'][kind], cap, w, h, scale)}"
-                             f"<figcaption>{esc(cap)}</figcaption></figure>")
-        parts.append("</div>")
-    if not parts:
+        legend = ""
+        if kind == "diff":
+            scale, floor = num(r.get("diff_scale")), num(r.get("diff_noise_floor"))
+            legend = html_legend(DIFF_FULL_SCALE if scale is None or scale <= 0 else scale,
+                                 DIFF_NOISE_FLOOR if floor is None else floor)
+        parts.append(f"<figure>{img_tag(rec['images'][kind], cap, w, h, scale)}{legend}"
+                     f"<figcaption>{esc(cap)}</figcaption></figure>")
+    parts.append("</div>")
+    return "\n".join(parts)
+
+
+def run_summary(rec):
+    r = rec["result"]
+    return (f"{esc(group_label(driver_of(rec), rec['backend']))} "
+            f"({esc(r.get('renderer', ''))}): "
+            f"{esc(fmt_num(r.get('frame_ms'), 4))} ms, edge RMSE "
+            f"{esc(fmt_num(dig(r, 'metrics', 'edge', 'rmse'), 4))} against "
+            f"{esc(r.get('reference', ''))} ({run_link(rec)})")
+
+
+def html_showcase(sweep, records):
+    """One image row for the technique: its showcase run on the first driver and backend that
+    ran it; the same settings on the other drivers and backends as a line each, with links to
+    their images (one row per technique keeps the pictures before the tables short)."""
+    runs = showcase_runs(sweep, records)
+    if not runs:
         return "<p>No showcase run succeeded.</p>"
+    first = runs[0]
+    parts = [f"<p>Scene <b>{esc(first['scene'])}</b>, {esc(first['settings'])}; "
+             f"{run_summary(first)}</p>", image_row(first)]
+    if len(runs) > 1:
+        parts.append("<p>The same run elsewhere:</p><ul>")
+        names = [("aliased", "aliased"), ("out", "technique"), ("ref", "reference"),
+                 ("diff", "difference")]
+        for rec in runs[1:]:
+            links = ", ".join(f'<a href="{esc(rec["images"][k])}">{n}</a>' for k, n in names
+                              if k in rec["images"])
+            parts.append(f"<li>{run_summary(rec)}: {links}</li>")
+        parts.append("</ul>")
     return "\n".join(parts)
 
 
@@ -131,60 +237,92 @@ def fastest_at_levels(recs, thresholds, reference="exact-box"):
     return out
 
 
-def html_driver_levels(groups, thresholds, refs):
-    """Per scene seen by more than one driver or backend, one table: a row per level, a column
-    per driver x backend with the fastest run that reaches it there: which driver gives which
-    error at which cost, side by side."""
+def left_out_text(scene, counts, reference):
+    """What a scene's tables leave out: the runs judged against another reference than the
+    tables' (a different target image: tent and gaussian filters, composited lines)."""
+    others = {k: n for k, n in counts.get(scene, {}).items() if k != reference}
+    if not others:
+        return ""
+    return ("<p>Not in these tables (judged against another reference, so a different target "
+            "image; see the plots): " + "; ".join(
+                f"{n} runs against {esc(k)}" for k, n in sorted(others.items())) + ".</p>")
+
+
+def level_table_open(scene, reference, group=""):
+    """The <table> tag of a level table: the page test reads scene, group and reference."""
+    return (f'<table class="levels" data-scene="{esc(scene)}" data-group="{esc(group)}" '
+            f'data-reference="{esc(reference)}">')
+
+
+def html_driver_levels(scene, per_group, thresholds, reference):
+    """For a scene seen by more than one driver or backend, one table: a row per level, a
+    column per driver x backend with the fastest run that reaches it there: which driver gives
+    which error at which cost, side by side."""
+    if len(per_group) < 2:
+        return ""
+    parts = [f"<h4>{esc(scene)}: every driver and backend, against {esc(reference)}</h4>",
+             level_table_open(scene, reference) + "<tr><th>edge RMSE &le;</th>" + "".join(
+                 f"<th>{esc(group_label(d, b, rs))}</th>" for (d, b), rs in per_group.items())
+             + "</tr>"]
+    best = {k: dict(fastest_at_levels(recs, thresholds, reference))
+            for k, recs in per_group.items()}
+    for t in thresholds:
+        cells = []
+        for k in per_group:
+            r = best[k][t]
+            cells.append(f"<td>{none_text(per_group[k], reference)}</td>" if r is None else
+                         f'<td title="{esc(r["settings"])}">{esc(fmt_num(point(r)[0], 4))} ms: '
+                         f'{esc(r["sample"])} ({run_link(r)})</td>')
+        parts.append(f'<tr><td class="n">{t:g}</td>' + "".join(cells) + "</tr>")
+    parts.append("</table>")
+    return "\n".join(parts)
+
+
+def html_group_levels(scene, driver, backend, recs, thresholds, reference):
+    """One scene on one driver and backend: per level the fastest run and its settings."""
+    renderer = next((r["result"].get("renderer") for r in recs
+                     if r["result"].get("renderer")), "")
+    group = group_label(driver, backend, recs)
+    parts = [f"<h4>{esc(scene)} on {esc(group)}"
+             + (f" <small>({esc(renderer)})</small>" if renderer else "")
+             + f", against {esc(reference)}</h4>",
+             level_table_open(scene, reference, group_label(driver, backend))
+             + "<tr><th>edge RMSE &le;</th><th>fastest run</th><th>settings</th>"
+             "<th>frame ms</th><th>edge RMSE</th></tr>"]
+    for t, r in fastest_at_levels(recs, thresholds, reference):
+        if r is None:
+            parts.append(f'<tr><td class="n">{t:g}</td>'
+                         f'<td colspan="4">{none_text(recs, reference)}</td></tr>')
+        else:
+            parts.append(f'<tr><td class="n">{t:g}</td><td>{esc(r["sample"])} ({run_link(r)})</td>'
+                         f'<td>{esc(r["settings"])}</td>' + td_num(r["result"].get("frame_ms"))
+                         + td_num(point(r)[1]) + "</tr>")
+    parts.append("</table>")
+    return "\n".join(parts)
+
+
+def html_levels(records, thresholds):
+    """Per scene: the reference its tables judge against (the one most of its runs are judged
+    against: a motion scene's is the shutter one), the side-by-side table of its drivers and
+    backends, then one table per driver and backend."""
+    groups = plot_groups(records)
+    if not groups:
+        return "<p>No successful runs.</p>"
+    refs = scene_references(records)
+    counts = scene_reference_counts(records)
     scenes = {}
     for (scene, driver, backend), recs in groups.items():
         scenes.setdefault(scene, {})[(driver, backend)] = recs
     parts = []
     for scene, per_group in scenes.items():
-        if len(per_group) < 2:
-            continue
-        parts.append(f"<h3>{esc(scene)}: every driver and backend"
-                     + ("" if refs[scene] == "exact-box" else f" (vs {esc(refs[scene])})") + "</h3>")
-        parts.append("<table><tr><th>edge RMSE &le;</th>" + "".join(
-            f"<th>{esc(group_label(d, b, rs))}</th>" for (d, b), rs in per_group.items()) + "</tr>")
-        best = {k: dict(fastest_at_levels(recs, thresholds, refs[scene]))
-                for k, recs in per_group.items()}
-        for t in thresholds:
-            cells = []
-            for k in per_group:
-                r = best[k][t]
-                cells.append(f"<td>{none_text(per_group[k], refs[scene])}</td>" if r is None else
-                             f'<td title="{esc(r["settings"])}">{esc(fmt_num(point(r)[0], 4))} ms: '
-                             f'{esc(r["sample"])} ({run_link(r)})</td>')
-            parts.append(f'<tr><td class="n">{t:g}</td>' + "".join(cells) + "</tr>")
-        parts.append("</table>")
-    return "\n".join(parts)
-
-
-def html_levels(records, thresholds):
-    groups = plot_groups(records)
-    if not groups:
-        return "<p>No successful runs.</p>"
-    refs = scene_references(records)
-    parts = [html_driver_levels(groups, thresholds, refs)]
-    for (scene, driver, backend), recs in groups.items():
-        renderer = next((r["result"].get("renderer") for r in recs
-                         if r["result"].get("renderer")), "")
-        parts.append(f"<h3>{esc(scene)} on {esc(group_label(driver, backend, recs))}"
-                     + (f" <small>({esc(renderer)})</small>" if renderer else "")
-                     + ("" if refs[scene] == "exact-box" else f" (vs {esc(refs[scene])})")
-                     + "</h3>")
-        parts.append("<table><tr><th>edge RMSE &le;</th><th>fastest run</th><th>settings</th>"
-                     "<th>frame ms</th><th>edge RMSE</th></tr>")
-        for t, r in fastest_at_levels(recs, thresholds, refs[scene]):
-            if r is None:
-                parts.append(f'<tr><td class="n">{t:g}</td>'
-                             f'<td colspan="4">{none_text(recs, refs[scene])}</td></tr>')
-            else:
-                parts.append(f'<tr><td class="n">{t:g}</td><td>{esc(r["sample"])} ({run_link(r)})</td>'
-                             f'<td>{esc(r["settings"])}</td>' + td_num(r["result"].get("frame_ms"))
-                             + td_num(point(r)[1]) + "</tr>")
-        parts.append("</table>")
-    return "\n".join(parts)
+        ref = refs[scene]
+        parts.append(f'<h3 id="levels-{esc(scene)}">Scene {esc(scene)}: judged against '
+                     f"{esc(reference_text(ref))}</h3>")
+        parts.append(left_out_text(scene, counts, ref))
+        parts.append(html_driver_levels(scene, per_group, thresholds, ref))
+        for (driver, backend), recs in per_group.items():
+            parts.append(html_group_levels(scene, driver, backend, recs, thresholds, ref))
+    return "\n".join(p for p in parts if p)
 
 
 def html_unplotted(records, plots):
@@ -317,3 +455,111 @@ def html_hard_cases(report_dir):
         rows.append("<tr>" + "".join(f"<td>{_json_cell(c.get(k), report_dir)}</td>" for k in keys) + "</tr>")
     rows.append("</table>")
     return "\n".join(rows)
+
+
+# ------------------------------------------------------------------------------------------------
+# The page
+
+
+def drivers_text(meta, records):
+    """"llvmpipe (llvmpipe (LLVM 15.0.6, 256 bits)) on osmesa, egl; softpipe (softpipe) on egl"."""
+    drivers = meta.get("drivers") or [
+        {"name": d, "backends": meta["backends"], "renderer": None}
+        for d in dict.fromkeys(driver_of(r) for r in records)]
+    return "; ".join(f"{d['name']}" + (f" ({d['renderer']})" if d.get("renderer") else "")
+                     + f" on {', '.join(d['backends'])}"
+                     + (f" ({d['sweep']} sweep)" if d.get("sweep") else "") for d in drivers)
+
+
+def html_intro(meta, records):
+    counts = {s: sum(1 for r in records if r["status"] == s) for s in ("ok", "skipped", "error")}
+    by_driver = {}
+    for r in records:
+        c = by_driver.setdefault(driver_of(r), {"ok": 0, "skipped": 0, "error": 0, "cpu_s": 0.0})
+        c[r["status"]] += 1
+        c["cpu_s"] += r.get("cpu_s") or 0.0
+    return (
+        f"<p>{esc(meta['mode'])} sweep; Mesa drivers (GALLIUM_DRIVER, renderer) and backends: "
+        f"{esc(drivers_text(meta, records))}; "
+        f"{len(records)} runs: {counts['ok']} ok, {counts['skipped']} skipped, "
+        f"{counts['error']} errors; {meta['elapsed_s']:.0f} s ("
+        + esc(", ".join(f"{d}: {c['ok']} ok, {c['skipped']} skipped, {c['error']} errors, "
+                        f"{c['cpu_s']:.0f} CPU s" for d, c in by_driver.items()))
+        + "). Every sweep is run once per driver and backend; perf_targets and the studies "
+        f"on the default driver ({esc(meta.get('default_driver', 'default'))}) only. "
+        "Each run's error is measured against the reference its program names (results.csv, "
+        "column reference): the exact area-coverage one (exact-box), a filtered one for "
+        "tent/gaussian, the shutter-integrated one for motion blur, composited line areas for "
+        "the line samples. \"edge\" = pixels the reference sees partly covered. Frame time is "
+        "the median of the --repeat timed frames. Data: <a href=\"results.csv\">results.csv</a>, "
+        "<a href=\"results.json\">results.json</a>.</p>")
+
+
+def html_errors(records):
+    bad = [r for r in records if r["status"] == "error"]
+    if not bad:
+        return ""
+    return "\n".join(["<h2>Errors</h2><ul>"] + [
+        f"<li>#{r['index']} {esc(r['sample'])} {esc(driver_of(r))} {esc(r['backend'])} "
+        f"{esc(r['scene'])} {esc(r['settings'])}: {esc(r['reason'])}</li>" for r in bad]
+        + ["</ul>"])
+
+
+def html_page(report_dir, meta, records, sweeps, plots, perf):
+    """The whole of index.html."""
+    # report_studies builds on this module (esc, td_num): imported here, not at the top.
+    from report_plots import front_indices
+    from report_studies import html_flicker_study, html_pattern_study
+    fronts = front_indices(records)
+    body = [
+        "<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
+        "<title>aa-suite: speed against error</title>", f"<style>{CSS}</style></head><body>",
+        "<h1>aa-suite: speed against error</h1>", html_intro(meta, records), html_errors(records),
+        '<h2 id="plots">Error against frame time</h2>',
+        "<p>Log-log, one plot per scene, driver and backend, on the scene's common "
+        "axes; one line per series, its points along the first axis of the "
+        "sample's sweep; circles on the dashed staircase are the Pareto front (no other "
+        "run of that driver and backend is both faster and more accurate, against the "
+        "scene's reference; those rows are green in the run tables). A scene seen by several "
+        "drivers or backends first gets a plot of their fronts together.</p>",
+        html_plots(plots, records),
+        '<h2 id="images">Each technique: aliased, technique, reference, difference</h2>',
+        "<p>One run per technique (its sweep's showcase settings) on the first driver and "
+        "backend that ran it. The difference is the largest channel error of each pixel, "
+        "on the same colour scale for every technique (legend under each heatmap).</p>",
+    ]
+    for sw in sweeps:
+        body.append(f'<h3 id="{esc(sw["program"])}">{esc(sw["title"])}</h3>')
+        if sw["description"]:
+            body.append(f"<p>{esc(sw['description'])}</p>")
+        body.append(html_showcase(sw, records))
+    body += [
+        '<h2 id="levels">Fastest technique for each error level</h2>',
+        "<p>Per scene, driver and backend: the lowest median frame time whose edge RMSE is at "
+        "most the level, among the runs judged against the scene's reference: the one most "
+        "of its runs are judged against (a motion scene's is the shutter-integrated one), "
+        "named in each heading. First the drivers and backends side by side, then each with "
+        "the run's settings.</p>",
+        html_levels(records, meta["thresholds"]),
+        '<h2 id="runs">Every run</h2>',
+    ]
+    for sw in sweeps:
+        recs = [r for r in records if r["sample"] == sw["program"]]
+        body.append(f'<h3 id="{esc(sw["program"])}-runs">{esc(sw["title"])}</h3>')
+        body.append(html_run_table(recs, fronts))
+    body += [
+        '<h2 id="skipped">Skipped runs</h2>',
+        "<p>A run skips (exit 77) when the driver or backend lacks what it needs; "
+        "the reason is the program's. These are not errors.</p>",
+        html_skipped(records),
+        "<h2>Performance targets (perf_targets)</h2>", html_perf(report_dir, perf),
+        '<h2 id="pattern_study">Pattern study: where to put the samples (10.2)</h2>',
+        html_pattern_study(report_dir, meta),
+        '<h2 id="flicker_study">Flicker study: a moving quarter-pixel fragment (10.3)</h2>',
+        html_flicker_study(report_dir, meta),
+    ]
+    hard = html_hard_cases(report_dir)
+    if hard is not None:
+        body += ["<h2>Hard cases</h2>", hard]
+    body.append("</body></html>")
+    return "\n".join(b for b in body if b) + "\n"

@@ -28,17 +28,27 @@ def reference_of(rec):
 
 
 def scene_references(records):
-    """{scene: the reference its fronts and tables compare against}: "exact-box" where a run of
-    the scene is judged against it, else the reference most of the scene's runs are judged
-    against (motion_blur's exact-shutter-box, the line samples' composited-area-over). Runs
-    judged against another reference (a wider filter: tent, gaussian) have a different target
-    image, so they are plotted but take no part in the Pareto front or the per-level table."""
+    """{scene: the reference its fronts and tables compare against}: the one most of the
+    scene's plottable runs are judged against (a tie goes to "exact-box", then to the name
+    first in sort order, so the choice does not depend on run order). A motion scene's runs
+    are judged against the shutter-integrated reference (exact-shutter-box): comparing them
+    with the box one, which no run uses, would leave its table empty rather than failed. Runs
+    judged against another reference (a wider filter: tent, gaussian; a composited line
+    reference) have a different target image, so they are plotted but take no part in the
+    Pareto front or the per-level table."""
+    kinds = scene_reference_counts(records)
+    return {sc: min(k, key=lambda kind: (-k[kind], kind != "exact-box", kind))
+            for sc, k in kinds.items()}
+
+
+def scene_reference_counts(records):
+    """{scene: {reference: number of plottable runs judged against it}}."""
     kinds = {}
     for rec in records:
         if point(rec):
             k = kinds.setdefault(rec["scene"], {})
             k[reference_of(rec)] = k.get(reference_of(rec), 0) + 1
-    return {sc: "exact-box" if "exact-box" in k else max(k, key=k.get) for sc, k in kinds.items()}
+    return kinds
 
 
 def pareto_front(recs, reference="exact-box"):

@@ -6,10 +6,18 @@ headless Chromium and checks that every <img> loaded (naturalWidth > 0).
 The drivers: the report runs every sweep per Mesa driver (--drivers, default auto: llvmpipe,
 plus softpipe on egl where a probe gets it). Every row names its driver, and a row's renderer
 must be that driver's. When softpipe answers a probe made here directly (not through the
-report's servers), the plan must have softpipe runs, one at least must succeed with renderer
+report's workers), the plan must have softpipe runs, one at least must succeed with renderer
 "softpipe", its skipped runs must carry their reason onto the page, and the plots must have
 a softpipe plot and a softpipe series in a scene's comparison of fronts. And --plan checks
 that NAME:BACKEND@quick gives that driver the quick sweep in a full report (auto's softpipe).
+
+The page's shape: the speed-error plots and one image row per technique (aliased, technique,
+reference, difference) come before every table; each "fastest technique per error level"
+table is judged against the reference most of its scene's runs use (named in its heading),
+and its cells are what an independent pass over results.json finds; a motion scene's table
+(shutter reference) has a run reaching a level; every heatmap has a colour legend, drawn in
+the browser, with the scale and ramp of the C++ heatmap (checked first, without running
+anything).
 
     test_report_page.py --bin BUILD/bin [--source SRC] [--keep DIR] [--drivers SPEC]
 
@@ -49,7 +57,21 @@ window.addEventListener('load', function () {
   for (var k = 0; k < rows.length; ++k) {
     if (rows[k].getBoundingClientRect().right > width + 0.5) cut.push(rows[k].getAttribute('src'));
   }
+  // Every heatmap (a showcase *.diff.png) carries its legend in its figure, drawn at least
+  // half the image's width with the ramp as a gradient.
+  var nolegend = [];
+  for (var j = 0; j < rows.length; ++j) {
+    var src = rows[j].getAttribute('src') || '';
+    if (!/\.diff\.png$/.test(src)) continue;
+    var fig = rows[j].closest('figure');
+    var leg = fig && fig.querySelector('.legend .strip');
+    var w = leg ? leg.getBoundingClientRect().width : 0;
+    var bg = leg ? getComputedStyle(leg).backgroundImage : '';
+    if (!leg || w < 0.5 * rows[j].getBoundingClientRect().width || bg.indexOf('gradient') < 0)
+      nolegend.push(src);
+  }
   out.textContent = 'AA_IMG_CHECK ' + JSON.stringify({total: imgs.length, broken: bad, cut: cut,
+                                                      nolegend: nolegend,
                                                       width: width}) + ' END';
   document.body.appendChild(out);
 });
@@ -109,7 +131,7 @@ def check_csv(report_dir, plan):
 
 def probe_softpipe(bin_dir, plan):
     """The renderer a direct softpipe run on egl gets (the plan's first sample, --caps), or
-    None: the report's own probe goes through its servers, this one does not."""
+    None: the report's own probe goes through its workers, this one does not."""
     env = dict(os.environ, GALLIUM_DRIVER="softpipe")
     for prog in dict.fromkeys(r["sample"] for r in plan):
         exe = Path(bin_dir) / prog
@@ -215,7 +237,182 @@ def check_page(chromium, report_dir, work):
     if result.get("cut"):
         fail(f"image row wider than a {result['width']} px window: {result['cut'][0]} ends "
              f"outside it ({len(result['cut'])} images cut)")
+    if result.get("nolegend"):
+        fail(f"heatmap without a drawn colour legend in the browser: {result['nolegend'][0]} "
+             f"({len(result['nolegend'])} heatmaps)")
     return result["total"]
+
+
+# ------------------------------------------------------------------------------------------------
+# The page's shape: order, level tables, legends
+
+
+def check_legend_constants(source):
+    """The legend's copies of the heatmap's scale, noise floor and ramp (report_html.py) equal
+    the C++ that draws the heatmaps (common/app/sample_app.h, common/image/compare.cpp)."""
+    sys.path.insert(0, str(Path(source) / "scripts"))
+    import report_html
+    app = (Path(source) / "common" / "app" / "sample_app.h").read_text(encoding="utf-8")
+    full = re.search(r"kDiffFullScale\s*=\s*([0-9.]+)", app)
+    floor = re.search(r"kDiffNoiseFloor\s*=\s*([0-9.]+)\s*/\s*([0-9.]+)", app)
+    src = (Path(source) / "common" / "image" / "compare.cpp").read_text(encoding="utf-8")
+    ramp = src[src.index("glm::vec3 ramp(double t)"):]
+    stops = [(float(t), tuple(float(c) for c in (r, g, b))) for t, r, g, b in re.findall(
+        r"\{([0-9.]+), \{([0-9.]+)f, ([0-9.]+)f, ([0-9.]+)f\}\}", ramp[:ramp.index("return")])]
+    start = re.search(r"noise_floor \? 0\.0 : ([0-9.]+) \+ ([0-9.]+) \* std::min", src)
+    if not (full and floor and stops and start):
+        fail("cannot find kDiffFullScale, kDiffNoiseFloor, ramp's stops or diff_heatmap's "
+             "mapping in the C++ sources")
+    if float(full.group(1)) != report_html.DIFF_FULL_SCALE:
+        fail(f"legend full scale {report_html.DIFF_FULL_SCALE}, C++ {full.group(1)}")
+    if abs(float(floor.group(1)) / float(floor.group(2)) - report_html.DIFF_NOISE_FLOOR) > 1e-12:
+        fail(f"legend noise floor {report_html.DIFF_NOISE_FLOOR}, C++ {floor.group(1)}/"
+             f"{floor.group(2)}")
+    if stops != report_html.RAMP_STOPS:
+        fail(f"legend ramp stops {report_html.RAMP_STOPS}, compare.cpp {stops}")
+    if float(start.group(1)) != report_html.RAMP_START or \
+            abs(float(start.group(2)) - (1 - report_html.RAMP_START)) > 1e-12:
+        fail(f"legend ramp start {report_html.RAMP_START}, diff_heatmap {start.group(0)}")
+    # The ticks sit where the ramp turns: errors 0, 0.069, 0.139, 0.208, 0.25 at full scale
+    # 0.25 (stops 0.10, 0.35, 0.60, 0.85, 1.00 through t = 0.10 + 0.90 e / 0.25).
+    ticks = [round(e, 3) for _, e in report_html.legend_ticks(0.25)]
+    if ticks != [0.0, 0.069, 0.139, 0.208, 0.25]:
+        fail(f"legend ticks {ticks}, expected the ramp's stops 0, 0.069, 0.139, 0.208, 0.25")
+    print(f"legend: scale {full.group(1)}, floor {floor.group(1)}/{floor.group(2)}, "
+          f"{len(stops)} ramp stops as in the C++")
+
+
+def plottable(rec):
+    """(frame_ms, edge RMSE) of an ok run with both, or None (the report's own rule, restated
+    here so the tables are checked against an independent reading of results.json)."""
+    r = rec.get("result") or {}
+    ms = r.get("frame_ms")
+    err = ((r.get("metrics") or {}).get("edge") or {}).get("rmse")
+    if rec["status"] != "ok" or not isinstance(ms, (int, float)) or not isinstance(err, (int, float)):
+        return None
+    return (ms, err) if ms > 0 and err == err and abs(err) != float("inf") else None
+
+
+def check_order(page, runs):
+    """Plots, then the image rows (one per technique with a showcase run), then the tables."""
+    marks = {k: page.find(f'<h2 id="{k}">') for k in ("plots", "images", "levels", "runs")}
+    missing = [k for k, v in marks.items() if v < 0]
+    if missing:
+        fail(f"the page has no section id={missing[0]!r}")
+    if not marks["plots"] < marks["images"] < marks["levels"] < marks["runs"]:
+        fail(f"sections out of order (plots, images, levels, runs): {marks}")
+    tables = [m.start() for m in re.finditer(r"<table\b", page)]
+    if tables and tables[0] < marks["levels"]:
+        fail("a table comes before the fastest-technique tables, ahead of the plots and images")
+    # The speed-error plots are plot_<scene>_*.png (report_plots.write_plots); the studies'
+    # plots come with their sections after the tables.
+    late = [m.start() for m in re.finditer(r'<img class="plot" src="plot_|<div class="showcase">',
+                                           page) if m.start() > marks["levels"]]
+    if late:
+        fail(f"a speed-error plot or image row comes after the tables (at {late[0]})")
+    if not re.search(r'<img class="plot" src="plot_', page[:marks["images"]]):
+        fail("no speed-error plot before the image rows")
+    rows = page.count('<div class="showcase">')
+    want = len({r["sample"] for r in runs if r["showcase"] and r["status"] == "ok"})
+    if rows != want:
+        fail(f"{rows} image rows, expected one per technique with a showcase run ({want})")
+    return rows
+
+
+def main_references(runs):
+    """{scene: the reference most of its plottable runs are judged against (tie: exact-box,
+    then by name)}, and {scene: {reference: count}}."""
+    counts = {}
+    for r in runs:
+        if plottable(r):
+            ref = r["result"].get("reference", "exact-box")
+            counts.setdefault(r["scene"], {}).setdefault(ref, 0)
+            counts[r["scene"]][ref] += 1
+    return {sc: sorted(k, key=lambda x: (-k[x], x != "exact-box", x))[0]
+            for sc, k in counts.items()}, counts
+
+
+def check_levels(page, runs, thresholds):
+    """Each level table: judged against its scene's main reference, named in its heading; a
+    per-driver table's cells are the fastest run an independent pass finds; a motion scene
+    (shutter reference) reaches at least one level."""
+    by_index = {r["index"]: r for r in runs}
+    refs, _ = main_references(runs)
+    tables = re.findall(r'<h4>(.*?)</h4>\s*<table class="levels" data-scene="([^"]*)" '
+                        r'data-group="([^"]*)" data-reference="([^"]*)">(.*?)</table>', page, re.S)
+    if refs and not tables:
+        fail("no fastest-technique table on the page")
+    seen_scenes, reached = set(), {}
+    for heading, scene, group, ref, body in tables:
+        scene, group, ref = html.unescape(scene), html.unescape(group), html.unescape(ref)
+        seen_scenes.add(scene)
+        if ref != refs.get(scene):
+            fail(f"scene {scene}'s table judges against {ref}; most of its runs use "
+                 f"{refs.get(scene)}")
+        if f"against {html.escape(ref)}" not in heading:
+            fail(f"the heading of scene {scene}'s table does not name its reference {ref}: "
+                 f"{heading!r}")
+        rows = re.findall(r'<tr><td class="n">([0-9.e-]+)</td>(.*?)</tr>', body, re.S)
+        if [float(t) for t, _ in rows] != thresholds:
+            fail(f"scene {scene} table rows {[t for t, _ in rows]}, levels {thresholds}")
+        for t, cells in rows:
+            for idx in map(int, re.findall(r'href="#run(\d+)"', cells)):
+                rec = by_index.get(idx)
+                p = plottable(rec) if rec else None
+                if not p or rec["scene"] != scene or rec["result"].get("reference") != ref \
+                        or p[1] > float(t):
+                    fail(f"scene {scene} level {t}: run #{idx} is not an ok run of the scene "
+                         f"judged against {ref} within the level")
+                reached.setdefault(scene, set()).add(float(t))
+            if not group:
+                continue
+            cand = [r for r in runs if r["scene"] == scene and plottable(r)
+                    and f"{r.get('driver') or 'default'} on {r['backend']}" == group
+                    and r["result"].get("reference") == ref and plottable(r)[1] <= float(t)]
+            best = min(cand, key=lambda r: (plottable(r)[0], r["index"]), default=None)
+            got = re.findall(r'href="#run(\d+)"', cells)
+            if (best is None) != (not got) or (best and int(got[0]) != best["index"]):
+                fail(f"scene {scene} on {group} level {t}: the table has "
+                     f"{'#' + got[0] if got else 'no run'}, the fastest within it is "
+                     f"{'#' + str(best['index']) if best else 'none'}")
+    missing = sorted(set(refs) - seen_scenes)
+    if missing:
+        fail(f"scene {missing[0]} has plottable runs but no fastest-technique table")
+    motion = sorted(sc for sc, ref in refs.items() if ref.startswith("exact-shutter"))
+    if not any(r["sample"] == "motion_blur" and plottable(r) for r in runs):
+        print("note: no motion_blur run succeeded; the motion scenes' tables are not checked")
+    elif not motion:
+        fail("motion_blur's runs succeeded but no scene's tables use the shutter reference")
+    for sc in motion:
+        if not reached.get(sc):
+            fail(f"motion scene {sc}: no run reaches any level against {refs[sc]}")
+    return len(tables), {sc: min(reached[sc]) for sc in motion}
+
+
+def check_legends(page, runs):
+    """Every heatmap <img> of the page sits in a figure with a legend whose scale and floor are
+    its run's (diff_scale, diff_noise_floor of the run's JSON)."""
+    diffs = {r["images"]["diff"]: r for r in runs if r["status"] == "ok" and "diff" in r.get("images", {})}
+    n = 0
+    for fig in re.findall(r"<figure>(.*?)</figure>", page, re.S):
+        m = re.search(r'<img [^>]*src="([^"]*\.diff\.png)"', fig)
+        if not m:
+            continue
+        n += 1
+        src = html.unescape(m.group(1))
+        leg = re.search(r'class="legend" data-scale="([^"]+)" data-floor="([^"]+)"', fig)
+        if not leg:
+            fail(f"heatmap {src} has no legend in its figure")
+        rec = diffs.get(src)
+        if rec is None:
+            fail(f"heatmap {src} is not a run's diff image")
+        r = rec["result"]
+        for key, got in (("diff_scale", leg.group(1)), ("diff_noise_floor", leg.group(2))):
+            if key in r and abs(float(got) - r[key]) > 1e-6 * max(1.0, r[key]):
+                fail(f"heatmap {src}: legend {key} {got}, the run used {r[key]}")
+    if re.search(r'<img [^>]*src="[^"]*\.diff\.png"', page) and not n:
+        fail("a heatmap <img> outside a figure (no legend can sit beside it)")
+    return n
 
 
 def main():
@@ -226,6 +423,7 @@ def main():
     ap.add_argument("--drivers", default="auto", help="report.py --drivers (default auto)")
     a = ap.parse_args()
 
+    check_legend_constants(a.source)
     chromium = find_chromium()
     if not chromium:
         skip("chromium not installed")
@@ -252,9 +450,16 @@ def main():
         if not any(r["status"] == "ok" for r in rows):
             skip("no backend could run any sample (every run was skipped)")
         n_soft = check_drivers(report_dir, plan, rows, softpipe)
+        saved = json.loads((report_dir / "results.json").read_text(encoding="utf-8"))
+        page = (report_dir / "index.html").read_text(encoding="utf-8")
+        n_rows = check_order(page, saved["runs"])
+        n_tables, motion = check_levels(page, saved["runs"], saved["meta"]["thresholds"])
+        n_legends = check_legends(page, saved["runs"])
         n = check_page(chromium, report_dir, work)
         print(f"PASS: {len(rows)} rows as planned ({n_soft} softpipe runs ok), {n} images "
-              f"loaded in {chromium}")
+              f"loaded in {chromium}; {n_rows} image rows before {n_tables} level tables; "
+              f"motion scenes' tightest level reached: {motion}; {n_legends} heatmaps with "
+              "legends")
     finally:
         if not a.keep:
             shutil.rmtree(work, ignore_errors=True)

@@ -1,6 +1,7 @@
 // A scene split for motion blur's static-scene optimisations (book 10.7.1): the part that does
 // not move, the part that does, and the forms the optimisations draw them in. GL-free: the GL
-// side (samples/motion_blur/technique.h) draws these and the reference emulates the very same scenes.
+// side (samples/motion_blur/technique.h) draws these and the reference emulates the very same
+// scenes.
 #pragma once
 
 #include "scene/scene.h"

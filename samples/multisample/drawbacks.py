@@ -39,7 +39,7 @@ STEPS = 8
 # The methods compared, as (program, arguments): the same scene, no AA, 4x MSAA, 8 jittered
 # passes of the book's pattern.
 METHODS = [
-    ("aliased (the fix: drawn unjittered)", "multisample", ["--samples", "1"]),
+    ("aliased (drawn unjittered)", "multisample", ["--samples", "1"]),
     ("4x MSAA", "multisample", ["--samples", "4"]),
     ("accumulation, book 8", "accum_jitter", ["--pattern", "book", "--samples", "8",
                                               "--accum", "fbo"]),
