@@ -1095,10 +1095,11 @@ def write_buf(buf, dst):
 def write_legend(dst=LEGEND):
     """A strip: the colour of every error from 0 to the full scale, a black box for errors at or
     under the noise floor, ticks at every 1/16."""
-    w, h, left, bar = 560, 56, 110, 22
+    # The right margin holds the last label (">= 0.25", about 45 px at 12 px type).
+    left, span, bar, h = 110, 420, 22, 56
+    w = left + span + 60
     px = np.full((h, w, 3), 1.0, np.float32)
     px[4:4 + bar, 8:8 + 40] = 0.0
-    span = w - left - 30
     for x in range(span + 1):
         px[4:4 + bar, left + x] = heat_colour(DIFF_FULL_SCALE * max(x, 1) / span)
     ticks = [i / 16 for i in range(5)]
