@@ -6,6 +6,7 @@ benchmark, not a test (it asserts nothing).
   /usr/bin/python3 scripts/ref_bench.py --full           # also 1M triangles and 4096^2 (slow)
   /usr/bin/python3 scripts/ref_bench.py --sizes 1000,1000000 --windows 1024,4096 --repeat 5
   /usr/bin/python3 scripts/ref_bench.py --json out.json --bin build/bin
+  /usr/bin/python3 scripts/ref_bench.py --bin build/bin --before old/bin   # a change's speed-up
 
 Scenes: N random opaque triangles whose size shrinks with their index (triangle i fits in a disc
 of diameter W/2/sqrt(i+1) pixels, at least 1 px, centred anywhere in the W x W window), so the
@@ -24,7 +25,10 @@ change in the machine's load hits both):
            path's coverage is composited alone, so shared edges conflate (the exact reference
            does not). "loop" is the same loop with fill replaced by new_path: the Python and
            path-building part of the cairo figure (cairo ms - loop ms ~ pixman's own time).
-ratio = refrast ms (1 thread) / cairo ms; depth/painter = a depth row's refrast ms over its
+  before   with --before DIR: that folder's refrast on the same scene, 1 and 2 threads,
+           interleaved with the others (each run of each binary in turn), so a change is
+           measured against its baseline under the same load.
+ratio = refrast ms (1 thread) / cairo ms; speedup = before ms / refrast ms (1 thread); depth/painter = a depth row's refrast ms over its
 painter twin's; scaling = refrast ms (1 thread) / refrast ms (2 threads); ns/edge px = refrast
 ms (1 thread) per edge pixel (refrast's "edge_pixels"): flat when the cost is linear in edge
 pixels. noise = (max - min) / median of a figure's runs, the largest of refrast's and cairo's:
@@ -33,7 +37,8 @@ milliseconds, and distrust rows whose noise is large.
 
 --json FILE writes {"meta": {...}, "rows": [row, ...]}; a row holds size, window, order,
 refrast_ms, refrast_ms_runs, refrast_t2_ms, refrast_t2_ms_runs, refrast_wall_ms, cairo_ms,
-cairo_ms_runs, cairo_loop_ms, ratio, depth_over_painter (depth rows; null without a painter
+cairo_ms_runs, cairo_loop_ms, ratio, before_ms, before_ms_runs, before_t2_ms, before_ratio,
+speedup (the before_ fields null without --before), depth_over_painter (depth rows; null without a painter
 twin), thread_scaling, edge_pixels, slow_pixels, ns_per_edge_pixel, noise, repeat.
 """
 import argparse
@@ -128,18 +133,23 @@ def noise(runs):
     return (max(runs) - min(runs)) / med if med > 0 else 0.0
 
 
-def measure(refrast, cairo, scene, tris, w, depth, repeat, out, threads2):
-    """One row's runs, refrast (1 and 2 threads) and cairo interleaved."""
+def measure(refrast, cairo, scene, tris, w, depth, repeat, out, threads2, before=None):
+    """One row's runs, refrast (1 and 2 threads), the --before refrast and cairo interleaved."""
     ref, ref2, cai, loop, wall, report = [], [], [], [], [], {}
+    old, old2 = [], []
     for _ in range(repeat):
         report, ms_wall = time_refrast(refrast, scene, out)
         ref.append(report["ms"])
         wall.append(ms_wall)
+        if before:
+            old.append(time_refrast(before, scene, out)[0]["ms"])
         cai.append(time_cairo(cairo, tris, w, depth))
         if threads2:
             ref2.append(time_refrast(refrast, scene, out, threads=2)[0]["ms"])
+            if before:
+                old2.append(time_refrast(before, scene, out, threads=2)[0]["ms"])
         loop.append(time_cairo(cairo, tris, w, depth, fill=False))
-    return ref, ref2, cai, loop, wall, report
+    return ref, ref2, cai, loop, wall, report, old, old2
 
 
 def main():
@@ -155,6 +165,7 @@ def main():
     ap.add_argument("--no-threads", action="store_true", help="skip the 2-thread runs")
     ap.add_argument("--z", choices=["triangle", "vertex"], default="triangle",
                     help="one depth per triangle (default) or per vertex (intersecting)")
+    ap.add_argument("--before", type=Path, help="folder with a baseline refrast, run interleaved")
     ap.add_argument("--json", type=Path, help="also write the rows to this file")
     ap.add_argument("--keep", type=Path, help="write the scenes here instead of a temporary folder")
     args = ap.parse_args()
@@ -171,10 +182,14 @@ def main():
     refrast = args.bin / "refrast"
     if not refrast.is_file():
         sys.exit(f"ref_bench: no {refrast} (build the refrast target or pass --bin)")
+    before = args.before / "refrast" if args.before else None
+    if before and not before.is_file():
+        sys.exit(f"ref_bench: no {before} (--before takes the folder holding refrast)")
 
     rows = []
     print(f"{'size':>8} {'window':>6} {'order':>7} {'refrast ms':>10} {'cairo ms':>9} "
-          f"{'loop ms':>8} {'ratio':>6} {'d/p':>5} {'2 thr':>5} {'ns/edge':>7} {'noise':>5}")
+          f"{'loop ms':>8} {'ratio':>6} {'d/p':>5} {'2 thr':>5} {'ns/edge':>7} {'noise':>5}"
+          + (f" {'before':>8} {'b.ratio':>7} {'b.2thr':>6} {'speedup':>7}" if before else ""))
     with tempfile.TemporaryDirectory(prefix="ref_bench.") as tmp:
         folder = args.keep or Path(tmp)
         folder.mkdir(parents=True, exist_ok=True)
@@ -186,9 +201,9 @@ def main():
                     depth = order == "depth"
                     scene = folder / f"tris_{n}_{w}_{order}.json"
                     write_scene(scene, tris, w, depth)
-                    ref, ref2, cai, loop, wall, report = measure(
+                    ref, ref2, cai, loop, wall, report, old, old2 = measure(
                         refrast, cairo, scene, tris, w, depth, args.repeat,
-                        Path(tmp) / "out.png", not args.no_threads)
+                        Path(tmp) / "out.png", not args.no_threads, before)
                     row = {"size": n, "window": w, "order": order,
                            "refrast_ms": statistics.median(ref), "refrast_ms_runs": ref,
                            "refrast_t2_ms": statistics.median(ref2) if ref2 else None,
@@ -199,6 +214,11 @@ def main():
                            "edge_pixels": report.get("edge_pixels"),
                            "slow_pixels": report.get("slow_pixels"), "repeat": args.repeat}
                     row["ratio"] = row["refrast_ms"] / row["cairo_ms"]
+                    row["before_ms"] = statistics.median(old) if old else None
+                    row["before_ms_runs"] = old
+                    row["before_t2_ms"] = statistics.median(old2) if old2 else None
+                    row["before_ratio"] = row["before_ms"] / row["cairo_ms"] if old else None
+                    row["speedup"] = row["before_ms"] / row["refrast_ms"] if old else None
                     if order == "painter":
                         painter_ms = row["refrast_ms"]
                     row["depth_over_painter"] = (row["refrast_ms"] / painter_ms
@@ -214,10 +234,13 @@ def main():
                           f"{row['cairo_ms']:>9.1f} {row['cairo_loop_ms']:>8.1f} "
                           f"{row['ratio']:>6.2f} {fmt(row['depth_over_painter'], '>5.2f'):>5} "
                           f"{fmt(row['thread_scaling'], '>5.2f'):>5} "
-                          f"{fmt(row['ns_per_edge_pixel'], '>7.0f'):>7} {row['noise']:>5.2f}",
+                          f"{fmt(row['ns_per_edge_pixel'], '>7.0f'):>7} {row['noise']:>5.2f}"
+                          + (f" {row['before_ms']:>8.1f} {row['before_ratio']:>7.2f} "
+                             f"{fmt(row['refrast_ms'] and row['before_t2_ms'] and row['before_ms'] / row['before_t2_ms'], '>6.2f'):>6} "
+                             f"{row['speedup']:>7.2f}" if old else ""),
                           flush=True)
     if args.json:
-        meta = {"refrast": str(refrast), "threads": 1, "threads_scaling": 2, "seed": SEED,
+        meta = {"refrast": str(refrast), "before": str(before) if before else None, "threads": 1, "threads_scaling": 2, "seed": SEED,
                 "z": args.z, "repeat": args.repeat, "cpus": os.cpu_count(),
                 "load_average": list(os.getloadavg()),
                 "cairo": cairo.cairo_version_string(), "pycairo": cairo.version}

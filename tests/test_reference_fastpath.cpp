@@ -1,6 +1,7 @@
-// The exact reference's polygon-clipping path (Coverage::few_polygons, taken for pixels with
-// up to kFewPolygons partial polygons) against its general slab sweep (Coverage::integrate) on
-// random scenes: both are exact, so they must agree to rounding.
+// The exact reference's polygon-clipping path (Coverage::few_polygons: inclusion-exclusion for
+// up to kFewPolygons partial polygons, the cut uncovered region up to kManyPolygons) against its
+// general slab sweep (Coverage::integrate) on random scenes: both are exact, so they must agree
+// to rounding.
 #include "reference/coverage.h"
 #include "reference/reference.h"
 #include "reference_test_support.h"
@@ -18,7 +19,7 @@ using test::pixel_scene;
 // vertices sometimes on quarter-pixel positions (shared with pixel sides and with other
 // triangles), some quads split in two (shared edges), each vertex its own depth (so depth
 // planes cross inside pixels) or one depth per triangle.
-Scene random_scene(std::mt19937& rng, bool depth, bool vertex_z) {
+Scene random_scene(std::mt19937& rng, bool depth, bool vertex_z, int triangles = 40) {
     Scene s = pixel_scene(12, 12);
     s.depth_test = depth;
     std::uniform_real_distribution<double> u(0, 1);
@@ -26,7 +27,7 @@ Scene random_scene(std::mt19937& rng, bool depth, bool vertex_z) {
         const double v = c + r * (2 * u(rng) - 1);
         return u(rng) < 0.3 ? std::round(v * 4) / 4 : v;
     };
-    for (int t = 0; t < 40; ++t) {
+    for (int t = 0; t < triangles; ++t) {
         const double r = 0.3 + 5 * u(rng) * u(rng);
         const double cx = 12 * u(rng), cy = 12 * u(rng), z = 2 * u(rng) - 1;
         auto vz = [&] { return vertex_z ? 2 * u(rng) - 1 : z; };
@@ -42,14 +43,18 @@ Scene random_scene(std::mt19937& rng, bool depth, bool vertex_z) {
     return s;
 }
 
-TEST_CASE("few_polygons: the clipping path equals the slab sweep on random scenes",
-          "[reference][exact]") {
-    std::mt19937 rng(2024);
-    int fast = 0, swept = 0;
+// Every pixel that visible() integrates without the slab sweep, compared with the sweep over
+// the same candidates. Counts the pixels per branch of few_polygons: `few` (2..kFewPolygons
+// candidates) and `many` (more), and `swept` (visible() used the sweep itself).
+struct FastPathCounts {
+    int few = 0, many = 0, swept = 0, most = 0; // most: the largest candidate count compared
     double worst = 0;
-    for (int trial = 0; trial < 60; ++trial) {
+};
+
+void compare_with_sweep(std::mt19937& rng, int trials, int triangles, FastPathCounts& n) {
+    for (int trial = 0; trial < trials; ++trial) {
         const bool depth = trial % 3 != 0, vertex_z = trial % 2 == 0;
-        const WindowScene w = to_window(random_scene(rng, depth, vertex_z));
+        const WindowScene w = to_window(random_scene(rng, depth, vertex_z, triangles));
         const detail::Coverage coverage(w, 0, w.width, 0, w.height);
         detail::RowScratch rs;
         detail::PixelScratch ps;
@@ -62,10 +67,11 @@ TEST_CASE("few_polygons: the clipping path equals the slab sweep on random scene
                 coverage.visible(i, j, rs, nullptr, ps, parts);
                 const std::vector<int> prims(parts.who.begin(), parts.who.end() - 1);
                 if (parts.slow || prims.size() < 2) { // the sweep itself, or the one-edge path
-                    swept += parts.slow;
+                    n.swept += parts.slow;
                     continue;
                 }
-                ++fast;
+                ++(int(prims.size()) > detail::kFewPolygons ? n.many : n.few);
+                n.most = std::max(n.most, int(prims.size()));
                 coverage.integrate(i, j, prims, nullptr, ps, general);
                 REQUIRE(general.size() == parts.values.size());
                 for (std::size_t k = 0; k < general.size(); ++k) {
@@ -73,16 +79,39 @@ TEST_CASE("few_polygons: the clipping path equals the slab sweep on random scene
                     // Both exact: the difference is rounding of O(1) sums, ~1e-16; 1e-9 is the
                     // edge-pixel tolerance of exact.cpp, far above it.
                     CHECK(std::abs(parts.values[k] - general[k]) < 1e-9);
-                    worst = std::max(worst, std::abs(parts.values[k] - general[k]));
+                    n.worst = std::max(n.worst, std::abs(parts.values[k] - general[k]));
                 }
             }
         }
     }
-    INFO("fast " << fast << " swept " << swept << " worst " << worst);
+}
+
+TEST_CASE("few_polygons: the clipping path equals the slab sweep on random scenes",
+          "[reference][exact]") {
+    std::mt19937 rng(2024);
+    FastPathCounts n;
+    compare_with_sweep(rng, 60, 40, n);
+    INFO("few " << n.few << " many " << n.many << " swept " << n.swept << " worst " << n.worst);
     // Both paths must be exercised, or the comparison says nothing (measured on these seeds:
-    // 2346 clipping pixels, 1226 swept ones; worst difference 7.8e-16).
-    CHECK(fast > 500);
-    CHECK(swept > 20);
+    // before the `many` branch, 2346 clipping pixels and 1226 swept ones; worst difference
+    // 7.8e-16).
+    CHECK(n.few > 500);
+    CHECK(n.swept > 20);
+}
+
+TEST_CASE("few_polygons: many overlapping polygons, the cut region equals the slab sweep",
+          "[reference][exact]") {
+    // 300 triangles on 12 x 12 pixels: most pixels that need work have more than
+    // kFewPolygons partial ones, up to a few dozen.
+    std::mt19937 rng(99);
+    FastPathCounts n;
+    compare_with_sweep(rng, 12, 300, n);
+    WARN("many_polygons pixels " << n.many << " (at most " << n.most << " polygons), few "
+                                 << n.few << ", swept " << n.swept << ", worst " << n.worst);
+    // The branch must be exercised, far past kFewPolygons (measured on this seed: 1018
+    // pixels, up to 25 polygons, worst difference 1.7e-15; thresholds about a third and half).
+    CHECK(n.many > 300);
+    CHECK(n.most > 12);
 }
 
 } // namespace

@@ -18,6 +18,8 @@
 // cell and the result stays exact for interpenetrating planar primitives.
 #include "reference/coverage.h"
 
+#include "core/parallel.h"
+
 #include <algorithm>
 #include <bit>
 #include <cassert>
@@ -236,6 +238,31 @@ void clip_left_of(const std::vector<glm::dvec2>& in, glm::dvec2 p, glm::dvec2 q,
     }
 }
 
+// Both sides of the directed line p -> q at once: `left` as clip_left_of, `right` the part
+// with side <= 0. One side value per vertex, so the cut vertices of the two are the same.
+void split_by_line(const std::vector<glm::dvec2>& in, glm::dvec2 p, glm::dvec2 q,
+                   std::vector<glm::dvec2>& left, std::vector<glm::dvec2>& right) {
+    left.clear();
+    right.clear();
+    const glm::dvec2 d = q - p;
+    const std::size_t n = in.size();
+    auto side = [&](const glm::dvec2& v) { return d.x * (v.y - p.y) - d.y * (v.x - p.x); };
+    double db = side(in[0]);
+    for (std::size_t k = 0; k < n; ++k) {
+        const glm::dvec2& a = in[k];
+        const glm::dvec2& b = in[(k + 1) % n];
+        const double da = db;
+        db = k + 1 < n ? side(b) : side(in[0]);
+        if (da >= 0) left.push_back(a);
+        if (da <= 0) right.push_back(a);
+        if ((da > 0 && db < 0) || (da < 0 && db > 0)) {
+            const glm::dvec2 x = a + (b - a) * (da / (da - db));
+            left.push_back(x);
+            right.push_back(x);
+        }
+    }
+}
+
 double shoelace(const std::vector<glm::dvec2>& poly) {
     double twice = 0;
     const std::size_t n = poly.size();
@@ -299,38 +326,26 @@ WeightSet::WeightSet(const Filter& f, std::vector<int> dx_, std::vector<int> dy_
 
 // ---- Preparation and row classification -----------------------------------------------------
 
-Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int row1)
+Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int row1, int threads)
     : scene_(scene), col0_(col0), col1_(col1), row0_(row0), row1_(row1) {
     const std::size_t n = scene.primitives.size();
-    bounds_.resize(n);
-    if (scene.depth_test) {
-        planes_.reserve(n);
-        for (const auto& w : scene.primitives)
-            planes_.push_back(w.depth);
-    }
-    std::size_t vertices = 0;
-    for (const auto& w : scene.primitives)
-        vertices += w.polygon.size();
-    edges_.reserve(vertices);
-    first_edge_.resize(n + 1);
-    for (std::size_t p = 0; p < n; ++p) {
-        first_edge_[p] = std::uint32_t(edges_.size());
-        const auto& poly = scene.primitives[p].polygon;
-        for (std::size_t k = 0; k < poly.size(); ++k) {
-            const glm::dvec2& a = poly[k];
-            const glm::dvec2& b = poly[(k + 1) % poly.size()];
-            if (a.y == b.y) continue; // its ends are the ends of the neighbouring edges
-            const glm::dvec2& low = a.y < b.y ? a : b;
-            const glm::dvec2& high = a.y < b.y ? b : a;
-            edges_.push_back(
-                {low.y, high.y, low.x, (high.x - low.x) / (high.y - low.y), b.y < a.y});
-        }
-    }
-    first_edge_[n] = std::uint32_t(edges_.size());
-
-    // Bands: count each primitive's bands first, then place it, so the list is one array.
+    // Per primitive work in chunks on `threads` threads: at 1M triangles the arrays are
+    // ~170 MB, and first touching them (page faults, on this project's VMs ~10 us per 4 KiB
+    // when huge pages are short) was ~0.45 s of a 3.5 s render. The arrays are not
+    // zero-filled first (HugePageAllocator default-initializes): every element is written
+    // once, by the chunk that owns it, so the faults are taken in parallel too.
+    const int chunks = n < 4096 ? 1 : 64;
+    auto chunked = [&](auto&& body) { // body(p) for every primitive p
+        parallel_for(
+            chunks,
+            [&](int c) {
+                const std::size_t p1 = n * std::size_t(c + 1) / chunks;
+                for (std::size_t p = n * std::size_t(c) / chunks; p < p1; ++p)
+                    body(p);
+            },
+            chunks == 1 ? 1 : threads);
+    };
     const int bands = std::max(0, (row1 - row0 + kBandRows - 1) / kBandRows);
-    band_start_.assign(std::size_t(bands) + 1, 0);
     // Band range per primitive, b0 > b1 when it touches none.
     auto band_range = [&](std::size_t p, int& b0, int& b1) {
         const WindowPrimitive& w = scene.primitives[p];
@@ -344,14 +359,49 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
         b0 = (clamp_index(std::floor(b.ymin), row0, row1 - 1) - row0) / kBandRows;
         b1 = (clamp_index(std::ceil(b.ymax) - 1, row0, row1 - 1) - row0) / kBandRows;
     };
+    // A polygon's edges, horizontal ones left out: their ends are the neighbouring edges' ends.
+    auto is_edge = [](const glm::dvec2& a, const glm::dvec2& b) { return a.y != b.y; };
+
+    // Pass 1: bounds, band ranges, depth planes and each polygon's edge count.
+    bounds_.resize(n);
+    if (scene.depth_test) planes_.resize(n);
+    first_edge_.resize(n + 1);
+    first_edge_[0] = 0;
     HugeVector<std::pair<int, int>> ranges(n); // first and last band of each primitive
-    for (std::size_t p = 0; p < n; ++p) {
-        bounds_[p] = bounds_of(scene.primitives[p]);
-        auto& [b0, b1] = ranges[p];
-        band_range(p, b0, b1);
-        for (int b = b0; b <= b1; ++b)
+    chunked([&](std::size_t p) {
+        const WindowPrimitive& w = scene.primitives[p];
+        bounds_[p] = bounds_of(w);
+        band_range(p, ranges[p].first, ranges[p].second);
+        if (scene.depth_test) planes_[p] = w.depth;
+        std::uint32_t count = 0;
+        for (std::size_t k = 0; k < w.polygon.size(); ++k)
+            count += is_edge(w.polygon[k], w.polygon[(k + 1) % w.polygon.size()]);
+        first_edge_[p + 1] = count;
+    });
+    for (std::size_t p = 0; p < n; ++p)
+        first_edge_[p + 1] += first_edge_[p];
+
+    // Pass 2: the edges, each polygon's at its place.
+    edges_.resize(first_edge_[n]);
+    chunked([&](std::size_t p) {
+        const auto& poly = scene.primitives[p].polygon;
+        Edge* out = edges_.data() + first_edge_[p];
+        for (std::size_t k = 0; k < poly.size(); ++k) {
+            const glm::dvec2& a = poly[k];
+            const glm::dvec2& b = poly[(k + 1) % poly.size()];
+            if (!is_edge(a, b)) continue;
+            const glm::dvec2& low = a.y < b.y ? a : b;
+            const glm::dvec2& high = a.y < b.y ? b : a;
+            *out++ = {low.y, high.y, low.x, (high.x - low.x) / (high.y - low.y), b.y < a.y};
+        }
+    });
+
+    // Bands: count each primitive's bands first, then place it, so the list is one array
+    // (serial: a few ms at 1M triangles, and the order within a band must be ascending).
+    band_start_.assign(std::size_t(bands) + 1, 0);
+    for (std::size_t p = 0; p < n; ++p)
+        for (int b = ranges[p].first; b <= ranges[p].second; ++b)
             ++band_start_[std::size_t(b) + 1];
-    }
     for (int b = 0; b < bands; ++b)
         band_start_[std::size_t(b) + 1] += band_start_[std::size_t(b)];
     band_prims_.resize(band_start_[std::size_t(bands)]);
@@ -733,7 +783,7 @@ double Coverage::polygon_area_in_pixel(int p, int i, int j) const {
 bool Coverage::few_polygons(int i, int j, std::span<const int> prims, PixelScratch& ps,
                             std::vector<double>& out) const {
     const int K = int(prims.size());
-    if (K > kFewPolygons) return false;
+    if (K > kManyPolygons) return false;
     for (int p : prims)
         if (prim(p).shape != WindowPrimitive::Shape::Polygon) return false;
 
@@ -746,7 +796,8 @@ bool Coverage::few_polygons(int i, int j, std::span<const int> prims, PixelScrat
     order.resize(std::size_t(K));
     std::iota(order.begin(), order.end(), 0);
     if (scene_.depth_test) {
-        int below[kFewPolygons] = {}; // how many of the others are under each
+        int* const below = ps.below; // how many of the others are under each
+        std::fill(below, below + K, 0);
         for (int k = 0; k < K; ++k)
             for (int l = k + 1; l < K; ++l) {
                 const DepthPlane& zk = prim(prims[k]).depth;
@@ -765,6 +816,11 @@ bool Coverage::few_polygons(int i, int j, std::span<const int> prims, PixelScrat
         std::sort(order.begin(), order.end(), [&](int x, int y) { return below[x] < below[y]; });
         for (int t = 0; t < K; ++t) // a total order has the counts 0, 1, ..., K - 1
             if (below[order[t]] != t) return false;
+    }
+
+    if (K > kFewPolygons) {
+        many_polygons(i, j, prims, ps, out);
+        return true;
     }
 
     // Each candidate clipped to the pixel, in pixel-local coordinates.
@@ -817,6 +873,65 @@ bool Coverage::few_polygons(int i, int j, std::span<const int> prims, PixelScrat
     return true;
 }
 
+void Coverage::many_polygons(int i, int j, std::span<const int> prims, PixelScratch& ps,
+                             std::vector<double>& out) const {
+    const int K = int(prims.size());
+    const glm::dvec2 origin(i, j);
+    // The uncovered part of the pixel, as disjoint convex pieces: at first the pixel itself.
+    auto& region_v = ps.region_v;
+    auto& region = ps.region;
+    region_v.assign({{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}});
+    region.assign(1, {0, 4});
+    auto keep = [](const std::vector<glm::dvec2>& poly, std::vector<glm::dvec2>& v,
+                   std::vector<std::pair<int, int>>& pieces) {
+        if (poly.size() < 3) return;
+        pieces.emplace_back(int(v.size()), int(poly.size()));
+        v.insert(v.end(), poly.begin(), poly.end());
+    };
+    out.assign(std::size_t(K) + 1, 0.0);
+    double covered = 0;
+    // Top down: each polygon shows where it meets the uncovered pieces, and cuts them: a
+    // piece C becomes C n P (visible, dropped) and, edge by edge, the parts of C outside P.
+    for (int t = K - 1; t >= 0 && !region.empty(); --t) {
+        const int k = ps.order[std::size_t(t)];
+        const auto& poly = prim(prims[std::size_t(k)]).polygon;
+        const Bounds& pb = bounds_[std::size_t(prims[std::size_t(k)])];
+        const double px0 = pb.xmin - i, px1 = pb.xmax - i, py0 = pb.ymin - j, py1 = pb.ymax - j;
+        auto& next_v = ps.next_v;
+        auto& next_region = ps.next_region;
+        next_v.clear();
+        next_region.clear();
+        double visible = 0;
+        for (const auto& [first, count] : region) {
+            const glm::dvec2* c = region_v.data() + first;
+            double cx0 = c[0].x, cx1 = c[0].x, cy0 = c[0].y, cy1 = c[0].y;
+            for (int v = 1; v < count; ++v) {
+                cx0 = std::min(cx0, c[v].x), cx1 = std::max(cx1, c[v].x);
+                cy0 = std::min(cy0, c[v].y), cy1 = std::max(cy1, c[v].y);
+            }
+            ps.clip_a.assign(c, c + count);
+            if (cx0 >= px1 || cx1 <= px0 || cy0 >= py1 || cy1 <= py0) { // boxes apart
+                keep(ps.clip_a, next_v, next_region);
+                continue;
+            }
+            for (std::size_t e = 0; e < poly.size() && ps.clip_a.size() >= 3; ++e) {
+                const glm::dvec2 p = poly[e] - origin, q = poly[(e + 1) % poly.size()] - origin;
+                split_by_line(ps.clip_a, p, q, ps.clip_b, ps.clip_out); // inside, outside
+                keep(ps.clip_out, next_v, next_region);
+                std::swap(ps.clip_a, ps.clip_b);
+            }
+            if (ps.clip_a.size() >= 3) visible += shoelace(ps.clip_a);
+        }
+        std::swap(region_v, next_v);
+        std::swap(region, next_region);
+        // As in few_polygons: below 1e-14 is rounding (slivers along shared edges).
+        out[std::size_t(k)] = visible < kRoundingNoise ? 0.0 : std::min(visible, 1.0);
+        covered += out[std::size_t(k)];
+    }
+    const double uncovered = 1.0 - covered;
+    out[std::size_t(K)] = uncovered < kRoundingNoise ? 0.0 : std::min(uncovered, 1.0);
+}
+
 void Coverage::visible(int x, int j, const RowScratch& rs, const WeightSet* weights,
                        PixelScratch& ps, VisibleParts& parts) const {
     const int i = col0_ + x;
@@ -861,7 +976,7 @@ void Coverage::visible(int x, int j, const RowScratch& rs, const WeightSet* weig
     }
     parts.who.assign(prims.begin(), prims.end());
     parts.who.push_back(base);
-    // A few overlapping polygons: clipping; anything else: the slab sweep.
+    // Overlapping polygons (up to kManyPolygons): clipping; anything else: the slab sweep.
     if (!weights && few_polygons(i, j, prims, ps, parts.values)) return;
     parts.slow = true;
     integrate(i, j, prims, weights, ps, parts.values);

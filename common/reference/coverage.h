@@ -75,6 +75,13 @@ struct Piece {
 // (Coverage::few_polygons) instead of the slab sweep: inclusion-exclusion costs 2^K - 1
 // intersections, fewer operations than the sweep's up to K = 3.
 inline constexpr int kFewPolygons = 3;
+// Pixels with kFewPolygons + 1 .. kManyPolygons of them take the same function's other branch:
+// the uncovered part of the pixel kept as disjoint convex pieces, cut by each polygon from the
+// top down (its visible part is its intersection with them). Measured per pixel (1M-triangle
+// benchmark and dense random scenes, this VM): K = 4: 0.8 us against the sweep's 1.6 us; K = 8:
+// 2.7 against 5.8; K = 20-60: 5-15 us against 0.2-1.8 ms (the region empties early). Faster at
+// every K measured, so the limit only bounds the scratch: above it, the sweep.
+inline constexpr int kManyPolygons = 64;
 
 struct PixelScratch {
     std::vector<Piece> pieces;
@@ -86,8 +93,12 @@ struct PixelScratch {
     std::vector<double> slab_gy; // per Gauss node and y-profile: shared by a slab's lines
     std::vector<int> prims, entries;
     // few_polygons: each candidate clipped to the pixel, and the intersections' scratch
-    std::vector<glm::dvec2> clipped[kFewPolygons], clip_a, clip_b;
+    std::vector<glm::dvec2> clipped[kFewPolygons], clip_a, clip_b, clip_out;
     std::vector<int> order;
+    // ... and the uncovered pieces: vertices flat, each piece a (first vertex, count) range.
+    std::vector<glm::dvec2> region_v, next_v;
+    std::vector<std::pair<int, int>> region, next_region;
+    int below[kManyPolygons];
 };
 
 // One row's classification (classify_row), flat: per pixel an int or two, and the lists of
@@ -123,8 +134,9 @@ struct VisibleParts {
 class Coverage {
   public:
     // Prepares the primitives for the pixels [col0, col1) x [row0, row1) (indices may be
-    // negative: the filtered renderer integrates a margin around the window).
-    Coverage(const WindowScene& scene, int col0, int col1, int row0, int row1);
+    // negative: the filtered renderer integrates a margin around the window), on `threads`
+    // threads as parallel_for's (the result is the same for any count).
+    Coverage(const WindowScene& scene, int col0, int col1, int row0, int row1, int threads = 1);
 
     const WindowScene& scene() const { return scene_; }
     const WindowPrimitive& prim(int p) const { return scene_.primitives[p]; }
@@ -160,13 +172,18 @@ class Coverage {
     double polygon_area_in_pixel(int p, int i, int j) const;
 
     // The same visible areas as integrate(i, j, prims, nullptr, ...) by clipping convex
-    // polygons, when that is possible: every candidate a polygon, at most kFewPolygons of
+    // polygons, when that is possible: every candidate a polygon, at most kManyPolygons of
     // them, and (depth test) each pair's depth order the same all over the pixel. Returns
-    // false, leaving `out` unspecified, otherwise.
+    // false, leaving `out` unspecified, otherwise. Up to kFewPolygons: inclusion-exclusion;
+    // more: the pixel's uncovered part cut into convex pieces (many_polygons).
     bool few_polygons(int i, int j, std::span<const int> prims, PixelScratch& ps,
                       std::vector<double>& out) const;
 
   private:
+    // few_polygons' branch for more than kFewPolygons: `order` lists positions in prims
+    // bottom to top.
+    void many_polygons(int i, int j, std::span<const int> prims, PixelScratch& ps,
+                       std::vector<double>& out) const;
     struct RowSpan {
         int touch0, touch1, full0, full1; // inclusive pixel ranges; empty when first > last
     };

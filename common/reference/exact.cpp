@@ -62,7 +62,7 @@ ExactResult render_exact(const WindowScene& scene, int threads) {
     ExactResult result;
     result.image = image_to_overwrite(scene.width, scene.height);
     result.edge_mask.assign(std::size_t(scene.width) * scene.height, 0);
-    const detail::Coverage coverage(scene, 0, scene.width, 0, scene.height);
+    const detail::Coverage coverage(scene, 0, scene.width, 0, scene.height, threads);
     std::atomic<std::size_t> slow{0};
     const glm::vec4 background(scene.background);
     std::vector<glm::vec4> colours;

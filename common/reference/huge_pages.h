@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <new>
+#include <utility>
 #include <vector>
 #ifdef __linux__
 #include <sys/mman.h>
@@ -36,7 +37,8 @@ inline void advise_huge_pages(const void* begin, std::size_t bytes) {
 }
 
 // std::allocator, except that blocks of kHugePage or more are 2 MiB aligned and advised as
-// huge pages (see above).
+// huge pages (see above), and that resize() default-initializes: elements of trivial types
+// are left unwritten (no zero-fill pass over fresh pages; every user writes each element).
 template <class T>
 struct HugePageAllocator {
     using value_type = T;
@@ -58,6 +60,13 @@ struct HugePageAllocator {
             ::operator delete(p);
         else
             std::free(p);
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        if constexpr (sizeof...(Args) == 0)
+            ::new (static_cast<void*>(p)) U;
+        else
+            ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
     }
     template <class U>
     bool operator==(const HugePageAllocator<U>&) const {
