@@ -22,6 +22,10 @@ import time
 import json
 
 
+class _PastDeadline(Exception):
+    """The run's time ran out (not TimeoutError: that is an OSError, which means a dead pipe)."""
+
+
 class WorkerProcess(subprocess.CompletedProcess):
     """subprocess.CompletedProcess with the run's own wall and CPU seconds."""
 
@@ -49,12 +53,12 @@ class Worker:
         self._pending = b""
 
     def _answer(self, deadline):
-        """The next answer line, or None when the worker ended; TimeoutError past deadline."""
+        """The next answer line, or None when the worker ended; _PastDeadline past deadline."""
         fd = self._proc.stdout.fileno()
         while b"\n" not in self._pending:
             left = None if deadline is None else deadline - time.monotonic()
             if left is not None and left <= 0:
-                raise TimeoutError
+                raise _PastDeadline
             ready, _, _ = select.select([fd], [], [], left)
             if not ready:
                 continue
@@ -81,12 +85,14 @@ class Worker:
             self._proc.stdin.write((json.dumps(req) + "\n").encode())
             self._proc.stdin.flush()
             resp = self._answer(deadline)
-        except (BrokenPipeError, OSError):
-            resp = None
-        except TimeoutError:
+        except _PastDeadline:
             resp, timed_out = None, True
             self._proc.kill()
+        except OSError:  # a broken pipe: the worker is gone
+            resp = None
         if resp is None:  # the run ended the worker (or ran out of time): that is its status
+            if self._proc.poll() is None:  # no answer from a live worker: never wait on it
+                self._proc.kill()
             rc = self._proc.wait()
             self._proc = None
             resp = {"rc": 128 - rc if rc < 0 else rc, "wall_s": time.monotonic() - t0}
@@ -145,7 +151,9 @@ def run(cmd, cwd=None, timeout=None, env_add=None, instance=0, text=True):
     if not enabled():
         return subprocess.run(cmd, capture_output=True, text=text, cwd=cwd, timeout=timeout,
                               env=env, stdin=subprocess.DEVNULL)
-    key = (os.path.abspath(cmd[0]), tuple(sorted((env_add or {}).items())), instance)
+    # The whole environment is the key: a variable changed in this script since a worker
+    # started gets a worker that has it.
+    key = (os.path.abspath(cmd[0]), tuple(sorted(env.items())), instance)
     if key not in _WORKERS:
         _WORKERS[key] = Worker(key[0], env)
     return _WORKERS[key].run(cmd[1:], timeout, cwd, text)
