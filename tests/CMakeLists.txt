@@ -63,9 +63,9 @@ endforeach()
 
 # The fast tier (`ctest -L fast`, `bash run.sh test-fast`): the unit tests and, on llvmpipe, the
 # GL tests and driver_checks (every sample's --check once per backend: the smoke run), the
-# technique files' shape and the worker's two clients: 27 tests, 12 s wall on the 2 cores when quiet, 37 s at
-# load 7. test_scene_limits is left out: its limits take 9 s. `bash run.sh test` and CI run
-# every tier.
+# technique files' shape and the worker's two clients: 27 tests, 12 s wall on the 2 cores when
+# quiet, 37 s at load 7. test_scene_limits is left out: its limits take 9 s. `bash run.sh test`
+# and CI run every tier.
 get_property(_aa_tests DIRECTORY PROPERTY TESTS)
 foreach(_t IN LISTS _aa_tests)
   if((_t MATCHES "^test_" AND NOT _t STREQUAL "test_scene_limits") OR
