@@ -91,8 +91,8 @@ class Worker:
         except OSError:  # a broken pipe: the worker is gone
             resp = None
         if resp is None:  # the run ended the worker (or ran out of time): that is its status
-            if self._proc.poll() is None:  # no answer from a live worker: never wait on it
-                self._proc.kill()
+            # (End of answers or a broken pipe means the worker is exiting: waiting is safe and
+            # gives its own status; killing it here would race with its exit.)
             rc = self._proc.wait()
             self._proc = None
             resp = {"rc": 128 - rc if rc < 0 else rc, "wall_s": time.monotonic() - t0}

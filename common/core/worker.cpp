@@ -120,6 +120,14 @@ std::string read_file(const std::string& path) {
     return std::string(std::istreambuf_iterator<char>(f), {});
 }
 
+// A new folder of our own under $TMPDIR (or /tmp), for the capture files.
+std::string make_scratch_dir(const char* prefix) {
+    std::string templ = (std::filesystem::temp_directory_path() / prefix).string() + "-XXXXXX";
+    if (!mkdtemp(templ.data()))
+        throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
+    return templ;
+}
+
 bool workers_enabled() {
     const char* v = std::getenv("AA_WORKER");
     return !(v && std::string(v) == "0");
@@ -165,13 +173,7 @@ Client::~Client() {
 
 void Client::start() {
     std::signal(SIGPIPE, SIG_IGN); // a worker that died shows as a failed write, not a signal
-    if (scratch_.empty()) {
-        const char* tmp = std::getenv("TMPDIR");
-        std::string templ = std::string(tmp && *tmp ? tmp : "/tmp") + "/aa-worker-XXXXXX";
-        if (!mkdtemp(templ.data()))
-            throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
-        scratch_ = templ;
-    }
+    if (scratch_.empty()) scratch_ = make_scratch_dir("aa-worker");
     int in[2], out[2];
     if (pipe2(in, O_CLOEXEC) != 0 || pipe2(out, O_CLOEXEC) != 0)
         throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
@@ -243,7 +245,11 @@ RunResult Client::run(const std::vector<std::string>& args, double timeout_s,
             char buf[4096];
             const ssize_t n = read(from_worker_, buf, sizeof buf);
             if (n < 0 && errno == EINTR) continue;
-            if (n <= 0) break; // the worker ended during the run
+            if (n == 0) break; // the worker is ending: its status is the run's
+            if (n < 0) {       // unreadable answers from a live worker: treated as a time-out
+                timed_out = true;
+                break;
+            }
             pending_.append(buf, std::size_t(n));
         }
     }
@@ -275,10 +281,7 @@ RunResult Client::run(const std::vector<std::string>& args, double timeout_s,
 
 // A process of its own: posix_spawn with stdout and stderr in files (no pipe to drain).
 RunResult Client::run_alone(const std::vector<std::string>& args, const std::string& cwd) const {
-    const char* tmp = std::getenv("TMPDIR");
-    std::string dir_templ = std::string(tmp && *tmp ? tmp : "/tmp") + "/aa-run-XXXXXX";
-    if (!mkdtemp(dir_templ.data()))
-        throw std::runtime_error(std::string("mkdtemp: ") + std::strerror(errno));
+    const std::string dir_templ = make_scratch_dir("aa-run");
     const std::string out_path = dir_templ + "/out", err_path = dir_templ + "/err";
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);

@@ -37,9 +37,6 @@ class ImageCodec {
 // the program's bin/ folder. A module that cannot be loaded is an error naming the path tried.
 ImageCodec& image_codec();
 
-// CPU milliseconds spent loading the module in this process (0 before the first image file).
-double codec_load_ms();
-
 } // namespace aa::codec
 
 // The module's one entry point (C linkage so dlsym finds it by this name). The number changes

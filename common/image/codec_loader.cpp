@@ -1,7 +1,6 @@
 #include "image/codec.h"
 
 #include "core/errors.h"
-#include "core/timing.h"
 
 #include <cstdlib>
 #include <dlfcn.h>
@@ -13,8 +12,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-double g_load_ms = 0.0;
-
 fs::path module_path() {
     if (const char* env = std::getenv("AA_IMAGE_CODEC"); env && *env) return env;
     std::error_code ec;
@@ -24,9 +21,6 @@ fs::path module_path() {
 }
 
 ImageCodec* load() {
-    // CPU time: on a busy machine the wall time of loading 260 libraries mostly measures the
-    // neighbours.
-    const double cpu0 = process_cpu_ms();
     const fs::path path = module_path();
     void* handle = dlopen(path.c_str(), RTLD_LAZY | RTLD_LOCAL);
     if (!handle)
@@ -38,9 +32,7 @@ ImageCodec* load() {
     if (!entry)
         throw std::runtime_error("image I/O module '" + path.string() +
                                  "' has no aa_image_codec_v2");
-    ImageCodec* codec = entry();
-    g_load_ms = process_cpu_ms() - cpu0;
-    return codec;
+    return entry();
 }
 
 } // namespace
@@ -48,10 +40,6 @@ ImageCodec* load() {
 ImageCodec& image_codec() {
     static ImageCodec* codec = load(); // thread-safe once; a failure is retried by the next call
     return *codec;
-}
-
-double codec_load_ms() {
-    return g_load_ms;
 }
 
 } // namespace aa::codec
