@@ -174,7 +174,7 @@ SAMPLE_COMMON = [  # (name suffix, args, words) run for every sample
     ("ref-out unknown extension", ["--ref-out", "r.jpg"], [".jpg"]),
     ("diff-out missing folder", ["--diff-out", "nofolder/d.png"], ["nofolder"]),
     ("aliased-out unknown extension", ["--aliased-out", "a.tiff"], [".tiff"]),
-    # Outputs are all or nothing (issue 16): /proc takes no new file (even as root, which
+    # Outputs are all or nothing: /proc takes no new file (even as root, which
     # passes access(W_OK) there), so z.png and r.png must not be written either.
     ("outputs all or nothing", ["--out", "z.png", "--ref-out", "r.png", "--diff-out",
                                 "/proc/d.png"], ["/proc/d.png"]),

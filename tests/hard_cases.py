@@ -210,7 +210,7 @@ class Cases:
                         f"max {j.get('all', {}).get('max_abs', 'n/a')}")
 
     def far_and_huge(self):
-        """Primitives far outside the view (issue 16): the GL renderer once recentred every vertex
+        """Primitives far outside the view: the GL renderer once recentred every vertex
         on the box around all of them, so one vertex at 1e10 cost every other primitive its
         float precision (a blank image, a slanted line drawn flat). It now clips in double to a
         guard band first (common/gl/scene_renderer.h)."""
@@ -366,7 +366,7 @@ class Cases:
                 self.record(case, exp, ok, measured)
 
     def files_meaning(self):
-        """What the written files hold (issue 16). PNGs hold the framebuffer's values unconverted
+        """What the written files hold. PNGs hold the framebuffer's values unconverted
         (0.1 is stored as 26) and keep their sRGB tag: a viewer shows them as a gamma-2.2 display
         shows that framebuffer (the book's 10.4). Alpha is 1 unless --keep-alpha (a scene's
         alpha is not blended; a display ignores it). --diff-out has one fixed scale, printed in
@@ -486,7 +486,7 @@ class Cases:
             self.record(case, exp, ok, f"exit {rc}, peak {peak:.0f} MiB: {err.strip()[:120]}")
 
     def cli_facts(self):
-        """What a new user reads before running anything (issue 16): --help states every
+        """What a new user reads before running anything: --help states every
         default, the usage lines name the program (not its build path), and --json's `scene`
         means the same in a sample and in refrast."""
         helps = {
@@ -693,7 +693,7 @@ class Cases:
         self.texture_brush_cases()
 
     def texture_brush_cases(self):
-        """texture_brush (issue 12): brushes where the quads meet the awkward inputs, judged by
+        """texture_brush: brushes where the quads meet the awkward inputs, judged by
         the sample's own --check against render_composited where the brush matches (edge RMSE
         <= 0.175, each primitive's summed coverage within 3%)."""
         white = [1, 1, 1, 1]
@@ -752,7 +752,7 @@ class Cases:
               ["--brush-size", "16"], max_bound=STEP)
 
     def smooth_lines_cases(self):
-        """smooth_lines (issue 11): lines and points where the driver's smoothing and the
+        """smooth_lines: lines and points where the driver's smoothing and the
         exact-coverage shader meet the awkward inputs; judged by the sample's own `check`
         against render_composited (driver <= 0.025 edge RMSE, shader <= 2/255)."""
         white = [1, 1, 1, 1]
@@ -815,7 +815,7 @@ class Cases:
         for cov in ["driver", "shader"]:
             check(f"smooth {cov}: a line wholly behind an opaque square (depth test)", hidden, cov,
                   max_bound=STEP)
-        # Line caps (issue 12): square and round ends, from a hair to wider than the line is
+        # Line caps: square and round ends, from a hair to wider than the line is
         # long; the shader computes each capped shape's exact area, GL_LINES have no caps.
         capped = lines(64, 48, [
             {"type": "line", "vertices": [[6.3, 6.2, 0], [30.1, 17.7, 0]], "width": 5,

@@ -59,7 +59,7 @@ Scene random_lines(int n, unsigned seed) {
 
 TEST_CASE("composite: an isolated line's summed coverage is width x length") {
     // Exact areas summed over ~ width x length pixels of O(1) terms: double rounding ~1e-13;
-    // 1e-9 is the bound.
+    // 1e-9 is the required bound.
     for (double width : {0.5, 1.0, 1.5, 2.0, 3.0, 5.0, 8.0})
         for (double deg = 0; deg <= 90; deg += 5) {
             const Footprint f = only_footprint(centred_line(deg, width));

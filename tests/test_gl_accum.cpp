@@ -536,7 +536,7 @@ TEST_CASE("batched accumulation of a rendered scene equals the unbatched one", "
             // differ by at most 2 * (passes + passes) * 2^-24 * sum |w| (about 4.4e-6 here).
             const double bound = 2.0 * (passes + passes) * std::ldexp(1.0, -24) * sum_abs_weight;
             CHECK(worst <= bound);
-            // The issue's tolerance for batched vs unbatched sums; measured 4.8e-7 (4 ulps of
+            // The required tolerance for batched vs unbatched sums; measured 4.8e-7 (4 ulps of
             // values near 1) on llvmpipe.
             CHECK(worst <= 1e-6);
         }

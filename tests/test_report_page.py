@@ -78,7 +78,7 @@ window.addEventListener('load', function () {
 </script>
 """
 
-# The narrowest window the report is laid out for (issue 17: its image rows overflowed 1400 px).
+# The narrowest window the report is laid out for (its image rows overflowed 1400 px).
 WINDOW_WIDTH = 1400
 
 CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",

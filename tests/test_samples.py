@@ -83,7 +83,7 @@ def prediction_case(suite, binary, name, args, samples):
         suite.skip(name, why)
         return None
     p = res["prediction"]
-    # Issue 3: <= 2/255 on >= 99% of pixels (the 2/255: one 8-bit step of the pass plus one of
+    # <= 2/255 on >= 99% of pixels (the 2/255: one 8-bit step of the pass plus one of
     # the read-back), and no pixel off by more than two samples' worth of full contrast (colours
     # lie in [0,1], so two samples weigh at most 2/N) plus those two steps.
     bound = 2.0 / samples + 2.0 / 255
@@ -116,7 +116,8 @@ class Target:
         """This program's run on `scene_args + args`: its edge RMSE against the exact box
         reference must lie strictly between one aliased sample's (multisample --samples 1) and
         that of 16 accumulated passes of the book's pattern (accum_jitter, float FBO), the
-        yardstick of issues 10 and 13. Returns this program's result (None when skipped)."""
+        yardstick the multisample and polygon_smooth checks share. Returns this program's
+        result (None when skipped)."""
         res, why = self.run(scene_args + args)
         one, why1 = self.sibling("multisample").run(scene_args + ["--samples", "1"])
         acc, why16 = self.sibling("accum_jitter").run(

@@ -4,7 +4,7 @@
 //
 // libOSMesa is opened when the first OSMesa context is made, not linked: it pulls in LLVM,
 // whose ~420,000 relocations cost ~80 ms CPU before main() in every program that linked it,
-// --help included (measured with LD_DEBUG=statistics; issue 9's start-up goal is 30 ms). A
+// --help included (measured with LD_DEBUG=statistics; the start-up goal is 30 ms). A
 // machine whose Mesa has no OSMesa any more (>= 25.1) then gets a SKIP, not a loader error.
 #include "gl/backends.h"
 

@@ -18,7 +18,7 @@ def granted(res):
 
 def prediction(t, name, args):
     """GL against the emulation at the driver's own positions (geometry fixed, equal weights):
-    <= 2/255 on >= 99% of pixels (issue 3, as tests/test_samples.py), and no pixel off by more
+    <= 2/255 on >= 99% of pixels (as tests/test_samples.py), and no pixel off by more
     than two samples of full contrast (2/N of the GRANTED count N) plus those two steps."""
     res, why = t.run(args)
     if res is None:

@@ -12,7 +12,7 @@ def scene(name):
 
 def model_case(t, name, args):
     """The shader path against the saturate model (reference/saturate.h: exact coverage, this
-    order, this blend, RGBA8): <= 2/255 on >= 99% of pixels (issue 13). Measured: 100% within
+    order, this blend, RGBA8): <= 2/255 on >= 99% of pixels. Measured: 100% within
     2/255 on every scene here, both backends (README, "Check")."""
     res, why = t.run(["--coverage", "shader"] + args)
     if res is None:
@@ -38,8 +38,8 @@ def checks(t):
                 model_case(t, f"{label} {blend} vs saturate model", args + ["--blend", blend])
     model_case(t, "perspective unsorted vs saturate model", ["--unsorted"])
 
-    # Non-overlapping meshes: saturate is exact up to rounding, edge RMSE <= 1/255 (issue 13;
-    # measured 0.0017 at 128^2 and 1024^2).
+    # Non-overlapping meshes: saturate is exact up to rounding, edge RMSE <= 1/255
+    # (measured 0.0017 at 128^2 and 1024^2).
     for name in ["mesh_small", "mesh"]:
         res = model_case(t, f"{name} vs saturate model", ["--scene", scene(name)])
         if res:
@@ -121,7 +121,7 @@ def checks(t):
 def msaa_path(t):
     """--coverage msaa (the coverage mask as alpha, k/N of the driver's samples): its edge RMSE
     against the exact image must lie strictly between one aliased sample's and 16 accumulated
-    passes' (issue 13), on the seams mesh, the depth scene and the default. Measured on llvmpipe
+    passes', on the seams mesh, the depth scene and the default. Measured on llvmpipe
     (4 samples): seams 0.1717 > 0.0431 > 0.0307, depth 0.1123 > 0.0401 > 0.0114, and on the
     one-colour seams mesh no seam: interior pixels within 2/255 of the colour, as with exact
     coverage, because shared edges split the samples exactly."""

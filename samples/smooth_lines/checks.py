@@ -26,7 +26,7 @@ def driver_lines(t):
 
 
 def per_line_coverage(t):
-    """Each line drawn alone: its summed coverage against width x length (issue 11: +-5% at
+    """Each line drawn alone: its summed coverage against width x length (+-5% at
     0..90 degrees in 5-degree steps, widths 0.5-8)."""
     res, why = t.sibling("smooth_lines_study").run(["--layout", "grid", "--coverage", "driver",
                                                     "--line-sums"])
@@ -46,7 +46,7 @@ def per_line_coverage(t):
                                f"{rows[0][1]:g} px wide")
             continue
         worst = max(rows, key=lambda r: abs(r[0] - 1))[0]
-        # +-5%: the issue's bound. 1 px: llvmpipe's draw module widens lines of width <= 1 to
+        # +-5%: the required bound. 1 px: llvmpipe's draw module widens lines of width <= 1 to
         # a half-width of 1 px with a linear ramp, which sums to 1.065 x width x length at 45
         # degrees (measured, both backends): bound 7% there, stated as the driver's.
         bound = 0.07 if width == 1 else 0.05
@@ -65,7 +65,7 @@ def per_line_coverage(t):
 
 def shader_path(t):
     """The exact-coverage shader (gl/coverage_shader.h) against render_composited: edge RMSE
-    <= 2/255 (issue 11: exact up to RGBA8 rounding), every layout and blend; and each line and
+    <= 2/255 (exact up to RGBA8 rounding), every layout and blend; and each line and
     point alone within 1% of its exact area (measured worst 0.39%: 8-bit alpha)."""
     for layout in ["grid", "fan", "crossings"]:
         for blend in ["over", "add"]:

@@ -28,7 +28,7 @@ namespace aa::smooth_lines {
 // leaves a third more. --depth-mask on measures 0.14-0.23 and fails, as it should.
 constexpr double kDriverEdgeRmseBound = 0.025;
 // The shader path computes the exact area; what is left is RGBA8 rounding of each blend (half
-// a step per channel and primitive) and float positions: the 2/255.
+// a step per channel and primitive) and float positions: the required 2/255.
 constexpr double kShaderEdgeRmseBound = 2.0 / 255.0;
 // --check: a pixel the reference covers fully (the opaque triangles, a line's inside) may be off
 // by one 8-bit step: the composite's base is the triangles rounded to RGBA8 half up, while

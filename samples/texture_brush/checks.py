@@ -19,7 +19,7 @@ def study(t):
 
 
 def matched_coverage(t):
-    """Issue 12: each point and line drawn alone sums to pi r^2 and width x length within 3%,
+    """Each point and line drawn alone sums to pi r^2 and width x length within 3%,
     sizes 1-64 px, at the matched brush size (T = 2 x size), trilinear; and --check holds there
     (edge RMSE bound and the sums) from 2 px, brushes of 4 texels: a 2-texel brush is too small
     to hold a filtered edge)."""
