@@ -26,6 +26,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <utility>
 
 namespace aa::ref::detail {
 namespace {
@@ -326,92 +327,129 @@ WeightSet::WeightSet(const Filter& f, std::vector<int> dx_, std::vector<int> dy_
 
 // ---- Preparation and row classification -----------------------------------------------------
 
+namespace {
+
+// Calls f(edge) for each edge of polygon `poly` that is not horizontal (a horizontal edge's
+// ends are its neighbours' ends), in the polygon's order.
+template <class EdgeT, class F> void for_each_edge(const std::vector<glm::dvec2>& poly, F&& f) {
+    for (std::size_t k = 0; k < poly.size(); ++k) {
+        const glm::dvec2& a = poly[k];
+        const glm::dvec2& b = poly[(k + 1) % poly.size()];
+        if (a.y == b.y) continue;
+        const glm::dvec2& low = a.y < b.y ? a : b;
+        const glm::dvec2& high = a.y < b.y ? b : a;
+        f(EdgeT{low.y, high.y, low.x, (high.x - low.x) / (high.y - low.y), b.y < a.y});
+    }
+}
+
+} // namespace
+
+void Coverage::edges_of(const WindowPrimitive& w, std::vector<Edge>& out) {
+    out.clear();
+    for_each_edge<Edge>(w.polygon, [&](const Edge& e) { out.push_back(e); });
+}
+
 Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int row1, int threads)
     : scene_(scene), col0_(col0), col1_(col1), row0_(row0), row1_(row1) {
     const std::size_t n = scene.primitives.size();
     // Per primitive work in chunks on `threads` threads: at 1M triangles the arrays are
-    // ~170 MB, and first touching them (page faults, on this project's VMs ~10 us per 4 KiB
-    // when huge pages are short) was ~0.45 s of a 3.5 s render. The arrays are not
-    // zero-filled first (HugePageAllocator default-initializes): every element is written
-    // once, by the chunk that owns it, so the faults are taken in parallel too.
+    // ~70 MB, and first touching them (page faults: on this project's VMs 1.4-2.6 ms per MiB
+    // of fresh memory) is a large part of a render. The arrays are not zero-filled first
+    // (HugePageAllocator default-initializes): every element is written once, by the chunk
+    // that owns it, so the faults are taken in parallel too. Chunks are in primitive order,
+    // so each row's entries come out ascending whatever the thread count.
     const int chunks = n < 4096 ? 1 : 64;
-    auto chunked = [&](auto&& body) { // body(p) for every primitive p
+    auto chunked = [&](auto&& body) { // body(c, p) for every primitive p of chunk c
         parallel_for(
             chunks,
             [&](int c) {
                 const std::size_t p1 = n * std::size_t(c + 1) / chunks;
                 for (std::size_t p = n * std::size_t(c) / chunks; p < p1; ++p)
-                    body(p);
+                    body(c, p);
             },
             chunks == 1 ? 1 : threads);
     };
-    const int bands = std::max(0, (row1 - row0 + kBandRows - 1) / kBandRows);
-    // Band range per primitive, b0 > b1 when it touches none.
-    auto band_range = [&](std::size_t p, int& b0, int& b1) {
+    const int rows = std::max(0, row1 - row0);
+    // The rows (relative to row0) a primitive's bounds touch; first > last when none.
+    auto row_range = [&](std::size_t p) {
         const WindowPrimitive& w = scene.primitives[p];
         const Bounds b = bounds_[p];
-        b0 = 1, b1 = 0;
         // Zero area covers nothing (degenerate triangles are kept in the scene harmlessly).
         const bool empty = w.shape == WindowPrimitive::Shape::Disc ? !(w.radius > 0)
                                                                    : !(signed_area(w.polygon) > 0);
         if (empty || !(b.xmax > col0) || !(b.xmin < col1) || !(b.ymax > row0) || !(b.ymin < row1))
-            return;
-        b0 = (clamp_index(std::floor(b.ymin), row0, row1 - 1) - row0) / kBandRows;
-        b1 = (clamp_index(std::ceil(b.ymax) - 1, row0, row1 - 1) - row0) / kBandRows;
+            return std::pair{1, 0};
+        return std::pair{clamp_index(std::floor(b.ymin), row0, row1 - 1) - row0,
+                         clamp_index(std::ceil(b.ymax) - 1, row0, row1 - 1) - row0};
     };
-    // A polygon's edges, horizontal ones left out: their ends are the neighbouring edges' ends.
-    auto is_edge = [](const glm::dvec2& a, const glm::dvec2& b) { return a.y != b.y; };
+    auto is_short = [](std::pair<int, int> r) {
+        return r.first <= r.second && r.second - r.first < kShortRows;
+    };
+    auto is_tall = [](std::pair<int, int> r) { return r.second - r.first >= kShortRows; };
 
-    // Pass 1: bounds, band ranges, depth planes and each polygon's edge count.
+    // Pass 1: bounds, depth planes, row ranges and, per chunk, a difference array of its
+    // short primitives' rows (+1 at the first row, -1 after the last).
     bounds_.resize(n);
     if (scene.depth_test) planes_.resize(n);
-    first_edge_.resize(n + 1);
-    first_edge_[0] = 0;
-    HugeVector<std::pair<int, int>> ranges(n); // first and last band of each primitive
-    chunked([&](std::size_t p) {
-        const WindowPrimitive& w = scene.primitives[p];
-        bounds_[p] = bounds_of(w);
-        band_range(p, ranges[p].first, ranges[p].second);
-        if (scene.depth_test) planes_[p] = w.depth;
-        std::uint32_t count = 0;
-        for (std::size_t k = 0; k < w.polygon.size(); ++k)
-            count += is_edge(w.polygon[k], w.polygon[(k + 1) % w.polygon.size()]);
-        first_edge_[p + 1] = count;
+    HugeVector<std::pair<int, int>> ranges(n);
+    const std::size_t stride = std::size_t(rows) + 1;
+    std::vector<std::int64_t> at(std::size_t(chunks) * stride, 0);
+    chunked([&](int c, std::size_t p) {
+        bounds_[p] = bounds_of(scene.primitives[p]);
+        ranges[p] = row_range(p);
+        if (scene.depth_test) planes_[p] = scene.primitives[p].depth;
+        if (is_short(ranges[p])) {
+            ++at[std::size_t(c) * stride + std::size_t(ranges[p].first)];
+            --at[std::size_t(c) * stride + std::size_t(ranges[p].second) + 1];
+        }
     });
-    for (std::size_t p = 0; p < n; ++p)
-        first_edge_[p + 1] += first_edge_[p];
+    // Entries per chunk and row, then where each chunk's entries of each row start: rows in
+    // order, chunks in order within a row (serial: chunks x rows additions).
+    for (int c = 0; c < chunks; ++c)
+        for (std::size_t r = 1; r < stride; ++r)
+            at[std::size_t(c) * stride + r] += at[std::size_t(c) * stride + r - 1];
+    row_start_.assign(stride, 0);
+    std::size_t total = 0;
+    for (std::size_t r = 0; r + 1 < stride; ++r) {
+        row_start_[r] = total;
+        for (int c = 0; c < chunks; ++c)
+            total +=
+                std::size_t(std::exchange(at[std::size_t(c) * stride + r], std::int64_t(total)));
+    }
+    row_start_[stride - 1] = total;
 
-    // Pass 2: the edges, each polygon's at its place.
-    edges_.resize(first_edge_[n]);
-    chunked([&](std::size_t p) {
-        const auto& poly = scene.primitives[p].polygon;
-        Edge* out = edges_.data() + first_edge_[p];
-        for (std::size_t k = 0; k < poly.size(); ++k) {
-            const glm::dvec2& a = poly[k];
-            const glm::dvec2& b = poly[(k + 1) % poly.size()];
-            if (!is_edge(a, b)) continue;
-            const glm::dvec2& low = a.y < b.y ? a : b;
-            const glm::dvec2& high = a.y < b.y ? b : a;
-            *out++ = {low.y, high.y, low.x, (high.x - low.x) / (high.y - low.y), b.y < a.y};
+    // Pass 2: each short primitive's span in each of its rows (empty where it touches none).
+    row_entries_.resize(total);
+    chunked([&](int c, std::size_t p) {
+        if (!is_short(ranges[p])) return;
+        thread_local std::vector<Edge> edges;
+        edges_of(scene.primitives[p], edges);
+        for (int r = ranges[p].first; r <= ranges[p].second; ++r) {
+            RowSpan s;
+            if (!row_span(int(p), edges, row0 + r, s)) s = {col0 + 1, col0, col0 + 1, col0};
+            row_entries_[std::size_t(at[std::size_t(c) * stride + std::size_t(r)]++)] = {int(p), s};
         }
     });
 
-    // Bands: count each primitive's bands first, then place it, so the list is one array
-    // (serial: a few ms at 1M triangles, and the order within a band must be ascending).
+    // Tall primitives per band: counted first, then placed, so the list is one array (serial:
+    // a few ms at 1M triangles; the order within a band must be ascending).
+    const int bands = (rows + kBandRows - 1) / kBandRows;
     band_start_.assign(std::size_t(bands) + 1, 0);
     for (std::size_t p = 0; p < n; ++p)
-        for (int b = ranges[p].first; b <= ranges[p].second; ++b)
-            ++band_start_[std::size_t(b) + 1];
+        if (is_tall(ranges[p]))
+            for (int b = ranges[p].first / kBandRows; b <= ranges[p].second / kBandRows; ++b)
+                ++band_start_[std::size_t(b) + 1];
     for (int b = 0; b < bands; ++b)
         band_start_[std::size_t(b) + 1] += band_start_[std::size_t(b)];
     band_prims_.resize(band_start_[std::size_t(bands)]);
     std::vector<std::uint32_t> fill(band_start_.begin(), band_start_.end() - 1);
     for (std::size_t p = 0; p < n; ++p)
-        for (int b = ranges[p].first; b <= ranges[p].second; ++b)
-            band_prims_[fill[std::size_t(b)]++] = int(p);
+        if (is_tall(ranges[p]))
+            for (int b = ranges[p].first / kBandRows; b <= ranges[p].second / kBandRows; ++b)
+                band_prims_[fill[std::size_t(b)]++] = int(p);
 }
 
-bool Coverage::row_span(int p, int j, RowSpan& s) const {
+bool Coverage::row_span(int p, std::span<const Edge> edges, int j, RowSpan& s) const {
     const WindowPrimitive& w = prim(p);
     const Bounds& b = bounds_[p];
     const double y0 = j, y1 = j + 1.0;
@@ -424,8 +462,7 @@ bool Coverage::row_span(int p, int j, RowSpan& s) const {
     if (w.shape == WindowPrimitive::Shape::Polygon) {
         // The polygon's extent within the row is reached at the ends of its edges clipped to
         // the row; max L and min R at the ends of the left and right edges.
-        for (std::uint32_t k = first_edge_[p]; k < first_edge_[p + 1]; ++k) {
-            const Edge& e = edges_[k];
+        for (const Edge& e : edges) {
             const double lo = std::max(e.ylo, ya), hi = std::min(e.yhi, yb);
             if (lo > hi) continue;
             const double xa = e.x0 + e.slope * (lo - e.ylo), xb = e.x0 + e.slope * (hi - e.ylo);
@@ -461,14 +498,34 @@ bool Coverage::row_span(int p, int j, RowSpan& s) const {
     return true;
 }
 
+template <class Visit> void Coverage::for_each_in_row(int j, Visit&& visit) const {
+    if (row_start_.size() < 2) return;
+    const std::span<const RowEntry> shorts = row_entries(j);
+    const std::span<const int> talls = band((j - row0_) / kBandRows);
+    thread_local std::vector<Edge> edges;
+    auto s = shorts.rbegin();
+    auto t = talls.rbegin();
+    while (s != shorts.rend() || t != talls.rend()) {
+        if (t == talls.rend() || (s != shorts.rend() && s->p > *t)) {
+            const RowEntry& e = *s++;
+            if (e.span.touch0 > e.span.touch1) continue; // touches no pixel of the row
+            if (!visit(e.p, e.span)) return;
+        } else {
+            const int p = *t++;
+            const Bounds& b = bounds_[p];
+            if (!(b.ymax > j) || !(b.ymin < j + 1)) continue; // another row of its band
+            RowSpan span;
+            edges_of(prim(p), edges);
+            if (row_span(p, edges, j, span) && !visit(p, span)) return;
+        }
+    }
+}
+
 void Coverage::classify_row(int j, RowScratch& rs) const {
     const int width = col1_ - col0_;
     rs.head.assign(width, -1);
     rs.base.assign(width, -1);
     rs.links.clear();
-    if (band_start_.size() < 2) return;
-    const std::span<const int> band = this->band((j - row0_) / kBandRows);
-    RowSpan s;
 
     if (scene_.depth_test) {
         // First the nearest far depth of a full cover per pixel, then the touching primitives
@@ -476,8 +533,7 @@ void Coverage::classify_row(int j, RowScratch& rs) const {
         rs.touching.clear();
         rs.spans.clear();
         rs.occluder_far.assign(width, INFINITY);
-        for (int p : band) {
-            if (!row_span(p, j, s)) continue;
+        for_each_in_row(j, [&](int p, const RowSpan& s) {
             rs.touching.emplace_back(p, int(rs.spans.size()));
             rs.spans.push_back({s.touch0, s.touch1, s.full0, s.full1});
             const DepthPlane& d = planes_[p];
@@ -486,8 +542,11 @@ void Coverage::classify_row(int j, RowScratch& rs) const {
                 double& far = rs.occluder_far[i - col0_];
                 far = std::min(far, d.at(i, j) + rise);
             }
-        }
-        for (const auto& [p, k] : rs.touching) {
+            return true;
+        });
+        // Lowest first, so that each pixel's list ends up highest first.
+        for (auto it = rs.touching.rbegin(); it != rs.touching.rend(); ++it) {
+            const auto& [p, k] = *it;
             const auto& [t0, t1, f0, f1] = rs.spans[k];
             const DepthPlane& d = planes_[p];
             const double drop = std::min(d.a, 0.0) + std::min(d.b, 0.0);
@@ -509,14 +568,8 @@ void Coverage::classify_row(int j, RowScratch& rs) const {
         return x;
     };
     int open = width;
-    for (auto it = band.rbegin(); it != band.rend() && open > 0; ++it) {
-        const int p = *it;
-        // Cheap rejection first: no open pixel under the bounding box.
-        const Bounds& b = bounds_[p];
-        if (!(b.ymax > j) || !(b.ymin < j + 1)) continue;
-        const int bx0 = clamp_index(std::floor(b.xmin), col0_, col1_ - 1) - col0_;
-        if (find(bx0) > clamp_index(std::ceil(b.xmax) - 1, col0_, col1_ - 1) - col0_) continue;
-        if (!row_span(p, j, s)) continue;
+    if (open == 0) return;
+    for_each_in_row(j, [&](int p, const RowSpan& s) {
         const int t0 = s.touch0 - col0_, t1 = s.touch1 - col0_;
         const int f0 = s.full0 - col0_, f1 = s.full1 - col0_;
         // (row_span's full range lies inside its touched one; the union is taken anyway.)
@@ -530,7 +583,8 @@ void Coverage::classify_row(int j, RowScratch& rs) const {
                 rs.push(x, p);
             }
         }
-    }
+        return open > 0;
+    });
 }
 
 bool Coverage::depth_prune(int i, int j, std::span<const int> entries,
@@ -769,14 +823,13 @@ double Coverage::polygon_area_in_pixel(int p, int i, int j) const {
     //      = sum over right edges of the integral of clamp(x(y), 0, 1), minus the same over
     //        left edges (each height has one of each).
     double area = 0;
-    for (std::uint32_t k = first_edge_[p]; k < first_edge_[p + 1]; ++k) {
-        const Edge& e = edges_[k];
+    for_each_edge<Edge>(prim(p).polygon, [&](const Edge& e) {
         const double ya = std::max(e.ylo, double(j)), yb = std::min(e.yhi, j + 1.0);
-        if (!(yb > ya)) continue;
+        if (!(yb > ya)) return;
         const double x_at_ya = e.x0 + e.slope * (ya - e.ylo) - i;
         const double part = clamped_line_integral(x_at_ya, e.slope, yb - ya);
         area += e.left ? -part : part;
-    }
+    });
     return std::clamp(area, 0.0, 1.0);
 }
 

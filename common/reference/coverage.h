@@ -187,7 +187,22 @@ class Coverage {
     struct RowSpan {
         int touch0, touch1, full0, full1; // inclusive pixel ranges; empty when first > last
     };
-    bool row_span(int p, int j, RowSpan& span) const;
+    // A short primitive's span in one row, computed once by the constructor.
+    struct RowEntry {
+        int p;
+        RowSpan span;
+    };
+    // A polygon edge that is not horizontal, as x = x0 + slope * (y - ylo) over [ylo, yhi].
+    struct Edge {
+        double ylo, yhi, x0, slope;
+        bool left; // bounds the cross-section on the left (a counter-clockwise edge going down)
+    };
+    // Polygon p's edges into `out` (cleared first), horizontal ones left out: their ends are
+    // the neighbouring edges' ends.
+    static void edges_of(const WindowPrimitive& w, std::vector<Edge>& out);
+    // Primitive p's span in row j; false when it touches no pixel of the row. `edges`: its
+    // edges_of (polygons).
+    bool row_span(int p, std::span<const Edge> edges, int j, RowSpan& span) const;
     // Depth test: drops primitives that a full-covering one hides everywhere in the pixel.
     // Returns true when a single full-covering primitive is all that is left.
     bool depth_prune(int i, int j, std::span<const int> entries, std::vector<int>& kept) const;
@@ -199,28 +214,37 @@ class Coverage {
     void sweep_slab(double ya, double yb, int K, const WeightSet* weights, PixelScratch& ps,
                     std::vector<double>& out) const;
 
-    // A polygon edge that is not horizontal, as x = x0 + slope * (y - ylo) over [ylo, yhi].
-    struct Edge {
-        double ylo, yhi, x0, slope;
-        bool left; // bounds the cross-section on the left (a counter-clockwise edge going down)
-    };
-
-    // Primitives per band of kBandRows rows, in order: band_prims_[band_start_[b],
-    // band_start_[b + 1]).
+    // Rows are classified from two lists, both ascending in p, merged topmost first:
+    //  - short primitives (touching at most kShortRows rows): one RowEntry per row they touch,
+    //    row_entries_[row_start_[r], row_start_[r + 1]) for row row0 + r. The spans are
+    //    computed once, primitive by primitive, while its vertices are in cache. Computed
+    //    row by row (1M triangles, 8-row bands) they cost 530 ms of a 2.4 s render: a band's
+    //    primitives lie scattered over the arrays, a cache miss each; as entries, 15 ms.
+    //  - tall ones: listed per band of kBandRows rows, band_prims_[band_start_[b],
+    //    band_start_[b + 1]), and spanned row by row, so that a scene of large primitives
+    //    costs 4 bytes per band crossed, not 20 per row.
+    std::span<const RowEntry> row_entries(int j) const {
+        const std::size_t r = std::size_t(j - row0_);
+        return {row_entries_.data() + row_start_[r], row_entries_.data() + row_start_[r + 1]};
+    }
     std::span<const int> band(int b) const {
         return {band_prims_.data() + band_start_[b], band_prims_.data() + band_start_[b + 1]};
     }
+    // Calls visit(p, span) for every primitive touching row j, highest p first; visit
+    // returns false to stop.
+    template <class Visit> void for_each_in_row(int j, Visit&& visit) const;
 
     // The arrays are sized once (no regrowth copies) and, being megabytes for large scenes,
     // on huge pages (huge_pages.h): their page faults were a fifth of a 100k-triangle render.
     const WindowScene& scene_;
     int col0_, col1_, row0_, row1_;
     HugeVector<Bounds> bounds_;
-    HugeVector<DepthPlane> planes_;       // depth test only: copies, contiguous for its loops
-    HugeVector<Edge> edges_;              // all polygons' edges
-    HugeVector<std::uint32_t> first_edge_; // polygon p: edges_[first_edge_[p], first_edge_[p+1])
+    HugeVector<DepthPlane> planes_; // depth test only: copies, contiguous for its loops
+    std::vector<std::size_t> row_start_;
+    HugeVector<RowEntry> row_entries_;
     std::vector<std::uint32_t> band_start_;
     HugeVector<int> band_prims_;
+    static constexpr int kShortRows = 8;
     static constexpr int kBandRows = 8;
 };
 
