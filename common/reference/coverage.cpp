@@ -41,6 +41,10 @@ constexpr double kMargin = 1e-9;
 // few_polygons: visible areas below this are the rounding of its inclusion-exclusion sums.
 constexpr double kRoundingNoise = 1e-14;
 
+// The vertex after k of a polygon of n (a modulo by a variable is an integer division, the
+// dearest step of these short loops).
+inline std::size_t next_vertex(std::size_t k, std::size_t n) { return k + 1 < n ? k + 1 : 0; }
+
 // integral of sqrt(r^2 - t^2) dt from 0 to t.
 double arc_antiderivative(double r, double t) {
     t = std::clamp(t, -r, r);
@@ -187,6 +191,9 @@ double clamped_line_integral(double x0, double slope, double h) {
     int n = 2;
     if (slope != 0)
         for (double x : {0.0, 1.0}) {
+            // Only a line with its ends on either side crosses x inside (0, h): a division
+            // saved for the others (an end within rounding of x would add a cut of ~1e-16).
+            if ((x0 < x) == (x1 < x)) continue;
             const double t = (x - x0) / slope;
             if (t > 0 && t < h) cuts[n++] = t;
         }
@@ -211,7 +218,7 @@ void clip_axis(const std::vector<glm::dvec2>& in, int axis, double value, double
     const std::size_t n = in.size();
     for (std::size_t k = 0; k < n; ++k) {
         const glm::dvec2& a = in[k];
-        const glm::dvec2& b = in[(k + 1) % n];
+        const glm::dvec2& b = in[next_vertex(k, n)];
         const double da = sign * (a[axis] - value), db = sign * (b[axis] - value);
         if (da >= 0) out.push_back(a);
         if ((da >= 0) != (db >= 0)) {
@@ -232,7 +239,7 @@ void clip_left_of(const std::vector<glm::dvec2>& in, glm::dvec2 p, glm::dvec2 q,
     auto side = [&](const glm::dvec2& v) { return d.x * (v.y - p.y) - d.y * (v.x - p.x); };
     for (std::size_t k = 0; k < n; ++k) {
         const glm::dvec2& a = in[k];
-        const glm::dvec2& b = in[(k + 1) % n];
+        const glm::dvec2& b = in[next_vertex(k, n)];
         const double da = side(a), db = side(b);
         if (da >= 0) out.push_back(a);
         if ((da >= 0) != (db >= 0)) out.push_back(a + (b - a) * (da / (da - db)));
@@ -251,7 +258,7 @@ void split_by_line(const std::vector<glm::dvec2>& in, glm::dvec2 p, glm::dvec2 q
     double db = side(in[0]);
     for (std::size_t k = 0; k < n; ++k) {
         const glm::dvec2& a = in[k];
-        const glm::dvec2& b = in[(k + 1) % n];
+        const glm::dvec2& b = in[next_vertex(k, n)];
         const double da = db;
         db = k + 1 < n ? side(b) : side(in[0]);
         if (da >= 0) left.push_back(a);
@@ -269,7 +276,7 @@ double shoelace(const std::vector<glm::dvec2>& poly) {
     const std::size_t n = poly.size();
     for (std::size_t k = 0; k < n; ++k) {
         const glm::dvec2& a = poly[k];
-        const glm::dvec2& b = poly[(k + 1) % n];
+        const glm::dvec2& b = poly[next_vertex(k, n)];
         twice += a.x * b.y - a.y * b.x;
     }
     return 0.5 * twice;
@@ -330,14 +337,18 @@ WeightSet::WeightSet(const Filter& f, std::vector<int> dx_, std::vector<int> dy_
 namespace {
 
 // Calls f(edge) for each edge of polygon `poly` that is not horizontal (a horizontal edge's
-// ends are its neighbours' ends), in the polygon's order.
-template <class EdgeT, class F> void for_each_edge(const std::vector<glm::dvec2>& poly, F&& f) {
+// ends are its neighbours' ends), in the polygon's order; with a window [y0, y1], only for
+// those overlapping it (min(top, y1) > max(bottom, y0)), tested before the slope's division.
+template <class EdgeT, class F>
+void for_each_edge(const std::vector<glm::dvec2>& poly, F&& f, double y0 = -INFINITY,
+                   double y1 = INFINITY) {
     for (std::size_t k = 0; k < poly.size(); ++k) {
         const glm::dvec2& a = poly[k];
-        const glm::dvec2& b = poly[(k + 1) % poly.size()];
+        const glm::dvec2& b = poly[next_vertex(k, poly.size())];
         if (a.y == b.y) continue;
         const glm::dvec2& low = a.y < b.y ? a : b;
         const glm::dvec2& high = a.y < b.y ? b : a;
+        if (!(std::min(high.y, y1) > std::max(low.y, y0))) continue;
         f(EdgeT{low.y, high.y, low.x, (high.x - low.x) / (high.y - low.y), b.y < a.y});
     }
 }
@@ -643,7 +654,7 @@ void Coverage::add_pieces(int p, int owner, int i, int j, std::vector<Piece>& pi
     }
     const std::size_t n = w.polygon.size();
     for (std::size_t k = 0; k < n; ++k) {
-        const glm::dvec2 a = w.polygon[k] - origin, b = w.polygon[(k + 1) % n] - origin;
+        const glm::dvec2 a = w.polygon[k] - origin, b = w.polygon[next_vertex(k, n)] - origin;
         if (a.y == b.y) continue; // horizontal: the cross-section jumps there, at a piece end
         // Built from the lower end, so the two triangles sharing an edge get the same line.
         const glm::dvec2& low = a.y < b.y ? a : b;
@@ -823,13 +834,15 @@ double Coverage::polygon_area_in_pixel(int p, int i, int j) const {
     //      = sum over right edges of the integral of clamp(x(y), 0, 1), minus the same over
     //        left edges (each height has one of each).
     double area = 0;
-    for_each_edge<Edge>(prim(p).polygon, [&](const Edge& e) {
-        const double ya = std::max(e.ylo, double(j)), yb = std::min(e.yhi, j + 1.0);
-        if (!(yb > ya)) return;
-        const double x_at_ya = e.x0 + e.slope * (ya - e.ylo) - i;
-        const double part = clamped_line_integral(x_at_ya, e.slope, yb - ya);
-        area += e.left ? -part : part;
-    });
+    for_each_edge<Edge>(
+        prim(p).polygon,
+        [&](const Edge& e) {
+            const double ya = std::max(e.ylo, double(j)), yb = std::min(e.yhi, j + 1.0);
+            const double x_at_ya = e.x0 + e.slope * (ya - e.ylo) - i;
+            const double part = clamped_line_integral(x_at_ya, e.slope, yb - ya);
+            area += e.left ? -part : part;
+        },
+        double(j), j + 1.0);
     return std::clamp(area, 0.0, 1.0);
 }
 
@@ -895,7 +908,7 @@ bool Coverage::few_polygons(int i, int j, std::span<const int> prims, PixelScrat
             if (!(mask >> t & 1u)) continue;
             const auto& poly = prim(prims[order[t]]).polygon;
             for (std::size_t e = 0; e < poly.size() && ps.clip_a.size() >= 3; ++e) {
-                clip_left_of(ps.clip_a, poly[e] - origin, poly[(e + 1) % poly.size()] - origin,
+                clip_left_of(ps.clip_a, poly[e] - origin, poly[next_vertex(e, poly.size())] - origin,
                              ps.clip_b);
                 std::swap(ps.clip_a, ps.clip_b);
             }
@@ -968,7 +981,7 @@ void Coverage::many_polygons(int i, int j, std::span<const int> prims, PixelScra
                 continue;
             }
             for (std::size_t e = 0; e < poly.size() && ps.clip_a.size() >= 3; ++e) {
-                const glm::dvec2 p = poly[e] - origin, q = poly[(e + 1) % poly.size()] - origin;
+                const glm::dvec2 p = poly[e] - origin, q = poly[next_vertex(e, poly.size())] - origin;
                 split_by_line(ps.clip_a, p, q, ps.clip_b, ps.clip_out); // inside, outside
                 keep(ps.clip_out, next_v, next_region);
                 std::swap(ps.clip_a, ps.clip_b);
