@@ -21,7 +21,7 @@ py() { if [ -x /usr/bin/python3 ]; then /usr/bin/python3 "$@"; else python3 "$@"
 BUILD_PKGS="g++ make cmake pkg-config"
 LIB_PKGS="libosmesa6-dev libegl-dev libgl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri libglm-dev
   libopenimageio-dev openimageio-tools catch2 nlohmann-json3-dev libcli11-dev zlib1g-dev"
-REPORT_PKGS="gnuplot-nox python3 python3-openimageio python3-numpy"
+REPORT_PKGS="gnuplot-nox python3 python3-openimageio python3-numpy python3-cairo"
 FIGURES_PKGS="python3-openimageio python3-numpy"
 TEST_PKGS="chromium python3-openimageio python3-numpy"
 FUZZ_PKGS="clang libclang-rt-14-dev"

@@ -30,8 +30,10 @@ change in the machine's load hits both):
            measured against its baseline under the same load.
 ratio = refrast ms (1 thread) / cairo ms; speedup = before ms / refrast ms (1 thread); depth/painter = a depth row's refrast ms over its
 painter twin's; scaling = refrast ms (1 thread) / refrast ms (2 threads); ns/edge px = refrast
-ms (1 thread) per edge pixel (refrast's "edge_pixels"): flat when the cost is linear in edge
-pixels. noise = (max - min) / median of a figure's runs, the largest of refrast's and cairo's:
+ms (1 thread) per edge pixel (refrast's "edge_pixels"); ns/part = the same per visible part
+found in the pixels the exact stage worked on (refrast's "worked_parts": each such pixel's
+primitives and background): flat when the cost is linear in that work. The two differ where
+many primitives share a pixel: at 1M triangles in 1024^2 an edge pixel holds several. noise = (max - min) / median of a figure's runs, the largest of refrast's and cairo's:
 on a shared machine (other jobs on the same cores, vCPUs of different speeds) read ratios, not
 milliseconds, and distrust rows whose noise is large.
 
@@ -39,7 +41,8 @@ milliseconds, and distrust rows whose noise is large.
 refrast_ms, refrast_ms_runs, refrast_t2_ms, refrast_t2_ms_runs, refrast_wall_ms, cairo_ms,
 cairo_ms_runs, cairo_loop_ms, ratio, before_ms, before_ms_runs, before_t2_ms, before_ratio,
 speedup (the before_ fields null without --before), depth_over_painter (depth rows; null without a painter
-twin), thread_scaling, edge_pixels, slow_pixels, ns_per_edge_pixel, noise, repeat.
+twin), thread_scaling, edge_pixels, slow_pixels, worked_pixels, worked_parts,
+ns_per_edge_pixel, ns_per_part, noise, repeat.
 """
 import argparse
 import json
@@ -177,7 +180,8 @@ def main():
     try:
         import cairo
     except ImportError:
-        print("ref_bench: SKIP: python3-cairo is missing (apt-get install python3-cairo)")
+        print("SKIP: ref_bench: python3-cairo is missing (apt-get install python3-cairo)",
+              file=sys.stderr)
         return SKIP
     refrast = args.bin / "refrast"
     if not refrast.is_file():
@@ -188,7 +192,8 @@ def main():
 
     rows = []
     print(f"{'size':>8} {'window':>6} {'order':>7} {'refrast ms':>10} {'cairo ms':>9} "
-          f"{'loop ms':>8} {'ratio':>6} {'d/p':>5} {'2 thr':>5} {'ns/edge':>7} {'noise':>5}"
+          f"{'loop ms':>8} {'ratio':>6} {'d/p':>5} {'2 thr':>5} {'ns/edge':>7} {'ns/part':>7} "
+          f"{'noise':>5}"
           + (f" {'before':>8} {'b.ratio':>7} {'b.2thr':>6} {'speedup':>7}" if before else ""))
     with tempfile.TemporaryDirectory(prefix="ref_bench.") as tmp:
         folder = args.keep or Path(tmp)
@@ -212,7 +217,9 @@ def main():
                            "cairo_ms": statistics.median(cai), "cairo_ms_runs": cai,
                            "cairo_loop_ms": statistics.median(loop),
                            "edge_pixels": report.get("edge_pixels"),
-                           "slow_pixels": report.get("slow_pixels"), "repeat": args.repeat}
+                           "slow_pixels": report.get("slow_pixels"),
+                           "worked_pixels": report.get("worked_pixels"),
+                           "worked_parts": report.get("worked_parts"), "repeat": args.repeat}
                     row["ratio"] = row["refrast_ms"] / row["cairo_ms"]
                     row["before_ms"] = statistics.median(old) if old else None
                     row["before_ms_runs"] = old
@@ -227,6 +234,8 @@ def main():
                                              if ref2 and row["refrast_t2_ms"] > 0 else None)
                     row["ns_per_edge_pixel"] = (row["refrast_ms"] * 1e6 / row["edge_pixels"]
                                                 if row["edge_pixels"] else None)
+                    row["ns_per_part"] = (row["refrast_ms"] * 1e6 / row["worked_parts"]
+                                          if row["worked_parts"] else None)
                     row["noise"] = max(noise(ref), noise(cai))
                     rows.append(row)
                     fmt = lambda v, f: format(v, f) if v is not None else "-"
@@ -234,7 +243,8 @@ def main():
                           f"{row['cairo_ms']:>9.1f} {row['cairo_loop_ms']:>8.1f} "
                           f"{row['ratio']:>6.2f} {fmt(row['depth_over_painter'], '>5.2f'):>5} "
                           f"{fmt(row['thread_scaling'], '>5.2f'):>5} "
-                          f"{fmt(row['ns_per_edge_pixel'], '>7.0f'):>7} {row['noise']:>5.2f}"
+                          f"{fmt(row['ns_per_edge_pixel'], '>7.0f'):>7} "
+                          f"{fmt(row['ns_per_part'], '>7.0f'):>7} {row['noise']:>5.2f}"
                           + (f" {row['before_ms']:>8.1f} {row['before_ratio']:>7.2f} "
                              f"{fmt(row['refrast_ms'] and row['before_t2_ms'] and row['before_ms'] / row['before_t2_ms'], '>6.2f'):>6} "
                              f"{row['speedup']:>7.2f}" if old else ""),

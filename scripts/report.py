@@ -15,6 +15,8 @@ only. It also runs the
 two studies into OUT/report/ (tools/pattern_study: pattern_study.csv/json, rules.csv;
 tools/flicker_study: flicker_study.csv/json, flicker_frames.csv, plotted as flicker_peak.png;
 tiny versions with --quick, none with --no-studies) and gives each a section of the page.
+scripts/ref_bench.py (the exact reference's time against cairo's on the same triangles; the 1k
+scene once with --quick, none with --no-bench) writes OUT/report/ref_bench.json, shown as a table.
 A run that exits 77 (capability missing) is recorded as skipped with its stderr reason; any other
 failure is an error: the report is still written, and the script exits 1.
 
@@ -75,6 +77,7 @@ from report_running import (default_backend_first, execute, parse_drivers, progr
 from report_csv import write_csv
 from report_plots import write_plots
 from report_html import html_page
+from report_bench import run_ref_bench
 from report_studies import run_studies
 
 
@@ -116,6 +119,8 @@ def parse_args(argv):
                     help="edge-RMSE levels of the fastest-technique table (comma-separated)")
     ap.add_argument("--timeout", type=int, default=180, help="seconds per run")
     ap.add_argument("--no-perf", action="store_true", help="do not run perf_targets")
+    ap.add_argument("--no-bench", action="store_true",
+                    help="do not run scripts/ref_bench.py (the exact reference against cairo)")
     ap.add_argument("--no-studies", action="store_true",
                     help="do not run pattern_study and flicker_study")
     ap.add_argument("--html-only", action="store_true",
@@ -216,9 +221,10 @@ def main(argv=None):
                                                  default_driver, default_env)
     studies = [] if a.no_studies else run_studies(bin_dir, report_dir, a.quick, 300,
                                                   default_driver, default_env)
+    bench = None if a.no_bench else run_ref_bench(bin_dir, report_dir, a.quick, 600)
 
     meta = {"mode": "quick" if a.quick else "full", "backends": backends, "drivers": drivers,
-            "default_driver": default_driver, "studies": studies,
+            "default_driver": default_driver, "studies": studies, "ref_bench": bench,
             "thresholds": a.thresholds, "elapsed_s": round(time.monotonic() - t_start, 1),
             "generated": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}
     write_atomically(report_dir / "results.json", json.dumps(
@@ -228,6 +234,7 @@ def main(argv=None):
     counts = {s: sum(1 for r in records if r["status"] == s) for s in ("ok", "skipped", "error")}
     perf_errors = sum(1 for p in perf if p["status"] == "error")
     study_errors = sum(1 for s in studies if s["status"] == "error")
+    study_errors += bool(bench and bench["status"] == "error")
     print(f"report: {counts['ok']} ok, {counts['skipped']} skipped, {counts['error']} errors"
           + (f", perf_targets errors: {perf_errors}" if perf_errors else "")
           + (f", study errors: {study_errors}" if study_errors else "")

@@ -509,6 +509,7 @@ def html_page(report_dir, meta, records, sweeps, plots, perf):
     """The whole of index.html."""
     # report_studies builds on this module (esc, td_num): imported here, not at the top.
     from report_plots import front_indices
+    from report_bench import html_ref_bench
     from report_studies import html_flicker_study, html_pattern_study
     fronts = front_indices(records)
     body = [
@@ -553,6 +554,8 @@ def html_page(report_dir, meta, records, sweeps, plots, perf):
         "the reason is the program's. These are not errors.</p>",
         html_skipped(records),
         "<h2>Performance targets (perf_targets)</h2>", html_perf(report_dir, perf),
+        '<h2 id="ref_bench">The exact reference against cairo (ref_bench)</h2>',
+        html_ref_bench(report_dir, meta.get("ref_bench")),
         '<h2 id="pattern_study">Pattern study: where to put the samples (10.2)</h2>',
         html_pattern_study(report_dir, meta),
         '<h2 id="flicker_study">Flicker study: a moving quarter-pixel fragment (10.3)</h2>',

@@ -63,7 +63,7 @@ ExactResult render_exact(const WindowScene& scene, int threads) {
     result.image = image_to_overwrite(scene.width, scene.height);
     result.edge_mask.assign(std::size_t(scene.width) * scene.height, 0);
     const detail::Coverage coverage(scene, 0, scene.width, 0, scene.height, threads);
-    std::atomic<std::size_t> slow{0};
+    std::atomic<std::size_t> slow{0}, worked{0}, worked_parts{0};
     const glm::vec4 background(scene.background);
     std::vector<glm::vec4> colours;
     for (const auto& p : scene.primitives)
@@ -76,7 +76,7 @@ ExactResult render_exact(const WindowScene& scene, int threads) {
             thread_local detail::PixelScratch ps;
             thread_local detail::VisibleParts parts;
             coverage.classify_row(j, rs);
-            std::size_t row_slow = 0;
+            std::size_t row_slow = 0, row_worked = 0, row_parts = 0;
             float* const row = result.image.rgba.data() + result.image.index(0, j);
             for (int i = 0; i < scene.width;) {
                 // A run of pixels that one primitive (or nothing) covers alone: a span fill.
@@ -98,12 +98,18 @@ ExactResult render_exact(const WindowScene& scene, int threads) {
                 result.image.set(i, j, glm::vec4(c));
                 result.edge_mask[std::size_t(j) * scene.width + i] = is_edge(scene, parts);
                 row_slow += parts.slow;
+                ++row_worked;
+                row_parts += parts.who.size();
                 ++i;
             }
             slow += row_slow;
+            worked += row_worked;
+            worked_parts += row_parts;
         },
         threads);
     result.stats.slow_pixels = slow;
+    result.stats.worked_pixels = worked;
+    result.stats.worked_parts = worked_parts;
     return result;
 }
 

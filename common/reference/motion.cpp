@@ -165,6 +165,8 @@ ExactResult render_exact_over_shutter(const Scene& scene, const ShutterWeights& 
             out.edge_mask[p] |= at.edge_mask[p] | std::uint8_t(changed);
         }
         out.stats.slow_pixels += at.stats.slow_pixels;
+        out.stats.worked_pixels += at.stats.worked_pixels;
+        out.stats.worked_parts += at.stats.worked_parts;
         if (m == 0) first = std::move(at.image);
     }
     out.image = Image(scene.width, scene.height);

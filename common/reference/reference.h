@@ -45,6 +45,10 @@ struct ExactOptions {
 
 struct ExactStats {
     std::size_t slow_pixels = 0; // pixels that needed the exact per-pixel integration
+    // Pixels whose visible parts were computed (not span-filled), and the parts found in them
+    // (a primitive or the background each): the work of the exact stage, which grows with how
+    // many primitives share a pixel, not only with the number of edge pixels.
+    std::size_t worked_pixels = 0, worked_parts = 0;
 };
 
 struct ExactResult {

@@ -223,6 +223,8 @@ int run(const Options& o) {
             edges += m;
         report["edge_pixels"] = edges;
         report["slow_pixels"] = r.stats.slow_pixels;
+        report["worked_pixels"] = r.stats.worked_pixels;
+        report["worked_parts"] = r.stats.worked_parts;
     } else if (o.mode == "emulate") {
         aa::ref::EmulateOptions eo;
         eo.fill_rule = o.fill_rule == "top-left"      ? aa::ref::FillRule::TopLeft
