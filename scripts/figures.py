@@ -1044,6 +1044,54 @@ def register_perf_blocks():
         static_block("perf-" + page)(lambda _runs, p=prefixes: perf_table(p))
 
 
+# One run of scripts/ref_bench.py (its --json output), the source of the exact reference's speed
+# against cairo that README.md quotes: `figures.py --bench --bin build/bin` remakes it.
+BENCH_FILE = ROOT / "scripts" / "figures_data" / "ref_bench.json"
+BENCH_SIZES = "1000,10000,100000,1000000"
+
+
+@static_block("ref-bench")
+def ref_bench_table(_runs):
+    if not BENCH_FILE.exists():
+        return f"(no stored run: {BENCH_FILE.relative_to(ROOT)} is missing)"
+    b = json.loads(BENCH_FILE.read_text())
+    m = b["meta"]
+    load = " ".join(f"{x:.2f}" for x in m.get("load_average", []))
+    f = lambda v, spec: "–" if v is None else format(v, spec)
+    out = [f"`scripts/ref_bench.py --sizes {BENCH_SIZES} --repeat {m['repeat']}`, one run "
+           f"({BENCH_FILE.relative_to(ROOT)}): {m['cpus']} CPUs, cairo {m['cairo']}, load "
+           f"average {load} at the end; each figure the median of {m['repeat']} interleaved "
+           "runs, ms of one thread. ns/part: refrast's time per visible part it computed "
+           "(each worked pixel's primitives and background).", "",
+           "| triangles | order | refrast ms | cairo ms | ratio | depth/painter | 2 threads "
+           "| edge pixels | ns/edge pixel | ns/part | noise |",
+           "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in b["rows"]:
+        out.append(f"| {r['size']:,} | {r['order']} | {r['refrast_ms']:.1f} | "
+                   f"{r['cairo_ms']:.1f} | {r['ratio']:.2f} | "
+                   f"{f(r.get('depth_over_painter'), '.2f')} | "
+                   f"{f(r.get('thread_scaling'), '.2f')} | {r['edge_pixels']:,} | "
+                   f"{f(r.get('ns_per_edge_pixel'), '.0f')} | {f(r.get('ns_per_part'), '.0f')} | "
+                   f"{r['noise']:.2f} |")
+    return "\n".join(out)
+
+
+def run_bench(bin_dir):
+    """The one ref_bench run README.md's table of the reference's speed comes from."""
+    BENCH_FILE.parent.mkdir(parents=True, exist_ok=True)
+    tmp = BENCH_FILE.with_name("." + BENCH_FILE.name + ".tmp")
+    cmd = [sys.executable, str(ROOT / "scripts" / "ref_bench.py"), "--bin", str(bin_dir),
+           "--sizes", BENCH_SIZES, "--repeat", "5", "--json", str(tmp)]
+    p = subprocess.run(cmd, text=True, stdin=subprocess.DEVNULL)
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)}: exit {p.returncode}")
+    j = json.loads(tmp.read_text())
+    # Paths of this machine say nothing to a reader of the stored run.
+    j["meta"]["refrast"] = "build/bin/refrast"
+    tmp.write_text(json.dumps(j, indent=1) + "\n")
+    tmp.replace(BENCH_FILE)
+
+
 # The --diff-out heatmap's scale and ramp (common/app/sample_app.h kDiffFullScale and
 # kDiffNoiseFloor; common/image/compare.cpp ramp and diff_heatmap); tests/test_pages.py checks
 # that these copies equal the C++ constants.
@@ -1312,6 +1360,9 @@ def main(argv=None):
                     help="regenerate the static blocks and exit 1 where a page differs")
     ap.add_argument("--perf", action="store_true",
                     help=f"first run perf_targets once into {PERF_FILE.relative_to(ROOT)}")
+    ap.add_argument("--bench", action="store_true",
+                    help=f"run scripts/ref_bench.py once into {BENCH_FILE.relative_to(ROOT)} "
+                    "(several minutes), then rewrite the static blocks, and stop")
     a = ap.parse_args(argv)
     only = [s for s in a.only.split(",") if s]
     for prog in only:
@@ -1338,6 +1389,10 @@ def main(argv=None):
         if not (bin_dir / prog).is_file():
             print(f"figures.py: --bin {a.bin}: {prog} not built", file=sys.stderr)
             return 2
+    if a.bench:
+        run_bench(bin_dir)
+        write_static(samples, only)
+        return 0
     if a.perf:
         run_perf(bin_dir)
     pages = {}
