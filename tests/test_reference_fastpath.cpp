@@ -18,9 +18,11 @@ using test::pixel_scene;
 // Random triangles on a small window: sizes from a fraction of a pixel to several pixels,
 // vertices sometimes on quarter-pixel positions (shared with pixel sides and with other
 // triangles), some quads split in two (shared edges), each vertex its own depth (so depth
-// planes cross inside pixels) or one depth per triangle.
-Scene random_scene(std::mt19937& rng, bool depth, bool vertex_z, int triangles = 40) {
-    Scene s = pixel_scene(12, 12);
+// planes cross inside pixels) or one depth per triangle. `size`: the window's side; radii grow
+// with it.
+Scene random_scene(std::mt19937& rng, bool depth, bool vertex_z, int triangles = 40,
+                   int size = 12) {
+    Scene s = pixel_scene(size, size);
     s.depth_test = depth;
     std::uniform_real_distribution<double> u(0, 1);
     auto coord = [&](double c, double r) {
@@ -28,8 +30,8 @@ Scene random_scene(std::mt19937& rng, bool depth, bool vertex_z, int triangles =
         return u(rng) < 0.3 ? std::round(v * 4) / 4 : v;
     };
     for (int t = 0; t < triangles; ++t) {
-        const double r = 0.3 + 5 * u(rng) * u(rng);
-        const double cx = 12 * u(rng), cy = 12 * u(rng), z = 2 * u(rng) - 1;
+        const double r = 0.3 + 5 * size / 12.0 * u(rng) * u(rng);
+        const double cx = size * u(rng), cy = size * u(rng), z = 2 * u(rng) - 1;
         auto vz = [&] { return vertex_z ? 2 * u(rng) - 1 : z; };
         const glm::dvec4 colour(u(rng), u(rng), u(rng), 1);
         glm::dvec3 a(coord(cx, r), coord(cy, r), vz()), b(coord(cx, r), coord(cy, r), vz()),
@@ -123,14 +125,24 @@ namespace {
 // The row classification (classify_row: span fills for pixels one primitive covers alone, the
 // one-edge path, the pruning of hidden primitives) against the slab sweep over EVERY primitive
 // whose bounding box meets the pixel: the per-primitive visible areas must agree everywhere.
+// The last trials use a 28-pixel window, where many triangles are taller than the 8 rows up to
+// which the constructor stores a primitive's spans per row (taller ones are spanned row by row
+// from 8-row bands, and the two lists are merged in painter's order), and cross band borders.
 TEST_CASE("classify_row and visible() equal the slab sweep over all primitives",
           "[reference][exact]") {
     std::mt19937 rng(77);
     int sole = 0, worked = 0;
     double worst = 0;
-    for (int trial = 0; trial < 24; ++trial) {
+    int tall = 0; // primitives of those trials touching more than 8 rows
+    for (int trial = 0; trial < 32; ++trial) {
         const bool depth = trial % 2 == 1, vertex_z = trial % 4 == 3;
-        const WindowScene w = to_window(random_scene(rng, depth, vertex_z));
+        const int size = trial < 24 ? 12 : 28;
+        const WindowScene w = to_window(random_scene(rng, depth, vertex_z, 40, size));
+        if (size > 12)
+            for (const auto& prim : w.primitives) {
+                const geom::Bounds b = geom::bounds_of(prim);
+                tall += std::ceil(b.ymax) - std::floor(b.ymin) > 8;
+            }
         const detail::Coverage coverage(w, 0, w.width, 0, w.height);
         detail::RowScratch rs;
         detail::PixelScratch ps;
@@ -171,11 +183,12 @@ TEST_CASE("classify_row and visible() equal the slab sweep over all primitives",
             }
         }
     }
-    INFO("sole " << sole << " worked " << worked << " worst " << worst);
-    // Both kinds of pixel must occur (measured on these seeds: 1023 span-filled pixels, 2433
-    // integrated ones; worst difference 1.4e-15).
+    INFO("sole " << sole << " worked " << worked << " worst " << worst << " tall " << tall);
+    // Both kinds of pixel must occur, and tall primitives (measured on these seeds: 4944
+    // span-filled pixels, 4784 integrated ones, 48 tall primitives; worst difference 2.9e-15).
     CHECK(sole > 300);
     CHECK(worked > 300);
+    CHECK(tall > 20);
 }
 
 } // namespace
