@@ -319,6 +319,31 @@ def check_order(page, runs):
     return rows
 
 
+def check_ref_bench(page, report_dir):
+    """The ref_bench section: with pycairo, one table row per scene of ref_bench.json (the
+    quick run: the 1k scene, painter and depth); without it, the skip and its reason."""
+    start = page.find('<h2 id="ref_bench">')
+    if start < 0:
+        fail("the page has no section id='ref_bench'")
+    section = page[start:page.find("<h2", start + 1)]
+    try:
+        import cairo  # noqa: F401
+    except ImportError:
+        if "python3-cairo is missing" not in section:
+            fail("pycairo is missing but the ref_bench section does not say so")
+        return 0
+    try:
+        rows = json.loads((report_dir / "ref_bench.json").read_text(encoding="utf-8"))["rows"]
+    except (OSError, ValueError, KeyError) as e:
+        fail(f"ref_bench.json unreadable: {e}")
+    shown = section.count("<tr><td>")
+    if not rows or shown != len(rows):
+        fail(f"ref_bench: {shown} table rows for {len(rows)} rows in ref_bench.json")
+    if any(not (r.get("refrast_ms", 0) > 0 and r.get("cairo_ms", 0) > 0) for r in rows):
+        fail("ref_bench: a row without both times")
+    return shown
+
+
 def main_references(runs):
     """{scene: the reference most of its plottable runs are judged against (tie: exact-box,
     then by name)}, and {scene: {reference: count}}."""
@@ -455,11 +480,12 @@ def main():
         n_rows = check_order(page, saved["runs"])
         n_tables, motion = check_levels(page, saved["runs"], saved["meta"]["thresholds"])
         n_legends = check_legends(page, saved["runs"])
+        n_bench = check_ref_bench(page, report_dir)
         n = check_page(chromium, report_dir, work)
         print(f"PASS: {len(rows)} rows as planned ({n_soft} softpipe runs ok), {n} images "
               f"loaded in {chromium}; {n_rows} image rows before {n_tables} level tables; "
               f"motion scenes' tightest level reached: {motion}; {n_legends} heatmaps with "
-              "legends")
+              f"legends; {n_bench} ref_bench rows")
     finally:
         if not a.keep:
             shutil.rmtree(work, ignore_errors=True)
