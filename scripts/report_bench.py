@@ -51,12 +51,13 @@ def html_ref_bench(report_dir, entry):
         return f"<p>ref_bench: cannot read {FILE}: {esc(e)}</p>"
     meta = data.get("meta", {})
     load = ", ".join(fmt_num(x, 2) for x in meta.get("load_average", []))
+    repeat = meta.get("repeat", 0)
+    runs = f"the median of {repeat} runs" if repeat != 1 else "one run"
     parts = [
         "<p><code>refrast --mode exact</code> (its own <code>ms</code>: window transform and "
         "render, not parsing or encoding) against cairo (pixman's rasterizer, "
-        f"{esc(meta.get('cairo', '?'))}, one core, the paint loop only) on the same random "
-        "triangles of shrinking size, runs interleaved; each figure the median of "
-        f"{esc(meta.get('repeat', '?'))} runs. cairo composites each path's coverage alone "
+        f"cairo {esc(meta.get('cairo', '?'))}, one core, the paint loop only) on the same random "
+        f"triangles of shrinking size, runs interleaved; each figure {esc(runs)}. cairo composites each path's coverage alone "
         "(shared edges conflate), so it is not exact; the reference is. ratio = refrast (one "
         "thread) / cairo; depth/painter = a depth-tested scene over its painter twin; "
         "2 threads = one thread's time over two threads'. ns per part = refrast's time per "
