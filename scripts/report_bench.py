@@ -52,7 +52,7 @@ def html_ref_bench(report_dir, entry):
     meta = data.get("meta", {})
     load = ", ".join(fmt_num(x, 2) for x in meta.get("load_average", []))
     repeat = meta.get("repeat", 0)
-    runs = f"the median of {repeat} runs" if repeat != 1 else "one run"
+    runs = f"the median of {repeat} runs" if repeat != 1 else "from one run"
     parts = [
         "<p><code>refrast --mode exact</code> (its own <code>ms</code>: window transform and "
         "render, not parsing or encoding) against cairo (pixman's rasterizer, "
