@@ -1,10 +1,11 @@
 // Internal to aa_reference: large per-render arrays on transparent huge pages.
 //
-// A render allocates a few arrays of megabytes (window primitives, edges, bounds) and touches
-// every byte of them once. Fresh memory costs a page fault per 4 KiB page; on the virtual
-// machines this project runs on that was measured at ~40 us a page (100 MiB: ~1 s), while
-// with 2 MiB pages the same 100 MiB took 15-30 ms. So arrays above a few MiB ask Linux for huge
-// pages (madvise, honoured where /sys/kernel/mm/transparent_hugepage/enabled says "madvise" or
+// A render allocates a few arrays of megabytes (window primitives, row lists, bounds) and
+// touches every byte of them once. Fresh memory costs a page fault per 4 KiB page; on the
+// virtual machines this project runs on that was measured at 10-40 us a page (2.4-10 ms per
+// MiB), and with 2 MiB pages at 0.07-0.3 ms per MiB for the first tens of MiB, 1.4-1.7 beyond
+// (the host's own state moves these). So arrays above a few MiB ask Linux for huge pages
+// (madvise, honoured where /sys/kernel/mm/transparent_hugepage/enabled says "madvise" or
 // "always"); elsewhere the advice is a no-op and nothing else changes.
 #pragma once
 
