@@ -58,11 +58,14 @@ double memory_available_bytes() {
 
 void retain_freed_memory() {
 #if defined(__GLIBC__)
-    // Setting them switches glibc's adaptive thresholds off. 32 MiB is the largest mmap
-    // threshold glibc accepts on 64-bit (larger values are refused): blocks above it (a 2048^2
-    // float image and up) are still mapped and unmapped each time.
-    mallopt(M_MMAP_THRESHOLD, 32 << 20);
-    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    // No block is mapped apart (an mmap threshold cannot exceed 32 MiB, and the exact
+    // reference's arrays at 1M triangles are ~170 MB), and the heap never shrinks: every freed
+    // byte serves a later allocation. refrast (to_window + exact render, 1024^2, one thread,
+    // medians of 3 interleaved runs) with this against glibc's defaults: 10k triangles 41 against
+    // 57 ms, 100k 134 against 156 ms, 1M 1.41 against 1.88 s; against a 32 MiB threshold with
+    // trimming off, 1M took 1.46-1.59 s against 1.32-1.36 s (to_window and render only).
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, -1);
 #endif
 }
 

@@ -10,7 +10,9 @@ namespace aa {
 // suite's VMs, where first touching a page is slow, llvmpipe's per-frame allocations made a
 // 16-pass plain frame take 84-106 ms after a fresh start and 58-62 ms once a 16 MiB reference
 // image had been freed (perf_targets, target a; 193,000 vs 112,000 page faults per run). With
-// this called first, both orders measure the same. No effect with other C libraries.
+// this called first, both orders measure the same; refrast calls it before parsing, so the
+// parsed scene's memory serves the render (memory.cpp: the measured gain). No effect with
+// other C libraries.
 void retain_freed_memory();
 
 // The bytes this process may still allocate, as far as the system tells: the kernel's

@@ -13,6 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/json_text.h"
+#include "core/memory.h"
 #include "core/parallel.h"
 #include "image/image.h"
 #include "image/mask.h"
@@ -27,9 +28,6 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 
 namespace {
 using aa::BadInput;
@@ -174,24 +172,9 @@ void validate(const Options& o) {
     if (o.quadrature < 2 || o.quadrature > 64) throw BadInput("--quadrature: expected 2..64");
 }
 
-// Memory freed here stays with the process for the next allocation instead of going back to
-// the kernel: the parsed JSON tree is freed before the render, which then allocates about as
-// much again (window primitives, row lists, the image). On this project's VMs a fresh 4 KiB
-// page costs ~10 us to fault in (2.4-2.6 ms per MiB measured, 1.4 ms with huge pages), and
-// glibc hands back large blocks (mmap) and the heap's top (trim) at once. Measured with
-// `refrast --mode exact --threads 1` (1024^2, scripts/ref_bench.py's scenes, medians of 3
-// interleaved runs): 10k triangles 57 -> 41 ms, 100k 156 -> 134 ms, 1M 1.88 -> 1.41 s.
-// A process-wide setting, so it lives in the program, not in the library.
-void keep_freed_memory() {
-#ifdef __GLIBC__
-    mallopt(M_MMAP_MAX, 0);        // every block from the heap, where a freed one is reused
-    mallopt(M_TRIM_THRESHOLD, -1); // and the heap never shrinks
-#endif
-}
-
 int run(const Options& o) {
     validate(o);
-    keep_freed_memory();
+    aa::retain_freed_memory(); // the parsed JSON tree's memory then serves the render
     // Both outputs checked before any work, then written all or nothing.
     aa::OutputFiles files;
     files.add("--out", o.out);
