@@ -4,7 +4,7 @@
 #include "core/errors.h"
 #include "core/parallel.h"
 // Allocation advice only (no geometry): a 100k-primitive output array on huge pages.
-#include "reference/huge_pages.h"
+#include "core/huge_pages.h"
 
 #include <algorithm>
 #include <cmath>
@@ -227,11 +227,11 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
     // Each primitive is converted on its own into its slot; the kept ones are then gathered in
     // scene order, so the result does not depend on the thread count. The slots are the
     // output's own array (on huge pages: a fresh 100k-primitive array is 17 MB of page
-    // faults, see huge_pages.h), compacted in place unless round caps add parts.
+    // faults, see core/huge_pages.h), compacted in place unless round caps add parts.
     const std::size_t n = scene.primitives.size();
     std::vector<WindowPrimitive>& slots = out.primitives;
     slots.reserve(n);
-    ref::detail::advise_huge_pages(slots.data(), n * sizeof(WindowPrimitive));
+    advise_huge_pages(slots.data(), n * sizeof(WindowPrimitive));
     slots.resize(n);
     std::vector<std::uint8_t> kept(n, 0);
     constexpr std::size_t kChunk = 256;

@@ -364,11 +364,14 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
     : scene_(scene), col0_(col0), col1_(col1), row0_(row0), row1_(row1) {
     const std::size_t n = scene.primitives.size();
     // Per primitive work in chunks on `threads` threads: at 1M triangles the arrays are
-    // ~70 MB, and first touching them (page faults: on this project's VMs 1.4-2.6 ms per MiB
-    // of fresh memory) is a large part of a render. The arrays are not zero-filled first
-    // (HugePageAllocator default-initializes): every element is written once, by the chunk
-    // that owns it, so the faults are taken in parallel too. Chunks are in primitive order,
-    // so each row's entries come out ascending whatever the thread count.
+    // ~70 MB, and first touching them (page faults, core/huge_pages.h) is a large part of a
+    // render. bounds_, the row ranges and the row entries are not zero-filled first
+    // (HugePageAllocator default-initializes trivial types): each element is written once, by
+    // the chunk that owns it, so those faults are taken in parallel too; planes_ (depth scenes)
+    // is filled serially by DepthPlane's initializers. Chunks are in primitive order, so each
+    // row's entries come out ascending whatever the thread count. 64 chunks balance up to 16
+    // threads; under 4096 primitives (~0.3 ms of preparation at the ~80 ns a primitive
+    // measured at 1M) the calling thread does it alone.
     const int chunks = n < 4096 ? 1 : 64;
     auto chunked = [&](auto&& body) { // body(c, p) for every primitive p of chunk c
         parallel_for(
@@ -381,7 +384,10 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
             chunks == 1 ? 1 : threads);
     };
     const int rows = std::max(0, row1 - row0);
-    // The rows (relative to row0) a primitive's bounds touch; first > last when none.
+    // The rows (relative to row0) a primitive's bounds touch; first > second when none.
+    struct RowRange {
+        int first, second;
+    };
     auto row_range = [&](std::size_t p) {
         const WindowPrimitive& w = scene.primitives[p];
         const Bounds b = bounds_[p];
@@ -389,20 +395,20 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
         const bool empty = w.shape == WindowPrimitive::Shape::Disc ? !(w.radius > 0)
                                                                    : !(signed_area(w.polygon) > 0);
         if (empty || !(b.xmax > col0) || !(b.xmin < col1) || !(b.ymax > row0) || !(b.ymin < row1))
-            return std::pair{1, 0};
-        return std::pair{clamp_index(std::floor(b.ymin), row0, row1 - 1) - row0,
+            return RowRange{1, 0};
+        return RowRange{clamp_index(std::floor(b.ymin), row0, row1 - 1) - row0,
                          clamp_index(std::ceil(b.ymax) - 1, row0, row1 - 1) - row0};
     };
-    auto is_short = [](std::pair<int, int> r) {
+    auto is_short = [](RowRange r) {
         return r.first <= r.second && r.second - r.first < kShortRows;
     };
-    auto is_tall = [](std::pair<int, int> r) { return r.second - r.first >= kShortRows; };
+    auto is_tall = [](RowRange r) { return r.second - r.first >= kShortRows; };
 
     // Pass 1: bounds, depth planes, row ranges and, per chunk, a difference array of its
     // short primitives' rows (+1 at the first row, -1 after the last).
     bounds_.resize(n);
     if (scene.depth_test) planes_.resize(n);
-    HugeVector<std::pair<int, int>> ranges(n);
+    HugeVector<RowRange> ranges(n);
     const std::size_t stride = std::size_t(rows) + 1;
     std::vector<std::int64_t> at(std::size_t(chunks) * stride, 0);
     chunked([&](int c, std::size_t p) {
@@ -555,9 +561,8 @@ void Coverage::classify_row(int j, RowScratch& rs) const {
             }
             return true;
         });
-        // Lowest first, so that each pixel's list ends up highest first.
-        for (auto it = rs.touching.rbegin(); it != rs.touching.rend(); ++it) {
-            const auto& [p, k] = *it;
+        // Highest first (as visited), so that each pixel's list ends up ascending.
+        for (const auto& [p, k] : rs.touching) {
             const auto& [t0, t1, f0, f1] = rs.spans[k];
             const DepthPlane& d = planes_[p];
             const double drop = std::min(d.a, 0.0) + std::min(d.b, 0.0);
@@ -1023,12 +1028,11 @@ void Coverage::visible(int x, int j, const RowScratch& rs, const WeightSet* weig
         for (int h = rs.head[x]; h >= 0; h = rs.links[h].second)
             prims.push_back(rs.links[h].first);
     } else {
-        auto& entries = ps.entries; // ascending: the list is highest first
+        auto& entries = ps.entries; // ascending, as the list is
         entries.clear();
         for (int h = rs.head[x]; h >= 0; h = rs.links[h].second)
             entries.push_back(rs.links[h].first);
         if (entries.empty()) return whole(-1);
-        std::reverse(entries.begin(), entries.end());
         if (entries.size() == 1 && (entries[0] & 1)) return whole(entries[0] >> 1);
         if (depth_prune(i, j, entries, prims)) return whole(prims[0]);
     }

@@ -10,7 +10,7 @@
 //  2. Integration (exact, per pixel, only where needed): the slab sweep in coverage.cpp.
 #pragma once
 
-#include "reference/huge_pages.h"
+#include "core/huge_pages.h"
 #include "reference/reference.h"
 #include "reference/window_geometry.h"
 
@@ -78,7 +78,7 @@ inline constexpr int kFewPolygons = 3;
 // Pixels with kFewPolygons + 1 .. kManyPolygons of them take the same function's other branch:
 // the uncovered part of the pixel kept as disjoint convex pieces, cut by each polygon from the
 // top down (its visible part is its intersection with them). Measured per pixel (1M-triangle
-// benchmark and dense random scenes, this VM): K = 4: 0.8 us against the sweep's 1.6 us; K = 8:
+// benchmark and dense random scenes, the 2-vCPU build VM): K = 4: 0.8 us against the sweep's 1.6 us; K = 8:
 // 2.7 against 5.8; K = 20-60: 5-15 us against 0.2-1.8 ms (the region empties early). Faster at
 // every K measured, so the limit only bounds the scratch: above it, the sweep.
 inline constexpr int kManyPolygons = 64;
@@ -108,7 +108,7 @@ struct RowScratch {
     // Painter: base[x] is the topmost primitive covering pixel col0 + x fully (-1: none), and
     // the list from head[x] the primitives above it that touch it, bottommost first.
     // Depth test: base is unused and the list holds every touching primitive as
-    // 2 * index + full, highest index first.
+    // 2 * index + full, lowest index first.
     std::vector<int> base, head;
     std::vector<std::pair<int, int>> links;    // list nodes: (entry, next node or -1)
     std::vector<int> next_open;                // union-find: next pixel not yet fully covered
@@ -235,7 +235,7 @@ class Coverage {
     template <class Visit> void for_each_in_row(int j, Visit&& visit) const;
 
     // The arrays are sized once (no regrowth copies) and, being megabytes for large scenes,
-    // on huge pages (huge_pages.h): their page faults were a fifth of a 100k-triangle render.
+    // on huge pages (core/huge_pages.h): their page faults were a fifth of a 100k-triangle render.
     const WindowScene& scene_;
     int col0_, col1_, row0_, row1_;
     HugeVector<Bounds> bounds_;
@@ -244,6 +244,8 @@ class Coverage {
     HugeVector<RowEntry> row_entries_;
     std::vector<std::uint32_t> band_start_;
     HugeVector<int> band_prims_;
+    // At most 8 entries of 20 B (160 B) per short primitive, about its WindowPrimitive's own
+    // 168 B; a taller one costs 4 B per band instead.
     static constexpr int kShortRows = 8;
     static constexpr int kBandRows = 8;
 };

@@ -1,4 +1,5 @@
 // render_exact: per pixel, the exact visible area of every primitive (coverage.h), composited.
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 #include "reference/coverage.h"
 #include "reference/reference.h"
@@ -6,9 +7,6 @@
 #include <atomic>
 #include <cstdint>
 #include <cstring>
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
 
 namespace aa::ref {
 namespace {
@@ -39,12 +37,7 @@ Image image_to_overwrite(int width, int height) {
     image.height = height;
     const std::size_t floats = std::size_t(width) * height * 4;
     image.rgba.reserve(floats);
-#ifdef __linux__
-    const auto begin = reinterpret_cast<std::uintptr_t>(image.rgba.data());
-    const std::uintptr_t page = 4096, first = (begin + page - 1) / page * page;
-    const std::uintptr_t last = (begin + floats * sizeof(float)) / page * page;
-    if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-#endif
+    advise_huge_pages(image.rgba.data(), floats * sizeof(float));
     image.rgba.resize(floats);
     return image;
 }

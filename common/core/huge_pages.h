@@ -1,4 +1,5 @@
-// Internal to aa_reference: large per-render arrays on transparent huge pages.
+// Large arrays written once per render (the exact reference's, the window transform's) on
+// transparent huge pages.
 //
 // A render allocates a few arrays of megabytes (window primitives, row lists, bounds) and
 // touches every byte of them once. Fresh memory costs a page fault per 4 KiB page; on the
@@ -19,7 +20,7 @@
 #include <sys/mman.h>
 #endif
 
-namespace aa::ref::detail {
+namespace aa {
 
 inline constexpr std::size_t kHugePage = std::size_t(2) << 20;
 
@@ -78,4 +79,4 @@ struct HugePageAllocator {
 template <class T>
 using HugeVector = std::vector<T, HugePageAllocator<T>>;
 
-} // namespace aa::ref::detail
+} // namespace aa
