@@ -43,17 +43,11 @@ VOICE = [r"\bnot yet\b", r"\bnot done yet\b", r"\bissue\b", r"\bthis session\b",
 FLAG_RE = re.compile(r"add_(?:flag|option)\(\s*\"(--[a-z0-9-]+)")
 
 
-def technique_parts(path):
-    parts, cur = [], None
-    for line in path.read_text().splitlines():
-        if line.strip() == "// [technique]":
-            cur = []
-        elif line.strip() == "// [/technique]" and cur is not None:
-            parts.append("\n".join(cur).strip("\n"))
-            cur = None
-        elif cur is not None:
-            cur.append(line)
-    return parts
+def figures_module(root):
+    """scripts/figures.py of the tree under test (its marker parsing and legend constants)."""
+    sys.path.insert(0, str(root / "scripts"))
+    import figures
+    return figures
 
 
 def sample_dirs(root):
@@ -69,15 +63,16 @@ def pages(root):
 def check_code(root):
     bad = []
     for d in sample_dirs(root):
-        parts = technique_parts(d / "technique.cpp") if (d / "technique.cpp").exists() else []
+        parts = figures_module(root).technique_lines(d / "technique.cpp")
         page = (d / "README.md").read_text()
         blocks = CPP_RE.findall(page)
         for i, part in enumerate(parts):
             if not any(part in b for b in blocks):
                 bad.append(f"{d.name}: marked part {i + 1} of technique.cpp is not in a ```cpp "
                            f"block of README.md (run scripts/figures.py --static)")
-        print(f"code: {d.name}: {len(parts)} marked part(s)"
-              + ("" if parts else " (no technique.cpp markers yet: nothing to compare)"))
+        if not parts:  # tests/test_technique_files.py fails a technique without markers
+            bad.append(f"{d.name}: technique.cpp has no marked part to compare with the page")
+        print(f"code: {d.name}: {len(parts)} marked part(s)")
     return bad
 
 
@@ -114,8 +109,7 @@ def check_blocks(root):
 
 
 def check_legend(root):
-    sys.path.insert(0, str(root / "scripts"))
-    import figures
+    figures = figures_module(root)
     app = (root / "common" / "app" / "sample_app.h").read_text()
     full = float(re.search(r"kDiffFullScale\s*=\s*([0-9.]+)", app).group(1))
     num, den = re.search(r"kDiffNoiseFloor\s*=\s*([0-9.]+)\s*/\s*([0-9.]+)", app).groups()
