@@ -423,4 +423,18 @@ inline int run(SampleApp& app, Flags& f, bool sums) {
     return kExitOk;
 }
 
+// The whole program, built anew on each call (`--batch` runs it many times in one process):
+// texture_brush (sums false) and texture_brush_study (sums true, and its --sums flag, which
+// it accepts and always has on) differ in nothing else.
+inline int main_program(int argc, char** argv, const char* name, const char* about, bool sums) {
+    SampleApp app(name, about);
+    Flags flags;
+    add_flags(app.cli(), flags);
+    bool sums_flag = sums;
+    if (sums)
+        app.cli().add_flag("--sums", sums_flag, "each point and line drawn alone, its summed "
+                                                "alpha against its exact area (always on here)");
+    return app.run(argc, argv, [&](SampleApp& app) { return run(app, flags, sums); });
+}
+
 } // namespace aa::texture_brush::program

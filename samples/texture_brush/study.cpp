@@ -9,25 +9,12 @@
 
 using namespace aa;
 
-namespace {
-
-// Everything built anew on each call: `--batch` runs it many times in one process.
-int program(int argc, char** argv) {
-    SampleApp app("texture_brush_study",
-                  "texture_brush's points and lines, each also drawn alone: its summed coverage "
-                  "against its exact area");
-    texture_brush::program::Flags flags;
-    texture_brush::program::add_flags(app.cli(), flags);
-    bool sums = true;
-    app.cli().add_flag("--sums", sums, "each point and line drawn alone, its summed alpha against its "
-                                 "exact area (always on here)");
-    return app.run(argc, argv, [&](SampleApp& app) {
-        return texture_brush::program::run(app, flags, /*sums=*/true);
-    });
-}
-
-} // namespace
-
 int main(int argc, char** argv) {
-    return program_main(argc, argv, program);
+    return program_main(argc, argv, [](int argc, char** argv) {
+        return texture_brush::program::main_program(
+            argc, argv, "texture_brush_study",
+            "texture_brush's points and lines, each also drawn alone: its summed coverage "
+            "against its exact area",
+            true);
+    });
 }
