@@ -246,7 +246,7 @@ def main():
                           f"{fmt(row['ns_per_edge_pixel'], '>7.0f'):>7} "
                           f"{fmt(row['ns_per_part'], '>7.0f'):>7} {row['noise']:>5.2f}"
                           + (f" {row['before_ms']:>8.1f} {row['before_ratio']:>7.2f} "
-                             f"{fmt(row['refrast_ms'] and row['before_t2_ms'] and row['before_ms'] / row['before_t2_ms'], '>6.2f'):>6} "
+                             f"{fmt(row['before_ms'] / row['before_t2_ms'] if row['before_t2_ms'] else None, '>6.2f'):>6} "
                              f"{row['speedup']:>7.2f}" if old else ""),
                           flush=True)
     if args.json:

@@ -16,9 +16,10 @@ FILE = "ref_bench.json"
 # takes several minutes. --quick: the 1k scene once, enough for the page test to see the table.
 FULL_ARGS = ["--repeat", "3"]
 QUICK_ARGS = ["--sizes", "1000", "--repeat", "1"]
-# The goals the table is read against: the exact reference within 1.5x of cairo per core from
-# 10k triangles up (painter's order), a depth-tested scene within 2x of its painter twin, and
-# 2 threads at least 1.8x one.
+# The goals the table is read against, as the project set them for the exact reference (the
+# README's "The exact reference's speed"): within 1.5x of cairo per core from 10k triangles up
+# (painter's order), a depth-tested scene within 2x of its painter twin, and 2 threads at least
+# 1.8x one (also perf_targets' c.scaling goal, tools/perf_targets/main.cpp).
 RATIO_GOAL, RATIO_FROM, DEPTH_GOAL, THREADS_GOAL = 1.5, 10000, 2.0, 1.8
 
 
@@ -82,8 +83,8 @@ def html_ref_bench(report_dir, entry):
             f"<tr><td>{row['size']:,}</td><td>{row['window']}</td><td>{esc(row['order'])}</td>"
             f"{td_num(row['refrast_ms'])}{td_num(row['cairo_ms'])}{td_num(row['ratio'], 3)}"
             f"<td>{verdict(row['ratio'], ratio_goal)}</td>{td_num(dp, 3)}"
-            f"<td>{verdict(dp, DEPTH_GOAL if dp is not None else None)}</td>{td_num(ts, 3)}"
-            f"<td>{verdict(ts, THREADS_GOAL if ts is not None else None, at_most=False)}</td>"
+            f"<td>{verdict(dp, DEPTH_GOAL)}</td>{td_num(ts, 3)}"
+            f"<td>{verdict(ts, THREADS_GOAL, at_most=False)}</td>"
             f"<td class=\"n\">{esc(format(row['edge_pixels'], ',') if row.get('edge_pixels') else '')}</td>"
             f"{td_num(row.get('ns_per_edge_pixel'), 3)}{td_num(row.get('ns_per_part'), 3)}"
             f"{td_num(row.get('noise'), 2)}</tr>")
