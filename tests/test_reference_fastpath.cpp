@@ -95,7 +95,7 @@ TEST_CASE("few_polygons: the clipping path equals the slab sweep on random scene
     compare_with_sweep(rng, 60, 40, n);
     INFO("few " << n.few << " many " << n.many << " swept " << n.swept << " worst " << n.worst);
     // Both paths must be exercised, or the comparison says nothing (measured on these seeds:
-    // before the `many` branch, 2346 clipping pixels and 1226 swept ones; worst difference
+    // 2346 pixels clipped by inclusion-exclusion, 472 by cutting, 754 swept; worst difference
     // 7.8e-16).
     CHECK(n.few > 500);
     CHECK(n.swept > 20);
