@@ -13,6 +13,7 @@ import re
 import subprocess
 import sys
 import tempfile
+import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                 "scripts"))
@@ -431,7 +432,18 @@ class Cases:
         with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
             p = subprocess.Popen(cmd, stdout=out, stderr=err, stdin=subprocess.DEVNULL,
                                  preexec_fn=preexec_fn)
-            _, status, usage = os.wait4(p.pid, 0)
+            # The same 300 s as every other run here: a hung refusal is this case's failure
+            # (exit -9 after the kill), not the whole script's.
+            deadline = time.monotonic() + 300
+            while True:
+                pid, status, usage = os.wait4(p.pid, os.WNOHANG)
+                if pid:
+                    break
+                if time.monotonic() > deadline:
+                    p.kill()
+                    _, status, usage = os.wait4(p.pid, 0)
+                    break
+                time.sleep(0.02)
             err.seek(0)
             return (os.waitstatus_to_exitcode(status), err.read().decode("utf-8", "replace"),
                     usage.ru_maxrss / 1024.0)
