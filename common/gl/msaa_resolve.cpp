@@ -8,10 +8,6 @@
 
 namespace aa::gl {
 
-int msaa_resolve_apron(const Filter& filter) {
-    return filter.kind == FilterKind::Box ? 0 : int(std::ceil(filter.radius));
-}
-
 std::string ShaderResolve::fragment_shader(const Filter& filter, int sample_count) {
     return "#version 330\n#define SAMPLES " + std::to_string(sample_count) + "\n" +
            filter.glsl("profile") + R"(
@@ -41,7 +37,7 @@ void main() {
 
 ShaderResolve::ShaderResolve(Context& ctx, const Filter& filter,
                              const std::vector<glm::vec2>& positions, int width, int height)
-    : ctx_(ctx), apron_(msaa_resolve_apron(filter)),
+    : ctx_(ctx), apron_(filter.apron_px()),
       program_(ctx, {FullscreenPass::vertex_shader(), "",
                      fragment_shader(filter, std::max<int>(1, int(positions.size())))}),
       result_(ctx,

@@ -5,7 +5,7 @@
 // only average a pixel's own samples (a box); this resolves with a tent or a Gaussian too.
 //
 // A filter wider than a pixel reads the samples of pixels beyond the output's border, so the
-// multisampled target must hold `apron` more pixels on every side (msaa_resolve_apron), drawn
+// multisampled target must hold `apron` more pixels on every side (Filter::apron_px), drawn
 // with a view widened by as much (scene/jitter.h, widened_projection).
 #pragma once
 
@@ -22,9 +22,6 @@
 namespace aa::gl {
 
 class Context;
-
-// A: pixels of apron on every side that `filter` reads: 0 for the box, ceil(radius) otherwise.
-int msaa_resolve_apron(const Filter& filter);
 
 class ShaderResolve {
   public:

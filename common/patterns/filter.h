@@ -31,6 +31,10 @@ struct Filter {
     // eval1 as a GLSL function `float <function>(float d)`, this filter's constants written in
     // (FilterProfile::glsl): shaders that filter use the one definition of the filters.
     std::string glsl(const char* function) const;
+    // A: how many neighbouring pixels on every side a filtered pixel reads, so that a target
+    // rendered for filtering must hold A more (a supersampled window, a multisampled one): 0 for
+    // the box (its support is the pixel's own), ceil(radius) otherwise.
+    int apron_px() const { return kind == FilterKind::Box ? 0 : int(std::ceil(radius)); }
 
     std::string name() const {
         switch (kind) {

@@ -83,7 +83,7 @@ inline void refuse_bad_combinations(const Flags& f, bool check) {
 // RGBA8 for the blit, RGBA32F for the shader (16 B); with --passes, the accumulator's float
 // FBO path besides (accum_jitter's 124 B).
 inline FrameNeeds frame_needs(const Scene& scene, const Settings& s, const Filter& filter) {
-    const int apron = gl::msaa_resolve_apron(filter);
+    const int apron = filter.apron_px();
     const int target_w = scene.width + 2 * apron, target_h = scene.height + 2 * apron;
     const double apron_share = double(target_w) * target_h / (double(scene.width) * scene.height);
     const bool shader_resolve = s.resolve != "blit";
@@ -171,7 +171,7 @@ inline nlohmann::json settings_json(const Flags& f, const Technique& t, const Pa
 inline std::vector<ref::Sample> resolve_samples(const std::vector<glm::vec2>& positions,
                                                 const Filter& filter) {
     if (positions.empty()) return {ref::Sample{{0.5, 0.5}, 1.0, 0.0}};
-    const int reach = gl::msaa_resolve_apron(filter);
+    const int reach = filter.apron_px();
     std::vector<ref::Sample> samples;
     double total = 0.0;
     for (int b = -reach; b <= reach; ++b)

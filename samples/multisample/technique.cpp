@@ -43,10 +43,10 @@ gl::Context& granting(gl::Context& ctx, int samples) {
 Technique::Technique(gl::Context& ctx, const Scene& scene, const Settings& s)
     : ctx_(ctx), scene_(without_primitives(scene)), settings_(s),
       filter_(resolve_filter(s.resolve)),
-      view_(widened_projection(scene.projection, gl::msaa_resolve_apron(filter_), scene.width,
+      view_(widened_projection(scene.projection, filter_.apron_px(), scene.width,
                                scene.height)),
       renderer_(granting(ctx, s.samples), scene) {
-    const int apron = gl::msaa_resolve_apron(filter_);
+    const int apron = filter_.apron_px();
     const bool shader_resolve = s.resolve != "blit";
     msaa_.emplace(ctx, gl::FramebufferConfig{.width = scene.width + 2 * apron,
                                              .height = scene.height + 2 * apron,

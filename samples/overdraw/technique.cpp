@@ -52,17 +52,13 @@ Scene scaled_for_overdraw(Scene scene, int factor) {
 
 } // namespace
 
-int apron_pixels(const Filter& filter) {
-    return filter.kind == FilterKind::Box ? 0 : int(std::ceil(filter.radius));
-}
-
 glm::ivec2 big_window_size(const Scene& scene, const Settings& s) {
-    const int apron = apron_pixels(s.filter);
+    const int apron = s.filter.apron_px();
     return {(scene.width + 2 * apron) * s.factor, (scene.height + 2 * apron) * s.factor};
 }
 
 Technique::Technique(gl::Context& ctx, const Scene& scene, const Settings& s)
-    : ctx_(ctx), factor_(s.factor), apron_(apron_pixels(s.filter)),
+    : ctx_(ctx), factor_(s.factor), apron_(s.filter.apron_px()),
       big_scene_(scaled_for_overdraw(scene, s.factor)),
       widened_(widened_projection(scene.projection, apron_, scene.width, scene.height)),
       renderer_(ctx, big_scene_), big_(ctx, big_target(scene)),

@@ -24,10 +24,8 @@ struct Settings {
     Filter filter = Filter::box(); // the reconstruction filter
 };
 
-// A: the extra output pixels rendered on every side, so the filter's reach stays inside the
-// big window (0 for the box, which reaches no neighbour).
-int apron_pixels(const Filter& filter);
-// The big window: (W + 2A) K x (H + 2A) K pixels.
+// The big window: (W + 2A) K x (H + 2A) K pixels, A = s.filter.apron_px() extra output pixels
+// on every side, so the filter's reach stays inside it.
 glm::ivec2 big_window_size(const Scene& scene, const Settings& s);
 
 // Set up once (the big target, the scene's vertices scaled for it, the filter pass), then
