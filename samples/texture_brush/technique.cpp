@@ -12,9 +12,7 @@ namespace {
 
 // GL_MAX_TEXTURE_SIZE, refusing a brush above it.
 int checked_max_texture_size(gl::Context& ctx, int brush_size) {
-    GLint max_texture = 0;
-    ctx.gl().GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
-    ctx.check();
+    const int max_texture = gl::max_texture_size(ctx);
     if (brush_size > max_texture)
         throw BadInput("--brush-size " + std::to_string(brush_size) +
                        " exceeds this driver's GL_MAX_TEXTURE_SIZE " + std::to_string(max_texture));
