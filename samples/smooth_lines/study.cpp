@@ -190,9 +190,7 @@ Image index_frame(gl::Context& ctx, Technique& t, const Scene& scene) {
 // Gamma: roping, moire and wash-out of what a display shows, per display gamma (or, for
 // --srgb, the display decoding the sRGB values), against the ideal intensities (the composite,
 // read linearly).
-nlohmann::json gamma_measures(const Run& r, bool srgb, int threads) {
-    const ref::CompositeOptions own{.opaque_triangles = true, .threads = threads};
-    const std::vector<ref::Footprint> prints = ref::footprints(r.ws, r.scene, own);
+nlohmann::json gamma_measures(const Run& r, bool srgb, const std::vector<ref::Footprint>& prints) {
     const std::vector<double> ideal = intensity(r.area.image, [](double v) { return v; });
     nlohmann::json g = nlohmann::json::object();
     auto measure = [&](const std::string& key, const std::function<double(double)>& f) {
@@ -215,10 +213,9 @@ nlohmann::json gamma_measures(const Run& r, bool srgb, int threads) {
 
 // Colour index against the RGBA model: on line pixels over the background (where it works,
 // the book says) and over the triangles (where it does not).
-void color_index_measures(Run& r, int threads) {
-    const ref::CompositeOptions own{.opaque_triangles = true, .threads = threads};
+void color_index_measures(Run& r, const std::vector<ref::Footprint>& prints) {
     std::vector<std::uint8_t> over_bg(r.area.edge_mask.size(), 0), over_poly = over_bg;
-    for (const ref::Footprint& f : ref::footprints(r.ws, r.scene, own))
+    for (const ref::Footprint& f : prints)
         for (int y = f.y0; y < f.y0 + f.h; ++y)
             for (int x = f.x0; x < f.x0 + f.w; ++x) {
                 if (!(f.at(x, y) > 0)) continue;
@@ -241,11 +238,9 @@ GLenum hint_of(const std::string& h) {
 // Per primitive: drawn alone onto transparent black with the alpha channel taking the
 // fragment's alpha (GL_ONE, GL_ZERO): the summed alpha over the colour's alpha is its summed
 // coverage, against the exact area of its footprint.
-nlohmann::json line_sums(Run& r, int threads) {
+nlohmann::json line_sums(Run& r, const std::vector<ref::Footprint>& prints) {
     Technique& t = *r.technique;
     const gl::Functions& gl = r.ctx->gl();
-    const ref::CompositeOptions alone{.opaque_triangles = true, .threads = threads};
-    const std::vector<ref::Footprint> prints = ref::footprints(r.ws, r.scene, alone);
     nlohmann::json per = nlohmann::json::array();
     const std::vector<std::size_t>& sources = t.stroke_sources();
     for (std::size_t k = 0; k < sources.size(); ++k) {
@@ -351,9 +346,12 @@ int program(int argc, char** argv) {
         });
         std::optional<Image> aliased;
         if (!app.options().aliased_out.empty()) aliased = app.aliased_image(*r.ctx, r.scene);
-        r.j["gamma"] = gamma_measures(r, srgb, app.options().threads);
-        color_index_measures(r, app.options().threads);
-        if (sums) r.j["per_primitive"] = line_sums(r, app.options().threads);
+        // Each line's own exact footprint (the triangles opaque), shared by the three measures.
+        const std::vector<ref::Footprint> prints = ref::footprints(
+            r.ws, r.scene, {.opaque_triangles = true, .threads = app.options().threads});
+        r.j["gamma"] = gamma_measures(r, srgb, prints);
+        color_index_measures(r, prints);
+        if (sums) r.j["per_primitive"] = line_sums(r, prints);
         // The files are written once every GL step is done: a GL error above leaves none.
         // --display-gamma G: the files hold v^(1/G), what the display's correction sends.
         // --ref-model: which model --ref-out and --diff-out show (the judgement stays the area
