@@ -7,6 +7,7 @@
 #include "core/errors.h"
 #include "geometry/depth_order.h"
 #include "geometry/window.h"
+#include "scene/build.h"
 
 #include <algorithm>
 #include <cmath>
@@ -31,29 +32,14 @@ Scene pixel_scene() {
     return s;
 }
 
+// scene/build.h's builders in the primitives' default colour (white): geometry ignores it.
 Primitive triangle(glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
-    Primitive p;
-    p.type = PrimitiveType::Triangle;
-    p.vertices = {a, b, c};
-    return p;
+    return build::triangle(a, b, c, glm::dvec4(1.0));
 }
-
 Primitive line(glm::dvec3 a, glm::dvec3 b, double width, LineCap caps = LineCap::Butt) {
-    Primitive p;
-    p.type = PrimitiveType::Line;
-    p.vertices = {a, b};
-    p.width = width;
-    p.caps = caps;
-    return p;
+    return build::line(a, b, width, glm::dvec4(1.0), caps);
 }
-
-Primitive point(glm::dvec3 c, double size) {
-    Primitive p;
-    p.type = PrimitiveType::Point;
-    p.vertices = {c};
-    p.size = size;
-    return p;
-}
+Primitive point(glm::dvec3 c, double size) { return build::point(c, size, glm::dvec4(1.0)); }
 
 WindowPrimitive square(double x0, double y0, double side, DepthPlane depth) {
     WindowPrimitive w;
