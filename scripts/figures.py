@@ -35,6 +35,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import sample_folders  # noqa: E402  (which samples exist, and their declared figures)
+from report_common import write_atomically  # noqa: E402
 
 # Debian package of each Python module the images need; checked in main().
 MODULE_PACKAGES = {"numpy": "python3-numpy", "OpenImageIO": "python3-openimageio"}
@@ -1078,18 +1079,17 @@ def ref_bench_table(_runs):
 
 def run_bench(bin_dir):
     """The one ref_bench run README.md's table of the reference's speed comes from."""
-    BENCH_FILE.parent.mkdir(parents=True, exist_ok=True)
-    tmp = BENCH_FILE.with_name("." + BENCH_FILE.name + ".tmp")
-    cmd = [sys.executable, str(ROOT / "scripts" / "ref_bench.py"), "--bin", str(bin_dir),
-           "--sizes", BENCH_SIZES, "--repeat", "5", "--json", str(tmp)]
-    p = subprocess.run(cmd, text=True, stdin=subprocess.DEVNULL)
-    if p.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)}: exit {p.returncode}")
-    j = json.loads(tmp.read_text())
+    with tempfile.TemporaryDirectory(prefix="figures-bench.") as tmp:
+        out = Path(tmp) / "ref_bench.json"
+        cmd = [sys.executable, str(ROOT / "scripts" / "ref_bench.py"), "--bin", str(bin_dir),
+               "--sizes", BENCH_SIZES, "--repeat", "5", "--json", str(out)]
+        p = subprocess.run(cmd, text=True, stdin=subprocess.DEVNULL)
+        if p.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)}: exit {p.returncode}")
+        j = json.loads(out.read_text())
     # Paths of this machine say nothing to a reader of the stored run.
     j["meta"]["refrast"] = "build/bin/refrast"
-    tmp.write_text(json.dumps(j, indent=1) + "\n")
-    tmp.replace(BENCH_FILE)
+    write_atomically(BENCH_FILE, json.dumps(j, indent=1) + "\n")
 
 
 # The --diff-out heatmap's scale and ramp (common/app/sample_app.h kDiffFullScale and
@@ -1317,9 +1317,7 @@ def write_static(samples, only):
 
 
 def write_page(page, new):
-    tmp_page = page.with_name("." + page.name + ".tmp")
-    tmp_page.write_text(new)
-    tmp_page.replace(page)
+    write_atomically(page, new)
     print(f"figures.py: wrote {page.relative_to(ROOT)}")
 
 

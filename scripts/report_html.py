@@ -8,8 +8,8 @@ import json
 import os
 
 from report_common import dig, driver_of, fmt_num, num
-from report_plots import (group_label, plot_groups, point, reference_of, scene_reference_counts,
-                          scene_references)
+from report_plots import (front_indices, group_label, plot_groups, point, reference_of,
+                          scene_reference_counts, scene_references)
 
 # ------------------------------------------------------------------------------------------------
 # index.html
@@ -507,8 +507,7 @@ def html_errors(records):
 
 def html_page(report_dir, meta, records, sweeps, plots, perf):
     """The whole of index.html."""
-    # report_studies builds on this module (esc, td_num): imported here, not at the top.
-    from report_plots import front_indices
+    # report_bench and report_studies build on this module (esc, td_num): imported here.
     from report_bench import html_ref_bench
     from report_studies import html_flicker_study, html_pattern_study
     fronts = front_indices(records)
