@@ -99,10 +99,13 @@ GLenum min_filter(BrushFilter f, bool mipmaps) {
 } // namespace
 
 std::vector<SceneStroke> scene_strokes(const Scene& scene) {
+    return scene_strokes(scene, geom::to_window(scene));
+}
+
+std::vector<SceneStroke> scene_strokes(const Scene& scene, const geom::WindowScene& window) {
     // The window primitives the reference integrates (geometry/window.h), read back as the
     // strokes they came from: a line's clipped window segment with its depth plane's values at
     // the ends, a point's centre and depth.
-    const geom::WindowScene window = geom::to_window(scene);
     std::vector<SceneStroke> out;
     for (const geom::WindowPrimitive& w : window.primitives) {
         const Primitive& p = scene.primitives[w.source];

@@ -24,6 +24,10 @@
 
 #include <cstddef>
 #include <memory>
+
+namespace aa::geom {
+struct WindowScene; // geometry/window.h
+}
 #include <span>
 #include <vector>
 
@@ -65,6 +69,8 @@ struct SceneStroke {
     std::size_t source = 0;
 };
 std::vector<SceneStroke> scene_strokes(const Scene& scene);
+// The same from `window`, the scene's to_window (for callers that have it already).
+std::vector<SceneStroke> scene_strokes(const Scene& scene, const geom::WindowScene& window);
 
 class BrushStrokes {
   public:

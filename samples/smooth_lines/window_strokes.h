@@ -5,6 +5,7 @@
 #pragma once
 
 #include "geometry/window.h"
+#include "gl/brush_strokes.h"
 #include "smooth_lines/technique.h"
 
 #include <vector>
@@ -13,24 +14,8 @@ namespace aa::smooth_lines {
 
 inline std::vector<WindowStroke> window_strokes(const Scene& scene, const geom::WindowScene& ws) {
     std::vector<WindowStroke> out;
-    for (const geom::WindowPrimitive& w : ws.primitives) {
-        const Primitive& p = scene.primitives[w.source];
-        // A round cap's discs (continues) are parts of their line, not strokes.
-        if (p.type == PrimitiveType::Triangle || w.continues) continue;
-        gl::Stroke st;
-        st.color = glm::vec4(p.color);
-        st.is_line = p.type == PrimitiveType::Line;
-        if (st.is_line) {
-            st.size = float(p.width);
-            const glm::dvec2 a = w.segment_a, b = w.segment_b;
-            st.a = {a, w.depth.at(a.x, a.y)};
-            st.b = {b, w.depth.at(b.x, b.y)};
-        } else {
-            st.size = float(p.size);
-            st.a = {w.center, w.depth.c};
-        }
-        out.push_back({st, w.source});
-    }
+    for (const gl::SceneStroke& ss : gl::scene_strokes(scene, ws)) // caps: not smooth lines'
+        out.push_back({ss.brush.stroke, ss.source});
     return out;
 }
 
