@@ -236,4 +236,12 @@ Filter filter_from_name(const std::string& name) {
     throw BadInput("unknown filter '" + name + "' (supported: box, tent, gaussian)");
 }
 
+void check_pattern_count(const std::string& name, int samples) {
+    const std::vector<int> counts = pattern_counts(name);
+    if (counts.empty() || std::find(counts.begin(), counts.end(), samples) != counts.end()) return;
+    throw BadInput("--samples " + std::to_string(samples) + ": pattern '" + name +
+                   "' has sets of " + pattern_count_list(name) +
+                   " samples (choose another with --pattern)");
+}
+
 } // namespace aa

@@ -46,6 +46,9 @@ std::vector<int> pattern_counts(const std::string& name);
 // The counts of pattern_counts() as text for messages and help: "2, 3, 4", "any count 1..1024",
 // or for grid its rule and first counts.
 std::string pattern_count_list(const std::string& name);
+// A program's --samples against --pattern's counts: throws BadInput naming both and the counts
+// the family has.
+void check_pattern_count(const std::string& name, int samples);
 
 inline constexpr int kMaxPatternCount = 1024;
 

@@ -27,15 +27,6 @@ std::string pattern_counts_text() {
     return text;
 }
 
-// The check the help promises, before any work, naming the flag: each pattern has its counts.
-void check_pattern_count(const std::string& pattern, int samples) {
-    const std::vector<int> counts = pattern_counts(pattern);
-    if (counts.empty() || std::find(counts.begin(), counts.end(), samples) != counts.end()) return;
-    throw BadInput("--samples " + std::to_string(samples) + ": pattern '" + pattern +
-                   "' has sets of " + pattern_count_list(pattern) +
-                   " samples (choose another with --pattern)");
-}
-
 } // namespace
 
 // Everything built anew on each call: `--batch` runs it many times in one process.
@@ -70,7 +61,7 @@ static int run_program(int argc, char** argv) {
 
     app.cli().footer("Without --scene or --builtin: the built-in scene 'perspective'.");
     return app.run(argc, argv, [&](SampleApp& app) {
-        check_pattern_count(s.pattern, s.samples);
+        check_pattern_count(s.pattern, s.samples); // the help promises it, before any work
         const Scene scene = app.scene([] { return builtin_scene("perspective"); });
         s.accum = gl::parse_accum_path(accum_name);
 

@@ -39,13 +39,6 @@ inline Scene default_scene() {
 
 // ---- The time samples -----------------------------------------------------------------------
 
-inline void check_pattern_count(const std::string& pattern, int samples) {
-    const std::vector<int> counts = pattern_counts(pattern);
-    if (counts.empty() || std::find(counts.begin(), counts.end(), samples) != counts.end()) return;
-    throw BadInput("--samples " + std::to_string(samples) + ": pattern '" + pattern +
-                   "' has sets of " + pattern_count_list(pattern) + " samples");
-}
-
 // Each time sample's spatial offset: --pattern's positions, or none (the pixel centre). The
 // optimisations draw the static scene once, at the pixel centres: a pattern would jitter only
 // the moving part, and the two halves would not match.
