@@ -231,10 +231,6 @@ void color_index_measures(Run& r, const std::vector<ref::Footprint>& prints) {
         masked_rmse(rgb_only(r.out.image), rgb_only(r.out.reference), over_poly);
 }
 
-GLenum hint_of(const std::string& h) {
-    return h == "fastest" ? GL_FASTEST : h == "nicest" ? GL_NICEST : GL_DONT_CARE;
-}
-
 // Per primitive: drawn alone onto transparent black with the alpha channel taking the
 // fragment's alpha (GL_ONE, GL_ZERO): the summed alpha over the colour's alpha is its summed
 // coverage, against the exact area of its footprint.
@@ -256,8 +252,8 @@ nlohmann::json line_sums(Run& r, const std::vector<ref::Footprint>& prints) {
             gl.Enable(GL_LINE_SMOOTH);
             gl.Enable(GL_POINT_SMOOTH);
         }
-        gl.Hint(GL_LINE_SMOOTH_HINT, hint_of(t.settings().hint));
-        gl.Hint(GL_POINT_SMOOTH_HINT, hint_of(t.settings().hint));
+        gl.Hint(GL_LINE_SMOOTH_HINT, smooth_hint(t.settings().hint));
+        gl.Hint(GL_POINT_SMOOTH_HINT, smooth_hint(t.settings().hint));
         gl.Enable(GL_BLEND);
         gl.BlendFuncSeparate(GL_SRC_ALPHA,
                              t.settings().blend == "add" ? GL_ONE : GL_ONE_MINUS_SRC_ALPHA, GL_ONE,

@@ -57,11 +57,11 @@ std::string blocker_of(const gl::Caps& caps, const SmoothRanges& ranges, const S
     return "";
 }
 
-GLenum hint_of(const std::string& h) {
+} // namespace
+
+GLenum smooth_hint(const std::string& h) {
     return h == "fastest" ? GL_FASTEST : h == "nicest" ? GL_NICEST : GL_DONT_CARE;
 }
-
-} // namespace
 
 Scene stroke_scene(const Scene& scene, std::span<const std::size_t> sources) {
     Scene s = scene;
@@ -156,8 +156,8 @@ Image Technique::frame() {
         gl.Enable(GL_LINE_SMOOTH);
         gl.Enable(GL_POINT_SMOOTH);
     }
-    gl.Hint(GL_LINE_SMOOTH_HINT, hint_of(settings_.hint));
-    gl.Hint(GL_POINT_SMOOTH_HINT, hint_of(settings_.hint));
+    gl.Hint(GL_LINE_SMOOTH_HINT, smooth_hint(settings_.hint));
+    gl.Hint(GL_POINT_SMOOTH_HINT, smooth_hint(settings_.hint));
     gl.Enable(GL_BLEND); // coverage arrives as alpha
     gl.BlendFunc(GL_SRC_ALPHA, settings_.blend == "add" ? GL_ONE : GL_ONE_MINUS_SRC_ALPHA);
     gl.Enable(GL_DEPTH_TEST); // hidden by the opaque geometry...

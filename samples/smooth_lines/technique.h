@@ -13,6 +13,7 @@
 #include "gl/caps.h"
 #include "gl/context.h"
 #include "gl/framebuffer.h"
+#include "gl/functions.h" // GLenum
 #include "gl/scene_renderer.h"
 #include "gl/smooth_strokes.h"
 #include "image/image.h"
@@ -37,6 +38,9 @@ struct Settings {
     // sRGB-encoded (smooth_lines_study --srgb).
     bool srgb = false;
 };
+
+// Settings::hint as the GL enum (GL_FASTEST, GL_NICEST, GL_DONT_CARE).
+GLenum smooth_hint(const std::string& hint);
 
 // A line or point of the scene as GL_LINES / GL_POINTS take it: in window space, transformed
 // and clipped to near..far in double by the caller, so that GL draws the segments the
