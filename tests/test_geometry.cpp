@@ -142,6 +142,27 @@ TEST_CASE("clip_polygon: a triangle with one corner in front of the near plane")
     CHECK(out.empty());
 }
 
+TEST_CASE("to_window: a triangle cut by near and far has five vertices, WindowPolygon's most") {
+    // A (10, 10, 0) is in front of z = -1, B (50, 10, -4) beyond z = -3, C (10, 50, -2)
+    // between. Near cuts AB at a quarter (20, 10) and CA halfway (10, 30); far then cuts the
+    // first cut-B at two thirds (40, 10) and BC halfway (30, 30): corner A and corner B each
+    // become an edge, five vertices, the most any window primitive has.
+    Scene s = pixel_scene();
+    s.primitives = {triangle({10, 10, 0}, {50, 10, -4}, {10, 50, -2})};
+    const WindowScene w = to_window(s);
+    REQUIRE(w.primitives.size() == 1);
+    const WindowPolygon& p = w.primitives[0].polygon;
+    REQUIRE(p.size() == WindowPolygon::kCapacity);
+    for (const glm::dvec2 v : {glm::dvec2(20, 10), glm::dvec2(40, 10), glm::dvec2(30, 30),
+                               glm::dvec2(10, 50), glm::dvec2(10, 30)})
+        CHECK(std::count_if(p.begin(), p.end(),
+                            [&](glm::dvec2 q) { return glm::length(q - v) < kEps; }) == 1);
+    CHECK(signed_area(p) > 0);
+    WindowPolygon full = p; // one more than the capacity is refused, not written past the end
+    CHECK_THROWS_AS(full.push_back({0, 0}), std::length_error);
+    CHECK(full == p);
+}
+
 TEST_CASE("plane_through: the depth plane of three known vertices") {
     // z = 0.05 x + 0.01 y + 0.1 through (0, 0), (10, 0), (0, 20).
     const DepthPlane p = plane_through({{0, 0, 0.1}, {10, 0, 0.6}, {0, 20, 0.3}});
@@ -220,7 +241,7 @@ TEST_CASE("to_window: a line through near and far, with each cap") {
     CHECK(butt.segment_a == glm::dvec2(20, 20));
     CHECK(butt.segment_b == glm::dvec2(40, 20));
     CHECK(butt.line_width == 2);
-    CHECK(butt.polygon == std::vector<glm::dvec2>{{20, 19}, {40, 19}, {40, 21}, {20, 21}});
+    CHECK(butt.polygon == WindowPolygon{{20, 19}, {40, 19}, {40, 21}, {20, 21}});
     CHECK(butt.depth.a == 0.05);
     CHECK(butt.depth.b == 0);
     CHECK(butt.depth.at(20, 20) == Approx(0).margin(kEps));
@@ -229,8 +250,7 @@ TEST_CASE("to_window: a line through near and far, with each cap") {
     s.primitives[0].caps = LineCap::Square; // half the width longer at each clipped end
     w = to_window(s);
     REQUIRE(w.primitives.size() == 1);
-    CHECK(w.primitives[0].polygon ==
-          std::vector<glm::dvec2>{{19, 19}, {41, 19}, {41, 21}, {19, 21}});
+    CHECK(w.primitives[0].polygon == WindowPolygon{{19, 19}, {41, 19}, {41, 21}, {19, 21}});
 
     s.primitives[0].caps = LineCap::Round; // the rectangle, then a disc on each clipped end
     w = to_window(s);

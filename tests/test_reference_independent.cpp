@@ -21,6 +21,10 @@ namespace {
 
 using Poly = std::vector<glm::dvec2>;
 
+Poly poly_of(const WindowPrimitive& w) {
+    return {w.polygon.begin(), w.polygon.end()};
+}
+
 double area(const Poly& p) {
     double twice = 0;
     for (std::size_t k = 0; k < p.size(); ++k) {
@@ -134,9 +138,9 @@ TEST_CASE("independent: painter's order on random heavily overlapping triangles"
                 for (std::size_t k = 0; k < w.primitives.size(); ++k) {
                     std::vector<Poly> later;
                     for (std::size_t l = k + 1; l < w.primitives.size(); ++l)
-                        later.push_back(w.primitives[l].polygon);
-                    const double a =
-                        visible_area(intersect(pixel_square(i, j), w.primitives[k].polygon), later);
+                        later.push_back(poly_of(w.primitives[l]));
+                    const double a = visible_area(
+                        intersect(pixel_square(i, j), poly_of(w.primitives[k])), later);
                     worst_area = std::max(worst_area, std::abs(a - areas[k]));
                     colour += a * w.primitives[k].color;
                     covered += a;
@@ -178,13 +182,13 @@ TEST_CASE("independent: depth test on random interpenetrating triangles") {
                         if (l == k) continue;
                         const DepthPlane& pl = w.primitives[l].depth;
                         const glm::dvec2 n(pl.a - pk.a, pl.b - pk.b);
-                        Poly region = w.primitives[l].polygon;
+                        Poly region = poly_of(w.primitives[l]);
                         region = n == glm::dvec2(0.0) ? (pl.c - pk.c < 0 ? region : Poly{})
                                                       : clip(region, n, pk.c - pl.c);
                         if (!region.empty()) winners.push_back(region);
                     }
                     const double a = visible_area(
-                        intersect(pixel_square(i, j), w.primitives[k].polygon), winners);
+                        intersect(pixel_square(i, j), poly_of(w.primitives[k])), winners);
                     worst = std::max(worst, std::abs(a - areas[k]));
                 }
             }

@@ -18,7 +18,7 @@ namespace {
 
 WindowPrimitive polygon(std::vector<glm::dvec2> v, glm::dvec4 colour) {
     WindowPrimitive p;
-    p.polygon = std::move(v);
+    p.polygon = WindowPolygon(v);
     if (signed_area(p.polygon) < 0) std::reverse(p.polygon.begin(), p.polygon.end());
     p.color = colour;
     return p;

@@ -16,7 +16,7 @@ namespace {
 constexpr double kMinOverlapArea = 1e-9;
 
 std::vector<glm::dvec2> outline(const WindowPrimitive& w) {
-    if (w.shape == WindowPrimitive::Shape::Polygon) return w.polygon;
+    if (w.shape == WindowPrimitive::Shape::Polygon) return {w.polygon.begin(), w.polygon.end()};
     const glm::dvec2 c = w.center;
     const double r = w.radius;
     return {c + glm::dvec2(-r, -r), c + glm::dvec2(r, -r), c + glm::dvec2(r, r),

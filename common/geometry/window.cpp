@@ -83,9 +83,8 @@ bool triangle_to_window(const EyePolygon& eye, const ClipPlanes& planes, const V
     if (signed_area(win) < 0) std::reverse(win.begin(), win.end());
     out.shape = WindowPrimitive::Shape::Polygon;
     out.polygon.clear();
-    out.polygon.reserve(win.size());
     for (const auto& v : win)
-        out.polygon.emplace_back(v.x, v.y);
+        out.polygon.push_back({v.x, v.y});
     out.depth = plane_through(win);
     return true;
 }
@@ -165,7 +164,7 @@ double signed_area(const std::vector<glm::dvec3>& poly) {
     return 0.5 * twice;
 }
 
-double signed_area(const std::vector<glm::dvec2>& poly) {
+double signed_area(std::span<const glm::dvec2> poly) {
     double twice = 0;
     const std::size_t n = poly.size();
     if (n < 3) return 0;

@@ -10,9 +10,14 @@
 #include "scene/scene.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <glm/glm.hpp>
+#include <initializer_list>
+#include <span>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace aa::geom {
@@ -32,6 +37,51 @@ struct DepthPlane {
 // must not decide who shows. A depth buffer resolves 2^-24 ~ 6e-8 at best.
 inline constexpr double kDepthTie = 1e-12;
 
+// A window polygon's vertices, held inside the primitive: a triangle clipped by the near and
+// far planes has at most 5 (each plane cuts one corner of a convex polygon: one vertex more),
+// a line's rectangle 4. Inline, a primitive is one block of memory: a renderer reading it
+// takes one cache miss, not two, and converting 1M triangles makes no allocations (on the
+// second thread they came from a fresh malloc arena, page faults the first thread's reused
+// heap did not take, so the conversion did not scale) and freeing them costs nothing.
+class WindowPolygon {
+  public:
+    static constexpr std::size_t kCapacity = 5;
+
+    WindowPolygon() = default;
+    WindowPolygon(std::initializer_list<glm::dvec2> v) : WindowPolygon(std::span(v)) {}
+    explicit WindowPolygon(std::span<const glm::dvec2> v) {
+        for (const glm::dvec2& p : v)
+            push_back(p);
+    }
+
+    std::size_t size() const { return n_; }
+    bool empty() const { return n_ == 0; }
+    const glm::dvec2* data() const { return v_.data(); }
+    const glm::dvec2* begin() const { return v_.data(); }
+    const glm::dvec2* end() const { return v_.data() + n_; }
+    glm::dvec2* begin() { return v_.data(); }
+    glm::dvec2* end() { return v_.data() + n_; }
+    const glm::dvec2& operator[](std::size_t k) const { return v_[k]; }
+    glm::dvec2& operator[](std::size_t k) { return v_[k]; }
+    operator std::span<const glm::dvec2>() const { return {v_.data(), n_}; }
+
+    void clear() { n_ = 0; }
+    void push_back(const glm::dvec2& p) {
+        if (n_ == kCapacity)
+            throw std::length_error("WindowPolygon: more than " + std::to_string(kCapacity) +
+                                    " vertices");
+        v_[n_++] = p;
+    }
+
+    friend bool operator==(const WindowPolygon& a, const WindowPolygon& b) {
+        return std::equal(a.begin(), a.end(), b.begin(), b.end());
+    }
+
+  private:
+    std::array<glm::dvec2, kCapacity> v_{};
+    std::size_t n_ = 0;
+};
+
 // A primitive after transformation, clipping, division and viewport: a convex polygon
 // (triangles, and the rectangles of wide lines) or a disc (points). A line with round caps is
 // three parts: its butt rectangle, then the discs of diameter width at its two ends, each a
@@ -39,7 +89,7 @@ inline constexpr double kDepthTie = 1e-12;
 struct WindowPrimitive {
     enum class Shape { Polygon, Disc };
     Shape shape = Shape::Polygon;
-    std::vector<glm::dvec2> polygon; // convex, counter-clockwise (y up); may be degenerate
+    WindowPolygon polygon;           // convex, counter-clockwise (y up); may be degenerate
     glm::dvec2 center{0.0};          // disc centre
     double radius = 0.0;             // disc radius (half the point size)
     DepthPlane depth;
@@ -111,7 +161,7 @@ struct Viewport {
 // Signed area, positive for counter-clockwise (y up). The dvec2 form sums relative to the
 // first vertex (small products for far-away polygons) and gives 0 under three vertices.
 double signed_area(const std::vector<glm::dvec3>& poly);
-double signed_area(const std::vector<glm::dvec2>& poly);
+double signed_area(std::span<const glm::dvec2> poly);
 
 // The depth plane through coplanar window vertices (x, y, z), from the triple spanning the
 // largest area (the best-conditioned one); a constant plane at the mean z when they span none.

@@ -340,7 +340,7 @@ namespace {
 // ends are its neighbours' ends), in the polygon's order; with a window [y0, y1], only for
 // those overlapping it (min(top, y1) > max(bottom, y0)), tested before the slope's division.
 template <class EdgeT, class F>
-void for_each_edge(const std::vector<glm::dvec2>& poly, F&& f, double y0 = -INFINITY,
+void for_each_edge(std::span<const glm::dvec2> poly, F&& f, double y0 = -INFINITY,
                    double y1 = INFINITY) {
     for (std::size_t k = 0; k < poly.size(); ++k) {
         const glm::dvec2& a = poly[k];
@@ -566,9 +566,12 @@ void Coverage::classify_row(int j, RowScratch& rs) const {
             const auto& [t0, t1, f0, f1] = rs.spans[k];
             const DepthPlane& d = planes_[p];
             const double drop = std::min(d.a, 0.0) + std::min(d.b, 0.0);
+            bool fetched = false;
             for (int i = t0; i <= t1; ++i)
-                if (d.at(i, j) + drop <= rs.occluder_far[i - col0_] + kDepthTie)
+                if (d.at(i, j) + drop <= rs.occluder_far[i - col0_] + kDepthTie) {
                     rs.push(i - col0_, 2 * p + (i >= f0 && i <= f1));
+                    if (!fetched) prefetch(p), fetched = true;
+                }
         }
         return;
     }
@@ -590,6 +593,7 @@ void Coverage::classify_row(int j, RowScratch& rs) const {
         const int f0 = s.full0 - col0_, f1 = s.full1 - col0_;
         // (row_span's full range lies inside its touched one; the union is taken anyway.)
         const int last = f1 >= f0 ? std::max(t1, f1) : t1;
+        bool fetched = false;
         for (int x = find(f1 >= f0 ? std::min(t0, f0) : t0); x <= last; x = find(x + 1)) {
             if (x >= f0 && x <= f1) {
                 rs.base[x] = p;
@@ -597,6 +601,7 @@ void Coverage::classify_row(int j, RowScratch& rs) const {
                 --open;
             } else if (x >= t0 && x <= t1) {
                 rs.push(x, p);
+                if (!fetched) prefetch(p), fetched = true;
             }
         }
         return open > 0;
@@ -966,7 +971,9 @@ void Coverage::many_polygons(int i, int j, std::span<const int> prims, PixelScra
     for (int t = K - 1; t >= 0 && !region.empty(); --t) {
         const int k = ps.order[std::size_t(t)];
         const auto& poly = prim(prims[std::size_t(k)]).polygon;
-        const Bounds& pb = bounds_[std::size_t(prims[std::size_t(k)])];
+        // From the vertices at hand (in cache: classify_row fetched them), not bounds_, whose
+        // entry is a cache miss of its own in a large scene.
+        const Bounds pb = bounds_of(prim(prims[std::size_t(k)]));
         const double px0 = pb.xmin - i, px1 = pb.xmax - i, py0 = pb.ymin - j, py1 = pb.ymax - j;
         auto& next_v = ps.next_v;
         auto& next_region = ps.next_region;

@@ -230,6 +230,16 @@ class Coverage {
     std::span<const int> band(int b) const {
         return {band_prims_.data() + band_start_[b], band_prims_.data() + band_start_[b + 1]};
     }
+    // Starts loading primitive p, which the row's pixels will read: classify_row calls it for
+    // each primitive it lists in some pixel of the row. In a large scene the primitives that
+    // meet in a pixel lie far apart in memory (1M triangles: 232 MB), and loads issued while
+    // the row is classified overlap, where the pixels' own loads would stall one by one.
+    void prefetch(int p) const {
+        const char* a = reinterpret_cast<const char*>(&scene_.primitives[std::size_t(p)]);
+        for (std::size_t at = 0; at < sizeof(WindowPrimitive); at += 64)
+            __builtin_prefetch(a + at);
+        __builtin_prefetch(a + sizeof(WindowPrimitive) - 1);
+    }
     // Calls visit(p, span) for every primitive touching row j, highest p first; visit
     // returns false to stop.
     template <class Visit> void for_each_in_row(int j, Visit&& visit) const;

@@ -58,9 +58,6 @@ ExactResult render_exact(const WindowScene& scene, int threads) {
     const detail::Coverage coverage(scene, 0, scene.width, 0, scene.height, threads);
     std::atomic<std::size_t> slow{0}, worked{0}, worked_parts{0};
     const glm::vec4 background(scene.background);
-    std::vector<glm::vec4> colours;
-    for (const auto& p : scene.primitives)
-        colours.emplace_back(p.color);
 
     parallel_for(
         scene.height,
@@ -77,7 +74,8 @@ ExactResult render_exact(const WindowScene& scene, int threads) {
                     int end = i + 1;
                     while (end < scene.width && coverage.sole_cover(end, rs) == sole)
                         ++end;
-                    fill_span(row, i, end, sole < 0 ? background : colours[sole]);
+                    fill_span(row, i, end,
+                              sole < 0 ? background : glm::vec4(scene.primitives[sole].color));
                     i = end;
                     continue;
                 }

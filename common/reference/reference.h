@@ -32,6 +32,7 @@ namespace aa::ref {
 // tests/test_geometry.cpp checks by itself; the reference keeps their names.
 using geom::DepthPlane;
 using geom::to_window;
+using geom::WindowPolygon;
 using geom::WindowPrimitive;
 using geom::WindowScene;
 

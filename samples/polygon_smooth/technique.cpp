@@ -28,8 +28,11 @@ void refuse_round_caps(const geom::WindowScene& window) {
 std::vector<WindowShape> shapes_of(const geom::WindowScene& window) {
     std::vector<WindowShape> shapes;
     for (const geom::WindowPrimitive& w : window.primitives)
-        shapes.push_back({w.polygon, w.shape == geom::WindowPrimitive::Shape::Disc, w.center,
-                          w.radius, w.color});
+        shapes.push_back({{w.polygon.begin(), w.polygon.end()},
+                          w.shape == geom::WindowPrimitive::Shape::Disc,
+                          w.center,
+                          w.radius,
+                          w.color});
     return shapes;
 }
 
