@@ -7,6 +7,8 @@
 // either side, so what a test compares is exactly what the program stored.
 #pragma once
 
+#include "core/huge_pages.h"
+
 #include <filesystem>
 #include <glm/glm.hpp>
 #include <memory>
@@ -16,26 +18,17 @@
 
 namespace aa {
 
-// std::allocator, except that value-less construction leaves the element uninitialised, so that
-// resize() writes nothing. A buffer that its user then writes whole (a render target) is first
-// touched by the threads that fill it, in parallel, instead of being zero-filled serially first:
-// on a VM that backs memory on first touch, zero-filling a fresh 1024^2 float image cost a tenth
-// of a whole reference render and capped its thread scaling (perf_targets, target c).
-template <class T> struct NoInitAllocator : std::allocator<T> {
-    template <class U> struct rebind { using other = NoInitAllocator<U>; };
-    NoInitAllocator() = default;
-    template <class U> NoInitAllocator(const NoInitAllocator<U>&) noexcept {}
-    template <class U> void construct(U* p) noexcept { ::new (static_cast<void*>(p)) U; }
-    template <class U, class... Args> void construct(U* p, Args&&... args) {
-        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-    }
-};
-
 struct Image {
     int width = 0, height = 0;
     // 4 floats per pixel, row-major, row 0 = bottom. Constructors fill it; rgba.resize() alone
-    // leaves new elements unwritten (NoInitAllocator) for callers that overwrite every pixel.
-    std::vector<float, NoInitAllocator<float>> rgba;
+    // leaves new elements unwritten, for callers that overwrite every pixel: a render target's
+    // pages are then first touched by the threads that fill it, in parallel, not zero-filled
+    // serially first (on a VM that backs memory on first touch that cost a tenth of a whole
+    // reference render and capped its thread scaling: perf_targets, target c). A buffer of
+    // 2 MiB or more is 2 MiB aligned on huge pages (core/huge_pages.h): all of a 1024^2 image
+    // (16 MiB) is, where advice after a plain allocation missed its unaligned ends (2 MiB of
+    // 4 KiB faults, ~5 ms of a 10k-triangle render).
+    HugeVector<float> rgba;
 
     Image() = default;
     Image(int w, int h, glm::vec4 fill = glm::vec4(0.0f))

@@ -369,10 +369,12 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
     // (HugePageAllocator default-initializes trivial types): each element is written once, by
     // the chunk that owns it, so those faults are taken in parallel too; planes_ (depth scenes)
     // is filled serially by DepthPlane's initializers. Chunks are in primitive order, so each
-    // row's entries come out ascending whatever the thread count. 64 chunks balance up to 16
-    // threads; under 4096 primitives (~0.3 ms of preparation at the ~80 ns a primitive
-    // measured at 1M) the calling thread does it alone.
-    const int chunks = n < 4096 ? 1 : 64;
+    // row's entries come out ascending whatever the chunk count. 8 chunks a thread balance
+    // them (up to 64); one thread, or under 4096 primitives (~0.3 ms of preparation at the
+    // ~80 ns a primitive measured at 1M), makes one: each chunk has a row-count array of its
+    // own, and 64 of them for 1024 rows are 0.5 MB of fresh pages, 1.3 ms of a 10k render.
+    const int workers = threads > 0 ? threads : default_thread_count();
+    const int chunks = n < 4096 || workers == 1 ? 1 : std::min(64, 8 * workers);
     auto chunked = [&](auto&& body) { // body(c, p) for every primitive p of chunk c
         parallel_for(
             chunks,

@@ -1,5 +1,4 @@
 // render_exact: per pixel, the exact visible area of every primitive (coverage.h), composited.
-#include "core/huge_pages.h"
 #include "core/parallel.h"
 #include "reference/coverage.h"
 #include "reference/reference.h"
@@ -27,18 +26,13 @@ bool is_edge(const WindowScene& scene, const detail::VisibleParts& parts) {
 }
 
 // A width x height image every pixel of which the caller will write. Nothing is written here
-// (Image's NoInitAllocator): each row's thread touches its rows first, so the page faults of
-// a fresh 16 MiB buffer (1024^2 RGBA floats) are taken in parallel, not in a serial zero-fill
-// that cost a tenth of a render. Huge pages, where Linux offers them on request, make 512
-// times fewer faults.
+// (Image::rgba's allocator): each row's thread touches its rows first, so the page faults of
+// a fresh 16 MiB buffer (1024^2 RGBA floats) are taken in parallel, on huge pages.
 Image image_to_overwrite(int width, int height) {
     Image image;
     image.width = width;
     image.height = height;
-    const std::size_t floats = std::size_t(width) * height * 4;
-    image.rgba.reserve(floats);
-    advise_huge_pages(image.rgba.data(), floats * sizeof(float));
-    image.rgba.resize(floats);
+    image.rgba.resize(std::size_t(width) * height * 4);
     return image;
 }
 
