@@ -1,4 +1,5 @@
 // render_exact: per pixel, the exact visible area of every primitive (coverage.h), composited.
+#include "core/huge_pages.h"
 #include "core/parallel.h"
 #include "reference/coverage.h"
 #include "reference/reference.h"
@@ -48,7 +49,12 @@ void fill_span(float* row, int i0, int i1, glm::vec4 c) {
 ExactResult render_exact(const WindowScene& scene, int threads) {
     ExactResult result;
     result.image = image_to_overwrite(scene.width, scene.height);
-    result.edge_mask.assign(std::size_t(scene.width) * scene.height, 0);
+    // The mask is zero-filled here, serially: on huge pages where it holds some (4096^2: 16 MiB,
+    // 37 -> 6-9 ms), since its type is the plain vector every mask user takes.
+    const std::size_t pixels = std::size_t(scene.width) * scene.height;
+    result.edge_mask.reserve(pixels);
+    advise_huge_pages(result.edge_mask.data(), pixels);
+    result.edge_mask.resize(pixels);
     const detail::Coverage coverage(scene, 0, scene.width, 0, scene.height, threads);
     std::atomic<std::size_t> slow{0}, worked{0}, worked_parts{0};
     const glm::vec4 background(scene.background);
