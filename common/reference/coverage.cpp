@@ -363,12 +363,13 @@ void Coverage::edges_of(const WindowPrimitive& w, std::vector<Edge>& out) {
 Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int row1, int threads)
     : scene_(scene), col0_(col0), col1_(col1), row0_(row0), row1_(row1) {
     const std::size_t n = scene.primitives.size();
-    // Per primitive work in chunks on `threads` threads: at 1M triangles the arrays are
-    // ~70 MB, and first touching them (page faults, core/huge_pages.h) is a large part of a
-    // render. bounds_, the row ranges and the row entries are not zero-filled first
-    // (HugePageAllocator default-initializes trivial types): each element is written once, by
-    // the chunk that owns it, so those faults are taken in parallel too; planes_ (depth scenes)
-    // is filled serially by DepthPlane's initializers. Chunks are in primitive order, so each
+    // Per primitive work in chunks on `threads` threads: at 1M triangles the row entries are
+    // 50 MB, and first touching them (page faults, core/huge_pages.h) is a large part of a
+    // render. They are not zero-filled first (HugePageAllocator default-initializes trivial
+    // types): each is written once, by the chunk that owns it, so those faults are taken in
+    // parallel too. Nothing else is kept per primitive: its bounds and rows are recomputed
+    // from its vertices where needed (at 1M, arrays of them were 40 MB of fresh memory to
+    // save a few min/max over 3 vertices at hand). Chunks are in primitive order, so each
     // row's entries come out ascending whatever the chunk count. 8 chunks a thread balance
     // them (up to 64); one thread, or under 4096 primitives (~0.3 ms of preparation at the
     // ~80 ns a primitive measured at 1M), makes one: each chunk has a row-count array of its
@@ -392,7 +393,7 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
     };
     auto row_range = [&](std::size_t p) {
         const WindowPrimitive& w = scene.primitives[p];
-        const Bounds b = bounds_[p];
+        const Bounds b = bounds_of(w);
         // Zero area covers nothing (degenerate triangles are kept in the scene harmlessly).
         const bool empty = w.shape == WindowPrimitive::Shape::Disc ? !(w.radius > 0)
                                                                    : !(signed_area(w.polygon) > 0);
@@ -406,20 +407,20 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
     };
     auto is_tall = [](RowRange r) { return r.second - r.first >= kShortRows; };
 
-    // Pass 1: bounds, depth planes, row ranges and, per chunk, a difference array of its
-    // short primitives' rows (+1 at the first row, -1 after the last).
-    bounds_.resize(n);
+    // Pass 1: depth planes and, per chunk, a difference array of its short primitives' rows
+    // (+1 at the first row, -1 after the last) and its list of tall ones.
     if (scene.depth_test) planes_.resize(n);
-    HugeVector<RowRange> ranges(n);
     const std::size_t stride = std::size_t(rows) + 1;
     std::vector<std::int64_t> at(std::size_t(chunks) * stride, 0);
+    std::vector<std::vector<std::pair<int, RowRange>>> talls(static_cast<std::size_t>(chunks));
     chunked([&](int c, std::size_t p) {
-        bounds_[p] = bounds_of(scene.primitives[p]);
-        ranges[p] = row_range(p);
         if (scene.depth_test) planes_[p] = scene.primitives[p].depth;
-        if (is_short(ranges[p])) {
-            ++at[std::size_t(c) * stride + std::size_t(ranges[p].first)];
-            --at[std::size_t(c) * stride + std::size_t(ranges[p].second) + 1];
+        const RowRange r = row_range(p);
+        if (is_short(r)) {
+            ++at[std::size_t(c) * stride + std::size_t(r.first)];
+            --at[std::size_t(c) * stride + std::size_t(r.second) + 1];
+        } else if (is_tall(r)) {
+            talls[std::size_t(c)].emplace_back(int(p), r);
         }
     });
     // Entries per chunk and row, then where each chunk's entries of each row start: rows in
@@ -440,37 +441,38 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
     // Pass 2: each short primitive's span in each of its rows (empty where it touches none).
     row_entries_.resize(total);
     chunked([&](int c, std::size_t p) {
-        if (!is_short(ranges[p])) return;
+        const RowRange range = row_range(p);
+        if (!is_short(range)) return;
         thread_local std::vector<Edge> edges;
         edges_of(scene.primitives[p], edges);
-        for (int r = ranges[p].first; r <= ranges[p].second; ++r) {
+        for (int r = range.first; r <= range.second; ++r) {
             RowSpan s;
             if (!row_span(int(p), edges, row0 + r, s)) s = {col0 + 1, col0, col0 + 1, col0};
             row_entries_[std::size_t(at[std::size_t(c) * stride + std::size_t(r)]++)] = {int(p), s};
         }
     });
 
-    // Tall primitives per band: counted first, then placed, so the list is one array (serial:
-    // a few ms at 1M triangles; the order within a band must be ascending).
+    // Tall primitives per band: counted first, then placed, so the list is one array (serial,
+    // over the tall ones only; chunks in order keep each band ascending).
     const int bands = (rows + kBandRows - 1) / kBandRows;
     band_start_.assign(std::size_t(bands) + 1, 0);
-    for (std::size_t p = 0; p < n; ++p)
-        if (is_tall(ranges[p]))
-            for (int b = ranges[p].first / kBandRows; b <= ranges[p].second / kBandRows; ++b)
+    for (const auto& list : talls)
+        for (const auto& [p, r] : list)
+            for (int b = r.first / kBandRows; b <= r.second / kBandRows; ++b)
                 ++band_start_[std::size_t(b) + 1];
     for (int b = 0; b < bands; ++b)
         band_start_[std::size_t(b) + 1] += band_start_[std::size_t(b)];
     band_prims_.resize(band_start_[std::size_t(bands)]);
     std::vector<std::uint32_t> fill(band_start_.begin(), band_start_.end() - 1);
-    for (std::size_t p = 0; p < n; ++p)
-        if (is_tall(ranges[p]))
-            for (int b = ranges[p].first / kBandRows; b <= ranges[p].second / kBandRows; ++b)
-                band_prims_[fill[std::size_t(b)]++] = int(p);
+    for (const auto& list : talls)
+        for (const auto& [p, r] : list)
+            for (int b = r.first / kBandRows; b <= r.second / kBandRows; ++b)
+                band_prims_[fill[std::size_t(b)]++] = p;
 }
 
 bool Coverage::row_span(int p, std::span<const Edge> edges, int j, RowSpan& s) const {
     const WindowPrimitive& w = prim(p);
-    const Bounds& b = bounds_[p];
+    const Bounds b = bounds_of(w);
     const double y0 = j, y1 = j + 1.0;
     const double ya = std::max(y0, b.ymin), yb = std::min(y1, b.ymax);
     if (!(yb > ya)) return false;
@@ -531,7 +533,7 @@ template <class Visit> void Coverage::for_each_in_row(int j, Visit&& visit) cons
             if (!visit(e.p, e.span)) return;
         } else {
             const int p = *t++;
-            const Bounds& b = bounds_[p];
+            const Bounds b = bounds_of(prim(p));
             if (!(b.ymax > j) || !(b.ymin < j + 1)) continue; // another row of its band
             RowSpan span;
             edges_of(prim(p), edges);
@@ -973,8 +975,6 @@ void Coverage::many_polygons(int i, int j, std::span<const int> prims, PixelScra
     for (int t = K - 1; t >= 0 && !region.empty(); --t) {
         const int k = ps.order[std::size_t(t)];
         const auto& poly = prim(prims[std::size_t(k)]).polygon;
-        // From the vertices at hand (in cache: classify_row fetched them), not bounds_, whose
-        // entry is a cache miss of its own in a large scene.
         const Bounds pb = bounds_of(prim(prims[std::size_t(k)]));
         const double px0 = pb.xmin - i, px1 = pb.xmax - i, py0 = pb.ymin - j, py1 = pb.ymax - j;
         auto& next_v = ps.next_v;

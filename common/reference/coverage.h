@@ -248,14 +248,13 @@ class Coverage {
     // on huge pages (core/huge_pages.h): their page faults were a fifth of a 100k-triangle render.
     const WindowScene& scene_;
     int col0_, col1_, row0_, row1_;
-    HugeVector<Bounds> bounds_;
     HugeVector<DepthPlane> planes_; // depth test only: copies, contiguous for its loops
     std::vector<std::size_t> row_start_;
     HugeVector<RowEntry> row_entries_;
     std::vector<std::uint32_t> band_start_;
     HugeVector<int> band_prims_;
-    // At most 8 entries of 20 B (160 B) per short primitive, about its WindowPrimitive's own
-    // 168 B; a taller one costs 4 B per band instead.
+    // At most 8 entries of 20 B (160 B) per short primitive, less than its WindowPrimitive's
+    // own 232 B; a taller one costs 4 B per band instead.
     static constexpr int kShortRows = 8;
     static constexpr int kBandRows = 8;
 };
