@@ -903,17 +903,27 @@ bool Coverage::few_polygons(int i, int j, std::span<const int> prims, PixelScrat
         return true;
     }
 
-    // Each candidate clipped to the pixel, in pixel-local coordinates.
+    // Each candidate clipped to the pixel, in pixel-local coordinates. A side no vertex lies
+    // beyond is skipped: clip_axis would return its input unchanged (at 1M triangles most are
+    // smaller than a pixel and cross one or two of its sides).
     const glm::dvec2 origin(i, j);
+    auto clip_side = [&](std::vector<glm::dvec2>& poly, int axis, double value, double sign) {
+        for (const glm::dvec2& v : poly)
+            if (sign * (v[axis] - value) < 0) {
+                clip_axis(poly, axis, value, sign, ps.clip_b);
+                std::swap(poly, ps.clip_b);
+                return;
+            }
+    };
     for (int k = 0; k < K; ++k) {
-        auto& local = ps.clip_a;
+        auto& local = ps.clipped[k];
         local.clear();
         for (const glm::dvec2& v : prim(prims[k]).polygon)
             local.push_back(v - origin);
-        clip_axis(local, 0, 0.0, 1.0, ps.clip_b);
-        clip_axis(ps.clip_b, 0, 1.0, -1.0, local);
-        clip_axis(local, 1, 0.0, 1.0, ps.clip_b);
-        clip_axis(ps.clip_b, 1, 1.0, -1.0, ps.clipped[k]);
+        clip_side(local, 0, 0.0, 1.0);
+        clip_side(local, 0, 1.0, -1.0);
+        clip_side(local, 1, 0.0, 1.0);
+        clip_side(local, 1, 1.0, -1.0);
     }
     // The part of clipped[k] inside every polygon of `mask` (bits over positions in order).
     auto area_within = [&](int k, unsigned mask) {
