@@ -1049,6 +1049,7 @@ def register_perf_blocks():
 # against cairo that README.md quotes: `figures.py --bench --bin build/bin` remakes it.
 BENCH_FILE = ROOT / "scripts" / "figures_data" / "ref_bench.json"
 BENCH_SIZES = "1000,10000,100000,1000000"
+BENCH_WINDOWS = "1024,4096"
 
 
 @static_block("ref-bench")
@@ -1059,16 +1060,17 @@ def ref_bench_table(_runs):
     m = b["meta"]
     load = " ".join(f"{x:.2f}" for x in m.get("load_average", []))
     f = lambda v, spec: "–" if v is None else format(v, spec)
-    out = [f"`scripts/ref_bench.py --sizes {BENCH_SIZES} --repeat {m['repeat']}`, one run "
+    out = [f"`scripts/ref_bench.py --sizes {BENCH_SIZES} --windows {BENCH_WINDOWS} "
+           f"--repeat {m['repeat']}`, one run "
            f"({BENCH_FILE.relative_to(ROOT)}): {m['cpus']} CPUs, cairo {m['cairo']}, load "
            f"average {load} at the end; each figure the median of {m['repeat']} interleaved "
            "runs, ms of one thread. ns/part: refrast's time per visible part it computed "
            "(each worked pixel's primitives and background).", "",
-           "| triangles | order | refrast ms | cairo ms | ratio | depth/painter | 2 threads "
-           "| edge pixels | ns/edge pixel | ns/part | noise |",
-           "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+           "| triangles | window | order | refrast ms | cairo ms | ratio | depth/painter "
+           "| 2 threads | edge pixels | ns/edge pixel | ns/part | noise |",
+           "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in b["rows"]:
-        out.append(f"| {r['size']:,} | {r['order']} | {r['refrast_ms']:.1f} | "
+        out.append(f"| {r['size']:,} | {r['window']}² | {r['order']} | {r['refrast_ms']:.1f} | "
                    f"{r['cairo_ms']:.1f} | {r['ratio']:.2f} | "
                    f"{f(r.get('depth_over_painter'), '.2f')} | "
                    f"{f(r.get('thread_scaling'), '.2f')} | {r['edge_pixels']:,} | "
@@ -1082,7 +1084,8 @@ def run_bench(bin_dir):
     with tempfile.TemporaryDirectory(prefix="figures-bench.") as tmp:
         out = Path(tmp) / "ref_bench.json"
         cmd = [sys.executable, str(ROOT / "scripts" / "ref_bench.py"), "--bin", str(bin_dir),
-               "--sizes", BENCH_SIZES, "--repeat", "5", "--json", str(out)]
+               "--sizes", BENCH_SIZES, "--windows", BENCH_WINDOWS, "--repeat", "5", "--json",
+               str(out)]
         p = subprocess.run(cmd, text=True, stdin=subprocess.DEVNULL)
         if p.returncode != 0:
             raise RuntimeError(f"{' '.join(cmd)}: exit {p.returncode}")
