@@ -236,10 +236,14 @@ class Coverage {
     // the row is classified overlap, where the pixels' own loads would stall one by one
     // (1M triangles, one thread: the rows took 730 ms without, 650 with).
     void prefetch(int p) const {
+#if defined(__GNUC__) || defined(__clang__)
         const char* a = reinterpret_cast<const char*>(&scene_.primitives[std::size_t(p)]);
-        for (std::size_t at = 0; at < sizeof(WindowPrimitive); at += 64)
+        for (std::size_t at = 0; at < sizeof(WindowPrimitive); at += 64) // 64 B cache lines
             __builtin_prefetch(a + at);
         __builtin_prefetch(a + sizeof(WindowPrimitive) - 1);
+#else
+        (void)p; // a hint only: without it the same loads happen later
+#endif
     }
     // Calls visit(p, span) for every primitive touching row j, highest p first; visit
     // returns false to stop.
