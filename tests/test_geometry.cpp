@@ -142,25 +142,29 @@ TEST_CASE("clip_polygon: a triangle with one corner in front of the near plane")
     CHECK(out.empty());
 }
 
-TEST_CASE("to_window: a triangle cut by near and far has five vertices, WindowPolygon's most") {
+TEST_CASE("to_window: a triangle cut by near and far has five vertices") {
     // A (10, 10, 0) is in front of z = -1, B (50, 10, -4) beyond z = -3, C (10, 50, -2)
     // between. Near cuts AB at a quarter (20, 10) and CA halfway (10, 30); far then cuts the
     // first cut-B at two thirds (40, 10) and BC halfway (30, 30): corner A and corner B each
-    // become an edge, five vertices, the most any window primitive has.
+    // become an edge: five vertices, the most exact arithmetic allows (WindowPolygon holds 6).
     Scene s = pixel_scene();
     s.primitives = {triangle({10, 10, 0}, {50, 10, -4}, {10, 50, -2})};
     const WindowScene w = to_window(s);
     REQUIRE(w.primitives.size() == 1);
     const WindowPolygon& p = w.primitives[0].polygon;
-    REQUIRE(p.size() == WindowPolygon::kCapacity);
+    REQUIRE(p.size() == 5);
     for (const glm::dvec2 v : {glm::dvec2(20, 10), glm::dvec2(40, 10), glm::dvec2(30, 30),
                                glm::dvec2(10, 50), glm::dvec2(10, 30)})
         CHECK(std::count_if(p.begin(), p.end(),
                             [&](glm::dvec2 q) { return glm::length(q - v) < kEps; }) == 1);
     CHECK(signed_area(p) > 0);
-    WindowPolygon full = p; // one more than the capacity is refused, not written past the end
-    CHECK_THROWS_AS(full.push_back({0, 0}), std::length_error);
-    CHECK(full == p);
+    WindowPolygon full = p; // room for the sixth vertex rounding can make, and no more:
+    full.push_back({0, 0}); // one more than the capacity is refused, not written past it
+    REQUIRE(full.size() == WindowPolygon::kCapacity);
+    const WindowPolygon six = full;
+    CHECK_THROWS_AS(full.push_back({1, 1}), std::length_error);
+    CHECK(full == six);
+    CHECK_FALSE(full == p);
 }
 
 TEST_CASE("plane_through: the depth plane of three known vertices") {

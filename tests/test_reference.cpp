@@ -473,6 +473,42 @@ TEST_CASE("exact: bit-identical images for 1, 2 and 3 threads") {
                       d1.image.rgba.size() * sizeof(float)) == 0);
 }
 
+TEST_CASE("exact: bit-identical for 1, 2 and 3 threads with thousands of primitives") {
+    // From 4096 primitives the row lists are built in chunks, 1 on one thread and 8 a thread
+    // on more, each with its own row counts and list of tall primitives; every row's list must
+    // come out ascending whatever the count. Mostly small triangles (one entry per row they
+    // touch) among large ones (the 8-row bands), some points and lines, painter's and depth.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0, 1);
+    Scene s = pixel_scene(64, 64);
+    for (int k = 0; k < 6000; ++k) {
+        const double r = k % 40 == 0 ? 20 * u(rng) : 0.2 + 2.5 * u(rng);
+        const glm::dvec2 c(70 * u(rng) - 3, 70 * u(rng) - 3);
+        auto at = [&] { return c + r * glm::dvec2(2 * u(rng) - 1, 2 * u(rng) - 1); };
+        const glm::dvec4 col{u(rng), u(rng), u(rng), 1.0};
+        if (k % 97 == 0)
+            s.primitives.push_back(point(c, 1 + 4 * u(rng), col));
+        else if (k % 89 == 0)
+            s.primitives.push_back(line(c, at(), 1 + 2 * u(rng), col));
+        else
+            s.primitives.push_back(triangle(at(), at(), at(), col));
+    }
+    for (bool depth : {false, true}) {
+        s.depth_test = depth;
+        for (auto& p : s.primitives)
+            for (auto& v : p.vertices)
+                v.z = depth ? 0.4 * (u(rng) - 0.5) : 0.0;
+        const ExactResult one = render_exact(s, {1, 0, {0, 0}});
+        for (int threads : {2, 3}) {
+            INFO("depth " << depth << ", threads " << threads);
+            const ExactResult many = render_exact(s, {threads, 0, {0, 0}});
+            CHECK(std::memcmp(one.image.rgba.data(), many.image.rgba.data(),
+                              one.image.rgba.size() * sizeof(float)) == 0);
+            CHECK(one.edge_mask == many.edge_mask);
+        }
+    }
+}
+
 TEST_CASE("exact: edge mask marks partly covered pixels only") {
     Scene s = pixel_scene(6, 6);
     s.primitives.push_back(triangle({0, 0}, {6, 0}, {0, 6}));

@@ -1,7 +1,7 @@
 // Large arrays written once per render (the exact reference's, the window transform's) on
 // transparent huge pages.
 //
-// A render allocates a few arrays of megabytes (window primitives, row lists, bounds) and
+// A render allocates a few arrays of megabytes (window primitives, row lists, images) and
 // touches every byte of them once. Fresh memory costs a page fault per 4 KiB page; on the
 // virtual machines this project runs on that was measured at 10-40 us a page (2.4-10 ms per
 // MiB), and with 2 MiB pages at 0.07-0.3 ms per MiB for the first tens of MiB, 1.4-1.7 beyond

@@ -59,7 +59,7 @@ double memory_available_bytes() {
 void retain_freed_memory() {
 #if defined(__GLIBC__)
     // No block is mapped apart (an mmap threshold cannot exceed 32 MiB, and the exact
-    // reference's arrays at 1M triangles are ~170 MB), and the heap never shrinks: every freed
+    // reference's arrays at 1M triangles are ~300 MB), and the heap never shrinks: every freed
     // byte serves a later allocation. refrast (to_window + exact render, 1024^2, one thread,
     // medians of 3 interleaved runs) with this against glibc's defaults: 10k triangles 41 against
     // 57 ms, 100k 134 against 156 ms, 1M 1.41 against 1.88 s; against a 32 MiB threshold with

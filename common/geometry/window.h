@@ -37,15 +37,18 @@ struct DepthPlane {
 // must not decide who shows. A depth buffer resolves 2^-24 ~ 6e-8 at best.
 inline constexpr double kDepthTie = 1e-12;
 
-// A window polygon's vertices, held inside the primitive: a triangle clipped by the near and
-// far planes has at most 5 (each plane cuts one corner of a convex polygon: one vertex more),
-// a line's rectangle 4. Inline, a primitive is one block of memory: a renderer reading it
+// A window polygon's vertices, held inside the primitive. A line's rectangle has 4. A triangle
+// clipped by near and far has at most 5 in exact arithmetic (a plane crosses a convex polygon
+// twice at most, one vertex more), and at most 6 whatever the rounding: clip_polygon keeps
+// the vertices on the inside and adds one per change of side along the outline; a triangle
+// changes side 0 or 2 times (at most 4 vertices after near), a quadrilateral 0, 2 or 4 (4
+// changes leave 2 inside: 6). Inline, a primitive is one block of memory: a renderer reading it
 // takes one cache miss, not two, and converting 1M triangles makes no allocations (on the
 // second thread they came from a fresh malloc arena, page faults the first thread's reused
 // heap did not take, so the conversion did not scale) and freeing them costs nothing.
 class WindowPolygon {
   public:
-    static constexpr std::size_t kCapacity = 5;
+    static constexpr std::size_t kCapacity = 6;
 
     WindowPolygon() = default;
     WindowPolygon(std::initializer_list<glm::dvec2> v) : WindowPolygon(std::span(v)) {}
