@@ -225,7 +225,7 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
 
     // Each primitive is converted on its own into its slot; the kept ones are then gathered in
     // scene order, so the result does not depend on the thread count. The slots are the
-    // output's own array (on huge pages: a fresh 100k-primitive array is 23 MB of page
+    // output's own array (on huge pages: a fresh 100k-primitive array is 25 MB of page
     // faults, see core/huge_pages.h), compacted in place unless round caps add parts.
     const std::size_t n = scene.primitives.size();
     std::vector<WindowPrimitive>& slots = out.primitives;

@@ -232,7 +232,7 @@ class Coverage {
     }
     // Starts loading primitive p, which the row's pixels will read: classify_row calls it for
     // each primitive it lists in some pixel of the row. In a large scene the primitives that
-    // meet in a pixel lie far apart in memory (1M triangles: 232 MB), and loads issued while
+    // meet in a pixel lie far apart in memory (1M triangles: 248 MB), and loads issued while
     // the row is classified overlap, where the pixels' own loads would stall one by one
     // (1M triangles, one thread: the rows took 730 ms without, 650 with).
     void prefetch(int p) const {
@@ -259,7 +259,7 @@ class Coverage {
     std::vector<std::uint32_t> band_start_;
     HugeVector<int> band_prims_;
     // At most 8 entries of 20 B (160 B) per short primitive, less than its WindowPrimitive's
-    // own 232 B; a taller one costs 4 B per band instead.
+    // own 248 B; a taller one costs 4 B per band instead.
     static constexpr int kShortRows = 8;
     static constexpr int kBandRows = 8;
 };
