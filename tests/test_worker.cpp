@@ -1,12 +1,14 @@
 // The --batch worker and its client (core/worker.h) on a program whose runs end in every way a
 // run can: a run's output and status are what the program alone gives; a run that exits or
 // crashes ends its worker and the next run gets a new one; a run past its time limit is killed.
+#include "core/parallel.h"
 #include "core/worker.h"
 
 #include <catch2/catch.hpp>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 
 namespace {
@@ -60,4 +62,20 @@ TEST_CASE("what the worker cannot run it says, and goes on", "[worker]") {
     CHECK(r.rc == 2);
     CHECK(r.err.find("unknown request") != std::string::npos);
     CHECK(w.run({"status", "0"}).rc == 0);
+}
+
+TEST_CASE("parallel_for: a body's exception reaches the caller once every thread is done",
+          "[parallel]") {
+    // Thrown on whichever thread takes index 37: without the hand-over a worker thread's
+    // exception ends the process (std::terminate), as does one on the calling thread while
+    // the others are still joinable.
+    for (int threads : {1, 2, 3}) {
+        CHECK_THROWS_WITH(aa::parallel_for(
+                              200,
+                              [](int i) {
+                                  if (i == 37) throw std::runtime_error("index 37");
+                              },
+                              threads),
+                          "index 37");
+    }
 }

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
+#include <exception>
 #include <functional>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -21,6 +23,9 @@ inline int default_thread_count() {
 }
 
 // Calls body(i) for every i in [0, n), on `threads` threads (0 = default_thread_count()).
+// An exception from body, on any thread, stops the remaining indices from being started and
+// is rethrown here once every thread has finished (the first one thrown, if several are):
+// as on one thread, not std::terminate.
 inline void parallel_for(int n, const std::function<void(int)>& body, int threads = 0) {
     if (threads <= 0) threads = default_thread_count();
     threads = std::min(threads, std::max(n, 1));
@@ -29,15 +34,25 @@ inline void parallel_for(int n, const std::function<void(int)>& body, int thread
         return;
     }
     std::atomic<int> next{0};
+    std::exception_ptr failure;
+    std::mutex failure_lock;
     constexpr int chunk = 4;
     auto worker = [&] {
-        for (int start; (start = next.fetch_add(chunk)) < n;)
-            for (int i = start; i < std::min(n, start + chunk); ++i) body(i);
+        try {
+            for (int start; (start = next.fetch_add(chunk)) < n;)
+                for (int i = start; i < std::min(n, start + chunk); ++i)
+                    body(i);
+        } catch (...) {
+            next = n; // no further chunk is taken
+            const std::lock_guard<std::mutex> hold(failure_lock);
+            if (!failure) failure = std::current_exception();
+        }
     };
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
     worker();
     for (auto& t : pool) t.join();
+    if (failure) std::rethrow_exception(failure);
 }
 
 } // namespace aa
