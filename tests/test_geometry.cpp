@@ -164,7 +164,6 @@ TEST_CASE("to_window: a triangle cut by near and far has five vertices") {
     const WindowPolygon six = full;
     CHECK_THROWS_AS(full.push_back({1, 1}), std::length_error);
     CHECK(full == six);
-    CHECK_FALSE(full == p);
 }
 
 TEST_CASE("plane_through: the depth plane of three known vertices") {

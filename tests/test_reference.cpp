@@ -1,6 +1,7 @@
 // The exact reference against cases computed by hand: to_window's transforms and clipping,
 // areas with closed forms, robustness cases (slivers, tiny/huge, far offsets), depth,
 // determinism.
+#include "reference/coverage.h"
 #include "reference/reference.h"
 #include "reference_test_support.h"
 
@@ -474,14 +475,16 @@ TEST_CASE("exact: bit-identical images for 1, 2 and 3 threads") {
 }
 
 TEST_CASE("exact: bit-identical for 1, 2 and 3 threads with thousands of primitives") {
-    // From 4096 primitives the row lists are built in chunks, 1 on one thread and 8 a thread
-    // on more, each with its own row counts and list of tall primitives; every row's list must
-    // come out ascending whatever the count. Mostly small triangles (one entry per row they
+    // From kOneChunkBelow primitives the row lists are built in chunks, 1 on one thread and 8 a
+    // thread on more, each with its own row counts and list of tall primitives; every row's list
+    // must come out ascending whatever the count. Mostly small triangles (one entry per row they
     // touch) among large ones (the 8-row bands), some points and lines, painter's and depth.
+    constexpr int kPrimitives = 6000;
+    static_assert(kPrimitives >= aa::ref::detail::Coverage::kOneChunkBelow, "one chunk only");
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> u(0, 1);
     Scene s = pixel_scene(64, 64);
-    for (int k = 0; k < 6000; ++k) {
+    for (int k = 0; k < kPrimitives; ++k) {
         const double r = k % 40 == 0 ? 20 * u(rng) : 0.2 + 2.5 * u(rng);
         const glm::dvec2 c(70 * u(rng) - 3, 70 * u(rng) - 3);
         auto at = [&] { return c + r * glm::dvec2(2 * u(rng) - 1, 2 * u(rng) - 1); };

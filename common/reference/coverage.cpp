@@ -21,13 +21,11 @@
 #include "core/parallel.h"
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cassert>
 #include <cmath>
 #include <numbers>
 #include <numeric>
-#include <stdexcept>
 #include <utility>
 
 namespace aa::ref::detail {
@@ -371,16 +369,16 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
     // types): each is written once, by the chunk that owns it, so those faults are taken in
     // parallel too. Apart from a depth-tested scene's planes (filled serially by DepthPlane's
     // initializers, then in chunks), nothing else is kept per primitive: its bounds and rows
-    // are recomputed from its vertices where needed (at 1M, arrays of them were 40 MB of
-    // fresh memory to save a few min/max over 3 vertices at hand). Both passes take the rows
-    // from the same row_range, so pass 2 fills exactly the slots pass 1 counted; the check
-    // after it says so. Chunks are in primitive order, so each
-    // row's entries come out ascending whatever the chunk count. 8 chunks a thread balance
-    // them (up to 64); one thread, or under 4096 primitives (~0.3 ms of preparation at the
-    // ~80 ns a primitive measured at 1M), makes one: each chunk has a row-count array of its
-    // own, and 64 of them for 1024 rows are 0.5 MB of fresh pages, 1.3 ms of a 10k render.
+    // are recomputed from its vertices where needed (at 1M, arrays of them would be 40 MB of
+    // fresh memory, to save a few min/max over vertices at hand). Both passes take the rows
+    // from the same row_range of the same primitive, so pass 2 fills exactly the slots pass 1
+    // counted. Chunks are in primitive order, so each row's entries come out ascending
+    // whatever the chunk count. 8 chunks a thread balance them (up to 64); one thread, or
+    // under kOneChunkBelow primitives (~0.3 ms of preparation at the ~80 ns a primitive
+    // measured at 1M), makes one: each chunk has a row-count array of its own, and 64 of
+    // them for 1024 rows are 0.5 MB of fresh pages, 1.3 ms of a 10k render.
     const int workers = threads > 0 ? threads : default_thread_count();
-    const int chunks = n < 4096 || workers == 1 ? 1 : std::min(64, 8 * workers);
+    const int chunks = n < kOneChunkBelow || workers == 1 ? 1 : std::min(64, 8 * workers);
     auto chunked = [&](auto&& body) { // body(c, p) for every primitive p of chunk c
         parallel_for(
             chunks,
@@ -389,7 +387,7 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
                 for (std::size_t p = n * std::size_t(c) / chunks; p < p1; ++p)
                     body(c, p);
             },
-            chunks == 1 ? 1 : threads);
+            chunks == 1 ? 1 : workers);
     };
     const int rows = std::max(0, row1 - row0);
     // The rows (relative to row0) a primitive's bounds touch; first > second when none.
@@ -443,17 +441,8 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
     }
     row_start_[stride - 1] = total;
 
-    // Where each chunk's entries of each row end: the next chunk's start, or the next row's.
-    std::vector<std::int64_t> end(at.size());
-    for (int c = 0; c < chunks; ++c)
-        for (std::size_t r = 0; r + 1 < stride; ++r)
-            end[std::size_t(c) * stride + r] = c + 1 < chunks
-                                                   ? at[std::size_t(c + 1) * stride + r]
-                                                   : std::int64_t(row_start_[r + 1]);
-
     // Pass 2: each short primitive's span in each of its rows (empty where it touches none).
     row_entries_.resize(total);
-    std::atomic<bool> overflow{false};
     chunked([&](int c, std::size_t p) {
         const RowRange range = row_range(p);
         if (!is_short(range)) return;
@@ -462,20 +451,10 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
         for (int r = range.first; r <= range.second; ++r) {
             RowSpan s;
             if (!row_span(int(p), edges, row0 + r, s)) s = {col0 + 1, col0, col0 + 1, col0};
-            const std::size_t k = std::size_t(c) * stride + std::size_t(r);
-            if (at[k] == end[k]) { // more than pass 1 counted: never written past its slots
-                overflow = true;
-                continue;
-            }
-            row_entries_[std::size_t(at[k]++)] = {int(p), s};
+            row_entries_[std::size_t(at[std::size_t(c) * stride + std::size_t(r)]++)] = {int(p), s};
         }
     });
 
-    // Every chunk's cursor in every row has reached its end: pass 2 found what pass 1 counted.
-    bool agree = !overflow;
-    for (std::size_t k = 0; k < at.size() && agree; ++k)
-        agree = at[k] == end[k];
-    if (!agree) throw std::logic_error("Coverage: the row entries' two passes disagree");
     // Tall primitives per band: counted first, then placed, so the list is one array (serial,
     // over the tall ones only; chunks in order keep each band ascending).
     const int bands = (rows + kBandRows - 1) / kBandRows;

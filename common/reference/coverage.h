@@ -137,6 +137,8 @@ class Coverage {
     // negative: the filtered renderer integrates a margin around the window), on `threads`
     // threads as parallel_for's (the result is the same for any count).
     Coverage(const WindowScene& scene, int col0, int col1, int row0, int row1, int threads = 1);
+    // Scenes of fewer primitives are prepared by the calling thread alone, in one chunk.
+    static constexpr std::size_t kOneChunkBelow = 4096;
 
     const WindowScene& scene() const { return scene_; }
     const WindowPrimitive& prim(int p) const { return scene_.primitives[p]; }
