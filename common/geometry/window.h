@@ -43,9 +43,9 @@ inline constexpr double kDepthTie = 1e-12;
 // the vertices on the inside and adds one per change of side along the outline; a triangle
 // changes side 0 or 2 times (at most 4 vertices after near), a quadrilateral 0, 2 or 4 (4
 // changes leave 2 inside: 6). Inline, a primitive is one block of memory: a renderer reading it
-// takes one cache miss, not two, and converting 1M triangles makes no allocations (on the
-// second thread they came from a fresh malloc arena, page faults the first thread's reused
-// heap did not take, so the conversion did not scale) and freeing them costs nothing.
+// takes one cache miss, not two, and converting 1M triangles makes no allocations (a vertex
+// vector each would come, on a second thread, from a fresh malloc arena whose page faults
+// keep the conversion from scaling) and freeing them costs nothing.
 class WindowPolygon {
   public:
     static constexpr std::size_t kCapacity = 6;

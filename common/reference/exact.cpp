@@ -49,8 +49,9 @@ void fill_span(float* row, int i0, int i1, glm::vec4 c) {
 ExactResult render_exact(const WindowScene& scene, int threads) {
     ExactResult result;
     result.image = image_to_overwrite(scene.width, scene.height);
-    // The mask is zero-filled here, serially: on huge pages where it holds some (4096^2: 16 MiB,
-    // 37 -> 6-9 ms), since its type is the plain vector every mask user takes.
+    // The mask is zero-filled here, serially, since its type is the plain vector every mask
+    // user takes; on huge pages where it holds some (4096^2: 16 MiB in 6-9 ms, 37 ms on
+    // 4 KiB pages).
     const std::size_t pixels = std::size_t(scene.width) * scene.height;
     result.edge_mask.reserve(pixels);
     advise_huge_pages(result.edge_mask.data(), pixels);
