@@ -4,7 +4,7 @@
 #include "gl/context.h"
 #include "gl/functions.h"
 
-#include <cmath>
+#include <algorithm>
 
 namespace aa::gl {
 

@@ -8,8 +8,6 @@
 #include "reference/reference.h"
 #include "scene/builtin.h"
 
-#include <algorithm>
-
 using namespace aa;
 
 namespace {

@@ -16,7 +16,7 @@ namespace {
 // the pixel, filter weights normalised per pixel (they are the same for every pixel).
 std::vector<ref::Sample> supersample_grid(int factor, const Filter& filter) {
     std::vector<ref::Sample> samples;
-    const int reach = int(std::ceil(filter.radius)) * factor;
+    const int reach = filter.apron_px() * factor; // the box: no ring (its weights there are 0)
     double total = 0.0;
     for (int b = -reach; b < factor + reach; ++b)
         for (int a = -reach; a < factor + reach; ++a) {

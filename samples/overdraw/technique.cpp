@@ -3,7 +3,6 @@
 #include "gl/functions.h"
 #include "scene/jitter.h"
 
-#include <cmath>
 #include <string>
 
 namespace aa::overdraw {
