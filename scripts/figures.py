@@ -1326,19 +1326,18 @@ def write_page(page, new):
 
 def run_perf(bin_dir):
     """The one perf_targets run every page's performance figures come from."""
-    PERF_FILE.parent.mkdir(parents=True, exist_ok=True)
-    tmp = PERF_FILE.with_name("." + PERF_FILE.name + ".tmp")
-    cmd = [str(Path(bin_dir) / "perf_targets"), "--backend", "osmesa", "--repeat", "5",
-           "--json", str(tmp)]
-    p = subprocess.run(cmd, capture_output=True, text=True, stdin=subprocess.DEVNULL)
-    if p.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)}: exit {p.returncode}: {p.stderr.strip()}")
-    j = json.loads(tmp.read_text())
+    with tempfile.TemporaryDirectory(prefix="figures-perf.") as tmp:
+        out = Path(tmp) / "perf_targets.json"
+        cmd = [str(Path(bin_dir) / "perf_targets"), "--backend", "osmesa", "--repeat", "5",
+               "--json", str(out)]
+        p = subprocess.run(cmd, capture_output=True, text=True, stdin=subprocess.DEVNULL)
+        if p.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)}: exit {p.returncode}: {p.stderr.strip()}")
+        j = json.loads(out.read_text())
     # The machine's load over the run, as perf_targets prints it: the tables' caption says it.
     loads = re.findall(r"\(load average .*\)", p.stdout + p.stderr)
     j["load"] = loads[-1].strip("()") if loads else "load not printed"
-    tmp.write_text(json.dumps(j, indent=1) + "\n")
-    tmp.replace(PERF_FILE)
+    write_atomically(PERF_FILE, json.dumps(j, indent=1) + "\n")
 
 
 def main(argv=None):
