@@ -56,8 +56,7 @@ glm::dvec4 grid_colour(int r, int g, int b) {
 
 // A one-colour mesh: a grid of cells over [lo, hi]^2 with jittered interior vertices, each cell
 // split into two triangles. Shared edges cross pixels at all angles and offsets.
-std::vector<WindowPrimitive> mesh(double lo, double hi, int cells, glm::dvec4 colour,
-                                  unsigned seed) {
+WindowPrimitives mesh(double lo, double hi, int cells, glm::dvec4 colour, unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<> jitter(-0.3, 0.3);
     const double step = (hi - lo) / cells;
@@ -69,7 +68,7 @@ std::vector<WindowPrimitive> mesh(double lo, double hi, int cells, glm::dvec4 co
             if (j > 0 && j < cells) p.y += jitter(rng) * step;
             v[j * (cells + 1) + i] = p;
         }
-    std::vector<WindowPrimitive> out;
+    WindowPrimitives out;
     for (int j = 0; j < cells; ++j)
         for (int i = 0; i < cells; ++i) {
             const auto& a = v[j * (cells + 1) + i];

@@ -13,7 +13,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <memory>
 #include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 #ifdef __linux__
@@ -78,5 +80,34 @@ struct HugePageAllocator {
 
 template <class T>
 using HugeVector = std::vector<T, HugePageAllocator<T>>;
+
+// std::allocator, except that resize() constructs nothing: for arrays of aggregates that their
+// producer constructs element by element, on several threads, before anything reads them
+// (a serial resize would write and fault in the whole array on one thread first). The
+// allocation itself creates such objects, aggregates being implicit-lifetime types
+// ([intro.object], [class.prop]), so the vector's elements exist before they are written.
+// The memory is std::allocator's (advise_huge_pages after reserve where it is large): aligning
+// it as HugePageAllocator does took fresh pages where a freed block would have served.
+template <class T>
+struct ConstructLaterAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+        using other = ConstructLaterAllocator<U>;
+    };
+    ConstructLaterAllocator() = default;
+    template <class U>
+    ConstructLaterAllocator(const ConstructLaterAllocator<U>&) {}
+
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+        static_assert(std::is_aggregate_v<U> && std::is_trivially_destructible_v<U>);
+        if constexpr (sizeof...(Args) > 0)
+            ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+    template <class U>
+    bool operator==(const ConstructLaterAllocator<U>&) const {
+        return true;
+    }
+};
 
 } // namespace aa

@@ -23,6 +23,11 @@ inline int default_thread_count() {
 }
 
 // Calls body(i) for every i in [0, n), on `threads` threads (0 = default_thread_count()).
+// Each thread calls a copy of body of its own: a closure of more than a few references lives
+// on the heap, among the calling thread's own allocations, and a thread reading its captures
+// for every index shares cache lines with that thread's writes there. to_window's loop (100k
+// triangles, a warm repeat, the 2-vCPU VM) took 8.5 ms on 2 threads as on 1 through the shared
+// closure, 4.8 ms with a copy each.
 // An exception from body, on any thread, stops the remaining indices from being started and
 // is rethrown here once every thread has finished (the first one thrown, if several are):
 // as on one thread, not std::terminate.
@@ -39,9 +44,10 @@ inline void parallel_for(int n, const std::function<void(int)>& body, int thread
     constexpr int chunk = 4;
     auto worker = [&] {
         try {
+            const std::function<void(int)> own = body;
             for (int start; (start = next.fetch_add(chunk)) < n;)
                 for (int i = start; i < std::min(n, start + chunk); ++i)
-                    body(i);
+                    own(i);
         } catch (...) {
             next = n; // no further chunk is taken
             const std::lock_guard<std::mutex> hold(failure_lock);

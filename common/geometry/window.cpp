@@ -225,10 +225,13 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
 
     // Each primitive is converted on its own into its slot; the kept ones are then gathered in
     // scene order, so the result does not depend on the thread count. The slots are the
-    // output's own array (on huge pages: a fresh 100k-primitive array is 25 MB of page
-    // faults, see core/huge_pages.h), compacted in place unless round caps add parts.
+    // output's own array, compacted in place unless round caps add parts. Its resize()
+    // writes nothing (WindowPrimitives): each slot is constructed by the thread converting
+    // it, so the array's first writes and page faults (25 MB at 100k primitives) are shared
+    // out. A serial resize, as before, kept the loop at 11-14 ms on 2 threads against
+    // 13 ms on 1 (100k triangles, fresh processes); constructed in the loop, 8 ms.
     const std::size_t n = scene.primitives.size();
-    std::vector<WindowPrimitive>& slots = out.primitives;
+    WindowPrimitives& slots = out.primitives;
     slots.reserve(n);
     advise_huge_pages(slots.data(), n * sizeof(WindowPrimitive));
     slots.resize(n);
@@ -247,7 +250,7 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
                 eye.clear();
                 for (const auto& v : prim.vertices)
                     eye.push_back(scene.modelview * glm::dvec4(prim.at_time(v, time), 1.0));
-                WindowPrimitive& wp = slots[k];
+                WindowPrimitive& wp = *::new (static_cast<void*>(&slots[k])) WindowPrimitive{};
                 switch (prim.type) {
                 case PrimitiveType::Triangle:
                     kept[k] = triangle_to_window(eye, planes, vp, s, wp);
@@ -278,7 +281,7 @@ WindowScene to_window(const Scene& scene, glm::dvec2 offset_px, double time, int
         slots.resize(to);
         return out;
     }
-    std::vector<WindowPrimitive> all = std::move(slots);
+    WindowPrimitives all = std::move(slots);
     slots = {};
     slots.reserve(n);
     std::vector<std::size_t> next_part(static_cast<std::size_t>(chunks), 0);

@@ -7,6 +7,7 @@
 // agreeing.
 #pragma once
 
+#include "core/huge_pages.h"
 #include "scene/scene.h"
 
 #include <algorithm>
@@ -105,11 +106,17 @@ struct WindowPrimitive {
     double line_width = 0.0;
 };
 
+// to_window's output array. Its resize() constructs nothing (ConstructLaterAllocator), so that
+// each slot is first written, page faults and all, by the thread that converts its primitive.
+using WindowPrimitives = std::vector<WindowPrimitive, ConstructLaterAllocator<WindowPrimitive>>;
+
 struct WindowScene {
     int width = 0, height = 0;
     glm::dvec4 background{0.0, 0.0, 0.0, 1.0};
     bool depth_test = false;
-    std::vector<WindowPrimitive> primitives; // painter's order (a clipped-away one is absent)
+    // Painter's order (a clipped-away one is absent). resize() and emplace_back() with no
+    // argument construct nothing here (WindowPrimitives): add whole primitives.
+    WindowPrimitives primitives;
 };
 
 // Model-view, projection (glOrtho/glFrustum meaning), clipping against the near and far planes

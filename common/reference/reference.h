@@ -34,6 +34,7 @@ using geom::DepthPlane;
 using geom::to_window;
 using geom::WindowPolygon;
 using geom::WindowPrimitive;
+using geom::WindowPrimitives;
 using geom::WindowScene;
 
 // ---- Exact area sampling --------------------------------------------------------------------
