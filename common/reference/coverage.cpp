@@ -368,9 +368,10 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
     // render. They are not zero-filled first (HugePageAllocator default-initializes trivial
     // types): each is written once, by the chunk that owns it, so those faults are taken in
     // parallel too. Apart from a depth-tested scene's planes (filled serially by DepthPlane's
-    // initializers, then in chunks), nothing else is kept per primitive: its bounds and rows
-    // are recomputed from its vertices where needed (at 1M, arrays of them would be 40 MB of
-    // fresh memory, to save a few min/max over vertices at hand). Both passes take the rows
+    // initializers, then in chunks) and the tall primitives' records, nothing else is kept per
+    // primitive: a short one's bounds and rows are recomputed from its vertices where needed
+    // (at 1M, arrays of them would be 40 MB of fresh memory, to save a few min/max over
+    // vertices at hand). Both passes take the rows
     // from the same row_range of the same primitive, so pass 2 fills exactly the slots pass 1
     // counted. Chunks are in primitive order, so each row's entries come out ascending
     // whatever the chunk count. 8 chunks a thread balance them (up to 64); one thread, or
@@ -447,16 +448,38 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
         const RowRange range = row_range(p);
         if (!is_short(range)) return;
         thread_local std::vector<Edge> edges;
-        edges_of(scene.primitives[p], edges);
+        const WindowPrimitive& w = scene.primitives[p];
+        edges_of(w, edges);
+        const Bounds b = bounds_of(w);
         for (int r = range.first; r <= range.second; ++r) {
             RowSpan s;
-            if (!row_span(int(p), edges, row0 + r, s)) s = {col0 + 1, col0, col0 + 1, col0};
+            if (!row_span(w, b, edges, row0 + r, s)) s = {col0 + 1, col0, col0 + 1, col0};
             row_entries_[std::size_t(at[std::size_t(c) * stride + std::size_t(r)]++)] = {int(p), s};
         }
     });
 
-    // Tall primitives per band: counted first, then placed, so the list is one array (serial,
-    // over the tall ones only; chunks in order keep each band ascending).
+    // Tall primitives: their records (in chunks, each from its own offset), then their list
+    // per band, counted first and placed so that it is one array (serial, over the tall ones
+    // only). Chunks in order keep talls_ and each band ascending.
+    std::vector<std::size_t> tall_from(static_cast<std::size_t>(chunks) + 1, 0);
+    for (int c = 0; c < chunks; ++c)
+        tall_from[std::size_t(c) + 1] = tall_from[std::size_t(c)] + talls[std::size_t(c)].size();
+    talls_.resize(tall_from.back());
+    parallel_for(
+        chunks,
+        [&](int c) {
+            std::size_t t = tall_from[std::size_t(c)];
+            for (const auto& [p, r] : talls[std::size_t(c)]) {
+                Tall& tall = talls_[t++];
+                const WindowPrimitive& w = scene.primitives[std::size_t(p)];
+                tall.bounds = bounds_of(w);
+                tall.p = p;
+                tall.edge_count = 0;
+                for_each_edge<Edge>(w.polygon,
+                                    [&](const Edge& e) { tall.edges[tall.edge_count++] = e; });
+            }
+        },
+        chunks == 1 ? 1 : workers);
     const int bands = (rows + kBandRows - 1) / kBandRows;
     band_start_.assign(std::size_t(bands) + 1, 0);
     for (const auto& list : talls)
@@ -465,17 +488,19 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
                 ++band_start_[std::size_t(b) + 1];
     for (int b = 0; b < bands; ++b)
         band_start_[std::size_t(b) + 1] += band_start_[std::size_t(b)];
-    band_prims_.resize(band_start_[std::size_t(bands)]);
+    band_talls_.resize(band_start_[std::size_t(bands)]);
     std::vector<std::uint32_t> fill(band_start_.begin(), band_start_.end() - 1);
+    int t = 0;
     for (const auto& list : talls)
-        for (const auto& [p, r] : list)
+        for (const auto& [p, r] : list) {
             for (int b = r.first / kBandRows; b <= r.second / kBandRows; ++b)
-                band_prims_[fill[std::size_t(b)]++] = p;
+                band_talls_[fill[std::size_t(b)]++] = t;
+            ++t;
+        }
 }
 
-bool Coverage::row_span(int p, std::span<const Edge> edges, int j, RowSpan& s) const {
-    const WindowPrimitive& w = prim(p);
-    const Bounds b = bounds_of(w);
+bool Coverage::row_span(const WindowPrimitive& w, const Bounds& b, std::span<const Edge> edges,
+                        int j, RowSpan& s) const {
     const double y0 = j, y1 = j + 1.0;
     const double ya = std::max(y0, b.ymin), yb = std::min(y1, b.ymax);
     if (!(yb > ya)) return false;
@@ -526,21 +551,20 @@ template <class Visit> void Coverage::for_each_in_row(int j, Visit&& visit) cons
     if (row_start_.size() < 2) return;
     const std::span<const RowEntry> shorts = row_entries(j);
     const std::span<const int> talls = band((j - row0_) / kBandRows);
-    thread_local std::vector<Edge> edges;
     auto s = shorts.rbegin();
     auto t = talls.rbegin();
     while (s != shorts.rend() || t != talls.rend()) {
-        if (t == talls.rend() || (s != shorts.rend() && s->p > *t)) {
+        if (t == talls.rend() || (s != shorts.rend() && s->p > talls_[std::size_t(*t)].p)) {
             const RowEntry& e = *s++;
             if (e.span.touch0 > e.span.touch1) continue; // touches no pixel of the row
             if (!visit(e.p, e.span)) return;
         } else {
-            const int p = *t++;
-            const Bounds b = bounds_of(prim(p));
+            const Tall& tall = talls_[std::size_t(*t++)];
+            const Bounds& b = tall.bounds;
             if (!(b.ymax > j) || !(b.ymin < j + 1)) continue; // another row of its band
             RowSpan span;
-            edges_of(prim(p), edges);
-            if (row_span(p, edges, j, span) && !visit(p, span)) return;
+            if (row_span(prim(tall.p), b, tall.edge_span(), j, span) && !visit(tall.p, span))
+                return;
         }
     }
 }
