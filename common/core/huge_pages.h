@@ -40,9 +40,14 @@ inline void advise_huge_pages(const void* begin, std::size_t bytes) {
 #endif
 }
 
-// std::allocator, except that blocks of kHugePage or more are 2 MiB aligned and advised as
-// huge pages (see above), and that resize() default-initializes: elements of trivial types
-// are left unwritten (no zero-fill pass over fresh pages; every user writes each element).
+// std::allocator, except that blocks of kHugeFrom or more are rounded up to whole 2 MiB
+// pages, aligned and advised as huge pages (see above), and that resize() default-initializes:
+// elements of trivial types are left unwritten (no zero-fill pass over fresh pages; every user
+// writes each element). From 256 KiB, since a huge page's fault costs less than 64 small ones
+// here (256 MiB of fresh memory touched: 15 ms on huge pages, 0.12 ms a page; 630 ms with
+// them disabled, 9.6 us a page), and a 10k-triangle render (its row lists ~0.8 MB) went
+// from 23.1 to 22.0 ms (medians of 9 interleaved refrast runs, against blocks from 2 MiB).
+inline constexpr std::size_t kHugeFrom = kHugePage / 8;
 template <class T>
 struct HugePageAllocator {
     using value_type = T;
@@ -52,7 +57,7 @@ struct HugePageAllocator {
 
     T* allocate(std::size_t n) {
         const std::size_t bytes = n * sizeof(T);
-        if (bytes < kHugePage) return static_cast<T*>(::operator new(bytes));
+        if (bytes < kHugeFrom) return static_cast<T*>(::operator new(bytes));
         const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
         void* p = std::aligned_alloc(kHugePage, rounded);
         if (!p) throw std::bad_alloc();
@@ -60,7 +65,7 @@ struct HugePageAllocator {
         return static_cast<T*>(p);
     }
     void deallocate(T* p, std::size_t n) {
-        if (n * sizeof(T) < kHugePage)
+        if (n * sizeof(T) < kHugeFrom)
             ::operator delete(p);
         else
             std::free(p);
