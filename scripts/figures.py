@@ -1064,14 +1064,20 @@ def ref_bench_table(_runs):
            f"--repeat {m['repeat']}`, one run "
            f"({BENCH_FILE.relative_to(ROOT)}): {m['cpus']} CPUs, cairo {m['cairo']}, load "
            f"average {load} at the end; each figure the median of {m['repeat']} interleaved "
-           "runs, ms of one thread. ns/part: refrast's time per visible part it computed "
-           "(each worked pixel's primitives and background).", "",
-           "| triangles | window | order | refrast ms | cairo ms | ratio | depth/painter "
-           "| 2 threads | edge pixels | ns/edge pixel | ns/part | noise |",
-           "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+           "runs, ms of one thread. ratio: a fresh refrast process (its time includes making "
+           "its image) over cairo's loop (its surface made beforehand); warm: refrast's third "
+           "render in one `--batch` worker, over cairo's loop; cold: refrast over cairo with "
+           "its surface made inside the clock. ns/part: refrast's time per visible part it "
+           "computed (each worked pixel's primitives and background).", "",
+           "| triangles | window | order | refrast ms | cairo ms | ratio | warm ms | warm ratio "
+           "| cold ratio | depth/painter | 2 threads | edge pixels | ns/edge pixel | ns/part "
+           "| noise |",
+           "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in b["rows"]:
         out.append(f"| {r['size']:,} | {r['window']}² | {r['order']} | {r['refrast_ms']:.1f} | "
                    f"{r['cairo_ms']:.1f} | {r['ratio']:.2f} | "
+                   f"{f(r.get('refrast_warm_ms'), '.1f')} | {f(r.get('warm_ratio'), '.2f')} | "
+                   f"{f(r.get('cold_ratio'), '.2f')} | "
                    f"{f(r.get('depth_over_painter'), '.2f')} | "
                    f"{f(r.get('thread_scaling'), '.2f')} | {r['edge_pixels']:,} | "
                    f"{f(r.get('ns_per_edge_pixel'), '.0f')} | {f(r.get('ns_per_part'), '.0f')} | "

@@ -25,10 +25,17 @@ change in the machine's load hits both):
            path's coverage is composited alone, so shared edges conflate (the exact reference
            does not). "loop" is the same loop with fill replaced by new_path: the Python and
            path-building part of the cairo figure (cairo ms - loop ms ~ pixman's own time).
+  warm     refrast's "ms" for the third of three renders of the scene in one `--batch` worker
+           (one thread): the earlier renders' memory, faulted in, serves it, as it does in the
+           suite's own workers, and as cairo's loop draws into a surface already painted.
+  cold     cairo's figure with the making and painting of its surface inside the clock, as
+           refrast's own "ms" includes making its image: both sides from no memory.
   before   with --before DIR: that folder's refrast on the same scene, 1 and 2 threads,
            interleaved with the others (each run of each binary in turn), so a change is
            measured against its baseline under the same load.
-ratio = refrast ms (1 thread) / cairo ms; speedup = before ms / refrast ms (1 thread); depth/painter = a depth row's refrast ms over its
+ratio = refrast ms (1 thread) / cairo ms (the issue's measure: a fresh refrast process against
+cairo's loop); warm ratio = warm / cairo ms and cold ratio = refrast ms / cold, the two
+like-for-like comparisons (both sides on memory already faulted in, or both from none); speedup = before ms / refrast ms (1 thread); depth/painter = a depth row's refrast ms over its
 painter twin's; scaling = refrast ms (1 thread) / refrast ms (2 threads); ns/edge px = refrast
 ms (1 thread) per edge pixel (refrast's "edge_pixels"); ns/part = the same per visible part
 found in the pixels the exact stage worked on (refrast's "worked_parts": each such pixel's
@@ -39,7 +46,8 @@ milliseconds, and distrust rows whose noise is large.
 
 --json FILE writes {"meta": {...}, "rows": [row, ...]}; a row holds size, window, order,
 refrast_ms, refrast_ms_runs, refrast_t2_ms, refrast_t2_ms_runs, refrast_wall_ms, cairo_ms,
-cairo_ms_runs, cairo_loop_ms, ratio, before_ms, before_ms_runs, before_t2_ms, before_ratio,
+cairo_ms_runs, cairo_loop_ms, refrast_warm_ms, refrast_warm_ms_runs, cairo_cold_ms,
+cairo_cold_ms_runs, ratio, warm_ratio, cold_ratio, before_ms, before_ms_runs, before_t2_ms, before_ratio,
 speedup (the before_ fields null without --before), depth_over_painter (depth rows; null without a painter
 twin), thread_scaling, edge_pixels, slow_pixels, worked_pixels, worked_parts,
 ns_per_edge_pixel, ns_per_part, noise, repeat.
@@ -102,19 +110,40 @@ def time_refrast(refrast, scene, out, threads=1):
     return json.loads(res.stdout.splitlines()[-1]), wall
 
 
-def time_cairo(cairo, tris, w, depth, fill=True):
-    """ms of the paint loop only; the path list is built before the clock starts."""
+def time_refrast_warm(refrast, scene, out, folder, renders=3):
+    """refrast's --json "ms" for the last of `renders` renders of the scene in one `--batch`
+    worker: the memory earlier renders faulted in serves it, as in the suite's own workers.
+    Not the second: at 10k triangles in 1024^2 four renders in a row took 22-59, 24-47, 19-20
+    and 19 ms (three workers), the second still taking fresh pages where the first run's
+    freed blocks had been split."""
+    args = ["--scene", str(scene), "--out", str(out), "--mode", "exact", "--threads", "1",
+            "--json"]
+    answers = [folder / f"warm{k}.out" for k in range(renders)]
+    requests = "".join(json.dumps({"args": args, "stdout": str(a)}) + "\n" for a in answers)
+    res = subprocess.run([str(refrast), "--batch"], input=requests, capture_output=True,
+                         text=True)
+    codes = [json.loads(line)["rc"] for line in res.stdout.splitlines() if line.strip()]
+    if res.returncode != 0 or codes != [0] * renders:
+        sys.exit(f"ref_bench: {refrast} --batch failed ({res.returncode}, {codes}): "
+                 f"{res.stderr.strip()}")
+    return json.loads(answers[-1].read_text(encoding="utf-8").splitlines()[-1])["ms"]
+
+
+def time_cairo(cairo, tris, w, depth, fill=True, cold=False):
+    """ms of the paint loop only; the path list is built before the clock starts. cold: the
+    clock starts before the surface is made and painted black (its pages faulted in)."""
     order = sorted(tris, key=lambda t: t[1]) if depth else tris  # far (small z) first
     # Fresh float objects in drawing order (cairo's y runs down): reusing the scene's would
     # make the sorted depth loop chase scattered objects, a Python cost, not pixman's.
     paths = [tuple((x + 0.0, w - y) for x, y, _ in v) + (tuple(k + 0.0 for k in c),)
              for v, _, c in order]
+    t_cold = time.perf_counter()
     surface = cairo.ImageSurface(cairo.FORMAT_ARGB32, w, w)
     ctx = cairo.Context(surface)
     ctx.set_source_rgb(0, 0, 0)
     ctx.paint()
     end = ctx.fill if fill else ctx.new_path
-    t0 = time.perf_counter()
+    t0 = t_cold if cold else time.perf_counter()
     for a, b, c, (r, g, bl) in paths:
         ctx.set_source_rgb(r, g, bl)
         ctx.move_to(*a)
@@ -139,7 +168,7 @@ def noise(runs):
 def measure(refrast, cairo, scene, tris, w, depth, repeat, out, threads2, before=None):
     """One row's runs, refrast (1 and 2 threads), the --before refrast and cairo interleaved."""
     ref, ref2, cai, loop, wall, report = [], [], [], [], [], {}
-    old, old2 = [], []
+    old, old2, warm, cold = [], [], [], []
     for _ in range(repeat):
         report, ms_wall = time_refrast(refrast, scene, out)
         ref.append(report["ms"])
@@ -147,12 +176,14 @@ def measure(refrast, cairo, scene, tris, w, depth, repeat, out, threads2, before
         if before:
             old.append(time_refrast(before, scene, out)[0]["ms"])
         cai.append(time_cairo(cairo, tris, w, depth))
+        warm.append(time_refrast_warm(refrast, scene, out, out.parent))
+        cold.append(time_cairo(cairo, tris, w, depth, cold=True))
         if threads2:
             ref2.append(time_refrast(refrast, scene, out, threads=2)[0]["ms"])
             if before:
                 old2.append(time_refrast(before, scene, out, threads=2)[0]["ms"])
         loop.append(time_cairo(cairo, tris, w, depth, fill=False))
-    return ref, ref2, cai, loop, wall, report, old, old2
+    return ref, ref2, cai, loop, wall, report, old, old2, warm, cold
 
 
 def main():
@@ -192,7 +223,7 @@ def main():
 
     rows = []
     print(f"{'size':>8} {'window':>6} {'order':>7} {'refrast ms':>10} {'cairo ms':>9} "
-          f"{'loop ms':>8} {'ratio':>6} {'d/p':>5} {'2 thr':>5} {'ns/edge':>7} {'ns/part':>7} "
+          f"{'loop ms':>8} {'ratio':>6} {'warm':>6} {'w.ratio':>7} {'c.ratio':>7} {'d/p':>5} {'2 thr':>5} {'ns/edge':>7} {'ns/part':>7} "
           f"{'noise':>5}"
           + (f" {'before':>8} {'b.ratio':>7} {'b.2thr':>6} {'speedup':>7}" if before else ""))
     with tempfile.TemporaryDirectory(prefix="ref_bench.") as tmp:
@@ -206,7 +237,7 @@ def main():
                     depth = order == "depth"
                     scene = folder / f"tris_{n}_{w}_{order}.json"
                     write_scene(scene, tris, w, depth)
-                    ref, ref2, cai, loop, wall, report, old, old2 = measure(
+                    ref, ref2, cai, loop, wall, report, old, old2, warm, cold = measure(
                         refrast, cairo, scene, tris, w, depth, args.repeat,
                         Path(tmp) / "out.png", not args.no_threads, before)
                     row = {"size": n, "window": w, "order": order,
@@ -216,11 +247,16 @@ def main():
                            "refrast_wall_ms": statistics.median(wall),
                            "cairo_ms": statistics.median(cai), "cairo_ms_runs": cai,
                            "cairo_loop_ms": statistics.median(loop),
+                           "refrast_warm_ms": statistics.median(warm),
+                           "refrast_warm_ms_runs": warm,
+                           "cairo_cold_ms": statistics.median(cold), "cairo_cold_ms_runs": cold,
                            "edge_pixels": report.get("edge_pixels"),
                            "slow_pixels": report.get("slow_pixels"),
                            "worked_pixels": report.get("worked_pixels"),
                            "worked_parts": report.get("worked_parts"), "repeat": args.repeat}
                     row["ratio"] = row["refrast_ms"] / row["cairo_ms"]
+                    row["warm_ratio"] = row["refrast_warm_ms"] / row["cairo_ms"]
+                    row["cold_ratio"] = row["refrast_ms"] / row["cairo_cold_ms"]
                     row["before_ms"] = statistics.median(old) if old else None
                     row["before_ms_runs"] = old
                     row["before_t2_ms"] = statistics.median(old2) if old2 else None
@@ -236,12 +272,14 @@ def main():
                                                 if row["edge_pixels"] else None)
                     row["ns_per_part"] = (row["refrast_ms"] * 1e6 / row["worked_parts"]
                                           if row["worked_parts"] else None)
-                    row["noise"] = max(noise(ref), noise(cai))
+                    row["noise"] = max(noise(ref), noise(cai), noise(warm), noise(cold))
                     rows.append(row)
                     fmt = lambda v, f: format(v, f) if v is not None else "-"
                     print(f"{n:>8} {w:>6} {order:>7} {row['refrast_ms']:>10.1f} "
                           f"{row['cairo_ms']:>9.1f} {row['cairo_loop_ms']:>8.1f} "
-                          f"{row['ratio']:>6.2f} {fmt(row['depth_over_painter'], '>5.2f'):>5} "
+                          f"{row['ratio']:>6.2f} {row['refrast_warm_ms']:>6.1f} "
+                          f"{row['warm_ratio']:>7.2f} {row['cold_ratio']:>7.2f} "
+                          f"{fmt(row['depth_over_painter'], '>5.2f'):>5} "
                           f"{fmt(row['thread_scaling'], '>5.2f'):>5} "
                           f"{fmt(row['ns_per_edge_pixel'], '>7.0f'):>7} "
                           f"{fmt(row['ns_per_part'], '>7.0f'):>7} {row['noise']:>5.2f}"

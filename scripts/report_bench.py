@@ -60,7 +60,11 @@ def html_ref_bench(report_dir, entry):
         f"cairo {esc(meta.get('cairo', '?'))}, one core, the paint loop only) on the same random "
         f"triangles of shrinking size, runs interleaved; each figure {esc(runs)}. cairo composites each path's coverage alone "
         "(shared edges conflate), so it is not exact; the reference is. ratio = refrast (one "
-        "thread) / cairo; depth/painter = a depth-tested scene over its painter twin; "
+        "thread) / cairo, the issue's measure: a fresh refrast process, whose time includes "
+        "making its image, against a loop drawing into a surface made beforehand; the two "
+        "like-for-like ratios: warm = refrast's third render in one <code>--batch</code> "
+        "worker (its memory faulted in, as in the suite's own workers) / cairo, and cold = "
+        "refrast / cairo with the surface made inside the clock; depth/painter = a depth-tested scene over its painter twin; "
         "2 threads = one thread's time over two threads'. ns per part = refrast's time per "
         "visible part it computed (each worked pixel's primitives and background): flat where "
         "the cost is linear in that work. noise = (max - min) / median of the "
@@ -70,7 +74,8 @@ def html_ref_bench(report_dir, entry):
         f'at least {THREADS_GOAL}. (<a href="{FILE}">json</a>; more sizes: '
         "<code>scripts/ref_bench.py --full</code>)</p>",
         "<table><tr><th>triangles</th><th>window</th><th>order</th><th>refrast ms</th>"
-        "<th>cairo ms</th><th>ratio</th><th></th><th>depth/painter</th><th></th>"
+        "<th>cairo ms</th><th>ratio</th><th></th><th>warm ms</th><th>warm ratio</th>"
+        "<th></th><th>cold ratio</th><th></th><th>depth/painter</th><th></th>"
         "<th>2 threads</th><th></th><th>edge pixels</th><th>ns per edge pixel</th>"
         "<th>ns per part</th>"
         "<th>noise</th></tr>",
@@ -82,7 +87,10 @@ def html_ref_bench(report_dir, entry):
         parts.append(
             f"<tr><td>{row['size']:,}</td><td>{row['window']}</td><td>{esc(row['order'])}</td>"
             f"{td_num(row['refrast_ms'])}{td_num(row['cairo_ms'])}{td_num(row['ratio'], 3)}"
-            f"<td>{verdict(row['ratio'], ratio_goal)}</td>{td_num(dp, 3)}"
+            f"<td>{verdict(row['ratio'], ratio_goal)}</td>{td_num(row.get('refrast_warm_ms'))}"
+            f"{td_num(row.get('warm_ratio'), 3)}<td>{verdict(row.get('warm_ratio'), ratio_goal)}</td>"
+            f"{td_num(row.get('cold_ratio'), 3)}<td>{verdict(row.get('cold_ratio'), ratio_goal)}</td>"
+            f"{td_num(dp, 3)}"
             f"<td>{verdict(dp, DEPTH_GOAL)}</td>{td_num(ts, 3)}"
             f"<td>{verdict(ts, THREADS_GOAL, at_most=False)}</td>"
             f"<td class=\"n\">{esc(format(row['edge_pixels'], ',') if row.get('edge_pixels') else '')}</td>"
