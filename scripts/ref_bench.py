@@ -29,7 +29,8 @@ change in the machine's load hits both):
            (one thread): the earlier renders' memory, faulted in, serves it, as it does in the
            suite's own workers, and as cairo's loop draws into a surface already painted.
   cold     cairo's figure with the making and painting of its surface inside the clock, as
-           refrast's own "ms" includes making its image: both sides from no memory.
+           refrast's own "ms" includes making its image: both sides from no memory (each
+           surface a fresh mapping: see MMAP_THRESHOLD).
   before   with --before DIR: that folder's refrast on the same scene, 1 and 2 threads,
            interleaved with the others (each run of each binary in turn), so a change is
            measured against its baseline under the same load.
@@ -67,6 +68,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 SEED = 12345
 SKIP = 77
+# pycairo's surfaces come from calloc. glibc's mmap threshold rises to the size of a freed
+# mapping, so from the second 1024^2 surface (4 MiB) on they would be recycled heap pages and
+# "cold" would not be; a threshold set in the environment stays fixed (mallopt(3)), keeping
+# every surface a fresh mapping. main() re-executes itself with it; refrast runs without it
+# (it sets its own allocator policy, core/memory.h).
+MMAP_THRESHOLD = ("MALLOC_MMAP_THRESHOLD_", "131072")
+CHILD_ENV = {k: v for k, v in os.environ.items() if k != MMAP_THRESHOLD[0]}
 
 
 def triangles(n, w, vertex_z=False, seed=SEED):
@@ -103,7 +111,7 @@ def time_refrast(refrast, scene, out, threads=1):
     cmd = [str(refrast), "--scene", str(scene), "--out", str(out), "--mode", "exact",
            "--threads", str(threads), "--json"]
     t0 = time.perf_counter()
-    res = subprocess.run(cmd, capture_output=True, text=True)
+    res = subprocess.run(cmd, capture_output=True, text=True, env=CHILD_ENV)
     wall = (time.perf_counter() - t0) * 1e3
     if res.returncode != 0:
         sys.exit(f"ref_bench: {' '.join(cmd)} failed ({res.returncode}): {res.stderr.strip()}")
@@ -119,13 +127,16 @@ def time_refrast_warm(refrast, scene, out, folder, renders=3):
     args = ["--scene", str(scene), "--out", str(out), "--mode", "exact", "--threads", "1",
             "--json"]
     answers = [folder / f"warm{k}.out" for k in range(renders)]
-    requests = "".join(json.dumps({"args": args, "stdout": str(a)}) + "\n" for a in answers)
+    errors = [folder / f"warm{k}.err" for k in range(renders)]
+    requests = "".join(json.dumps({"args": args, "stdout": str(a), "stderr": str(e)}) + "\n"
+                       for a, e in zip(answers, errors))
     res = subprocess.run([str(refrast), "--batch"], input=requests, capture_output=True,
-                         text=True)
+                         text=True, env=CHILD_ENV)
     codes = [json.loads(line)["rc"] for line in res.stdout.splitlines() if line.strip()]
     if res.returncode != 0 or codes != [0] * renders:
+        said = " ".join(e.read_text(encoding="utf-8").strip() for e in errors if e.exists())
         sys.exit(f"ref_bench: {refrast} --batch failed ({res.returncode}, {codes}): "
-                 f"{res.stderr.strip()}")
+                 f"{said or res.stderr.strip()}")
     return json.loads(answers[-1].read_text(encoding="utf-8").splitlines()[-1])["ms"]
 
 
@@ -187,6 +198,9 @@ def measure(refrast, cairo, scene, tris, w, depth, repeat, out, threads2, before
 
 
 def main():
+    if os.environ.get(MMAP_THRESHOLD[0]) != MMAP_THRESHOLD[1]:
+        os.execve(sys.executable, [sys.executable, *sys.argv],
+                  {**os.environ, MMAP_THRESHOLD[0]: MMAP_THRESHOLD[1]})
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", type=Path, default=ROOT / "build" / "bin", help="folder with refrast")
     ap.add_argument("--sizes", type=csv_ints, default=None,

@@ -5,9 +5,9 @@
 // touches every byte of them once. Fresh memory costs a page fault per 4 KiB page; on the
 // virtual machines this project runs on that was measured at 10-40 us a page (2.4-10 ms per
 // MiB), and with 2 MiB pages at 0.07-0.3 ms per MiB for the first tens of MiB, 1.4-1.7 beyond
-// (the host's own state moves these). So arrays above a few MiB ask Linux for huge pages
-// (madvise, honoured where /sys/kernel/mm/transparent_hugepage/enabled says "madvise" or
-// "always"); elsewhere the advice is a no-op and nothing else changes.
+// (the host's own state moves these). So arrays from 256 KiB (kHugeFrom) ask Linux for huge
+// pages (madvise, honoured where /sys/kernel/mm/transparent_hugepage/enabled says "madvise"
+// or "always"); elsewhere the advice is a no-op and nothing else changes.
 #pragma once
 
 #include <cstddef>
@@ -87,12 +87,12 @@ template <class T>
 using HugeVector = std::vector<T, HugePageAllocator<T>>;
 
 // std::allocator, except that resize() constructs nothing: for arrays of aggregates that their
-// producer constructs element by element, on several threads, before anything reads them
-// (a serial resize would write and fault in the whole array on one thread first). The
-// allocation itself creates such objects, aggregates being implicit-lifetime types
-// ([intro.object], [class.prop]), so the vector's elements exist before they are written.
-// The memory is std::allocator's (advise_huge_pages after reserve where it is large): aligning
-// it as HugePageAllocator does took fresh pages where a freed block would have served.
+// producer constructs element by element, on several threads (a serial resize would write and
+// fault in the whole array on one thread first). The elements it adds are storage only, not
+// yet objects: each must be constructed (placement new) before anything reads it, and the
+// vector must not grow or copy them before then. The memory is std::allocator's
+// (advise_huge_pages after reserve where it is large): aligning it as HugePageAllocator does
+// took fresh pages where a freed block would have served.
 template <class T>
 struct ConstructLaterAllocator : std::allocator<T> {
     template <class U>
@@ -105,6 +105,8 @@ struct ConstructLaterAllocator : std::allocator<T> {
 
     template <class U, class... Args>
     void construct(U* p, Args&&... args) {
+        // Trivially destructible: destroying the vector's slots does nothing, so slots that an
+        // exception left unconstructed are never touched.
         static_assert(std::is_aggregate_v<U> && std::is_trivially_destructible_v<U>);
         if constexpr (sizeof...(Args) > 0)
             ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);

@@ -233,9 +233,9 @@ class Coverage {
     //    computed once, primitive by primitive, while its vertices are in cache. Computed
     //    row by row (1M triangles, 8-row bands) they cost 530 ms of a 2.4 s render: a band's
     //    primitives lie scattered over the arrays, a cache miss each; as entries, 15 ms.
-    //  - tall ones: listed per band of kBandRows rows, band_prims_[band_start_[b],
-    //    band_start_[b + 1]), and spanned row by row, so that a scene of large primitives
-    //    costs 4 bytes per band crossed, not 20 per row.
+    //  - tall ones: listed per band of kBandRows rows, band_talls_[band_start_[b],
+    //    band_start_[b + 1]), and spanned row by row from their Tall records, so that a
+    //    scene of large primitives costs 4 bytes per band crossed, not 20 per row.
     std::span<const RowEntry> row_entries(int j) const {
         const std::size_t r = std::size_t(j - row0_);
         return {row_entries_.data() + row_start_[r], row_entries_.data() + row_start_[r + 1]};
