@@ -25,9 +25,9 @@ struct Image {
     // pages are then first touched by the threads that fill it, in parallel, not zero-filled
     // serially first (on a VM that backs memory on first touch that cost a tenth of a whole
     // reference render and capped its thread scaling: perf_targets, target c). A buffer of
-    // 2 MiB or more is 2 MiB aligned, so all of it is on huge pages (core/huge_pages.h): an
-    // unaligned one keeps up to 2 MiB of 4 KiB pages at its ends, measured at ~5 ms of a
-    // 10k-triangle render.
+    // kHugeFrom (256 KiB) or more is rounded up to whole 2 MiB pages and aligned, so all of it
+    // is on huge pages (core/huge_pages.h): an unaligned one keeps up to 2 MiB of 4 KiB pages
+    // at its ends, measured at ~5 ms of a 10k-triangle render.
     HugeVector<float> rgba;
 
     Image() = default;

@@ -371,10 +371,9 @@ Coverage::Coverage(const WindowScene& scene, int col0, int col1, int row0, int r
     // initializers, then in chunks) and the tall primitives' records, nothing else is kept per
     // primitive: a short one's bounds and rows are recomputed from its vertices where needed
     // (at 1M, arrays of them would be 40 MB of fresh memory, to save a few min/max over
-    // vertices at hand). Both passes take the rows
-    // from the same row_range of the same primitive, so pass 2 fills exactly the slots pass 1
-    // counted. Chunks are in primitive order, so each row's entries come out ascending
-    // whatever the chunk count. 8 chunks a thread balance them (up to 64); one thread, or
+    // vertices at hand). Both passes take the rows from the same row_range of the same
+    // primitive, so pass 2 fills exactly the slots pass 1 counted. Chunks are in primitive
+    // order, so each row's entries come out ascending whatever the chunk count. 8 chunks a thread balance them (up to 64); one thread, or
     // under kOneChunkBelow primitives (~0.3 ms of preparation at the ~80 ns a primitive
     // measured at 1M), makes one: each chunk has a row-count array of its own, and 64 of
     // them for 1024 rows are 0.5 MB of fresh pages, 1.3 ms of a 10k render.
